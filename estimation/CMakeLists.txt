@@ -1,6 +1,8 @@
 bcm_add_module(NAME estimation
   SOURCES
+    src/assignment.cc
     src/carmen_reader.cc
+    src/person_detection.cc
     src/laser_scan.cc
     src/laser_slam.cc
     src/leg_tracker_reader.cc
