@@ -9,6 +9,7 @@ bcm_add_module(NAME estimation
     src/likelihood_field.cc
     src/log.cc
     src/occupancy_grid.cc
+    src/online_mapper.cc
     src/pose_graph.cc
     src/relations_reader.cc
     src/scan_matcher.cc

@@ -15,3 +15,4 @@ bcm_add_test(estimation occupancy_grid SOURCES occupancy_grid_test.cc DEPS bcm::
 bcm_add_test(estimation trajectory_io SOURCES trajectory_io_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation assignment SOURCES assignment_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation person_detection SOURCES person_detection_test.cc DEPS bcm::estimation)
+bcm_add_test(estimation online_mapper SOURCES online_mapper_test.cc DEPS bcm::estimation)

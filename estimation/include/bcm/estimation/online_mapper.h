@@ -1,0 +1,144 @@
+// The online static map and scan-to-map localisation of SLAMMOT: each scan
+// is localised against the static map built so far (ScanMatcher, from a
+// prediction), its beams are split into static (within static_distance_m of
+// the map) and dynamic (candidates for people), and after the smoother has
+// placed the scan it is inserted into the map without the beams the caller
+// marks as people. The map is a voxel set in the map frame; a voxel counts as
+// static once min_hits scans have hit it, so people walking through leave no
+// trace, and people standing still stay out because the caller excludes the
+// beams on tracked people. Memory is bounded by the mapped area (max_voxels).
+//
+//   OnlineMapper mapper;
+//   auto loc = mapper.Localize(scan, T_base_laser, T_map_base_predicted);
+//   // ... people from the dynamic beams, smoothing ...
+//   mapper.Insert(scan, T_base_laser, T_map_base_smoothed, person_beams);
+//
+// Paper Eq. (14), the static half: p(z^m_t | R_t, M) becomes an absolute
+// pose observation of the current robot pose against the map M.
+#ifndef BCM_ESTIMATION_ONLINE_MAPPER_H_
+#define BCM_ESTIMATION_ONLINE_MAPPER_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bcm/estimation/laser_scan.h"
+#include "bcm/estimation/pose2.h"
+#include "bcm/estimation/scan_matcher.h"
+
+namespace bcm::estimation {
+
+class OnlineMapper {
+ public:
+  struct Options {
+    ScanFilterOptions filter;  // of the points matched against the map
+    // Matching from a prediction one scan old: a narrow window.
+    ScanMatcher::Options matcher = [] {
+      ScanMatcher::Options m;
+      m.search_window_m = 0.3;
+      m.search_window_rad = 0.15;
+      m.angular_step_rad = 0.005;
+      return m;
+    }();
+    // Voxel edge of the static map (m). > 0.
+    double voxel_m = 0.05;
+    // Scans that must hit a voxel before it is static. >= 1.
+    int min_hits = 3;
+    // A return within this distance of a static voxel is static (m). > 0.
+    double static_distance_m = 0.12;
+    // Mean field score to accept a match (in [0, 1]).
+    double min_match_score = 0.35;
+    // Floor of the match covariance's standard deviations (m, rad): the
+    // matcher's Laplace covariance is optimistic. > 0.
+    double min_match_sigma_m = 0.02;
+    double min_match_sigma_rad = 0.005;
+    // Static-map size bound; beyond it new voxels are refused (counted). >= 1.
+    std::size_t max_voxels = 4'000'000;
+    bool IsValid(std::string* why) const;
+  };
+
+  struct Summary {
+    std::size_t scans_localized = 0;
+    std::size_t matched = 0;
+    std::size_t match_failed = 0;  // too few points, or score below min_match_score
+    std::size_t scans_inserted = 0;
+    std::size_t beams_excluded = 0;  // marked as people by the caller
+    std::size_t voxels = 0;          // all voxels hit at least once
+    std::size_t static_voxels = 0;   // hit by at least min_hits scans
+    std::size_t voxels_refused = 0;  // beyond max_voxels
+    std::string BriefReport() const;
+  };
+
+  struct Localization {
+    bool matched = false;  // false: the prediction is all there is (no or too small a map)
+    Pose2 T_map_base;      // the matched pose (or the prediction)
+    Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 1e6;  // of (x, y, theta)
+    double score = 0.0;
+    std::string message;  // why not matched
+    // Per beam: 1 if its return lies within static_distance_m of the static
+    // map at the matched pose, else 0 (no-return beams: 0).
+    std::vector<char> is_static;
+    std::size_t static_beams = 0;
+    std::size_t dynamic_beams = 0;
+  };
+
+  OnlineMapper();
+  // std::invalid_argument if the options are invalid.
+  explicit OnlineMapper(const Options& options);
+
+  // Localises `scan` (laser mounted at T_base_laser) from the prediction.
+  // InputError for an invalid scan or a non-finite pose; the map is not
+  // changed (const).
+  Localization Localize(const LaserScan& scan,
+                        const Pose2& T_base_laser,
+                        const Pose2& T_map_base_predicted) const;
+  // Counts one localisation in the summary (Localize is const).
+  void CountLocalization(const Localization& l);
+
+  // Adds the returns of `scan` at T_map_base, except beams with
+  // exclude_beam[i] != 0 (empty: none excluded; otherwise one entry per
+  // beam, InputError if not).
+  void Insert(const LaserScan& scan,
+              const Pose2& T_base_laser,
+              const Pose2& T_map_base,
+              const std::vector<char>& exclude_beam = {});
+
+  // Distance from p_map to the nearest static voxel centre, if one is within
+  // max_distance_m (<= 4 voxels is fast), else +infinity.
+  double DistanceToStatic(const Eigen::Vector2d& p_map, double max_distance_m) const;
+  // The static voxels' centres (map frame).
+  std::vector<Eigen::Vector2d> StaticPoints() const;
+  bool empty() const { return summary_.static_voxels == 0; }
+
+  const Options& options() const { return options_; }
+  const Summary& summary() const { return summary_; }
+
+ private:
+  struct Voxel {
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();  // of the points inserted
+    int points = 0;
+    int hits = 0;                 // scans that hit it
+    std::uint32_t last_scan = 0;  // 1-based index of the last scan that hit it
+  };
+  static std::int64_t Key(std::int64_t ix, std::int64_t iy) {
+    return (ix << 32) ^ (iy & 0xffffffff);
+  }
+  std::int64_t KeyOf(const Eigen::Vector2d& p) const;
+  std::vector<Eigen::Vector2d> StaticPointsNear(const Eigen::Vector2d& center, double radius) const;
+
+  Options options_;
+  std::unordered_map<std::int64_t, Voxel> voxels_;
+  // Static voxel centres bucketed in tiles of tile_m_ for range queries.
+  double tile_m_ = 2.0;
+  std::unordered_map<std::int64_t, std::vector<std::int64_t>> tiles_;
+  std::uint32_t scans_inserted_ = 0;
+  Summary summary_;
+};
+
+}  // namespace bcm::estimation
+
+#endif  // BCM_ESTIMATION_ONLINE_MAPPER_H_

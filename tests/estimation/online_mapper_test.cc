@@ -1,0 +1,179 @@
+#include "bcm/estimation/online_mapper.h"
+
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+
+#include <gtest/gtest.h>
+
+#include "bcm/core/error.h"
+
+namespace bcm::estimation {
+namespace {
+
+struct Segment {
+  Eigen::Vector2d a, b;
+};
+struct Circle {
+  Eigen::Vector2d c;
+  double r;
+};
+
+// A 10 m x 8 m room with a pillar, and optional people (circles).
+std::vector<Segment> Room() {
+  const auto P = [](double x, double y) { return Eigen::Vector2d(x, y); };
+  return {{P(0, 0), P(10, 0)},
+          {P(10, 0), P(10, 8)},
+          {P(10, 8), P(0, 8)},
+          {P(0, 8), P(0, 0)},
+          {P(4, 3), P(4.6, 3)},
+          {P(4.6, 3), P(4.6, 3.4)},
+          {P(4.6, 3.4), P(4, 3.4)},
+          {P(4, 3.4), P(4, 3)},
+          {P(7, 6), P(8.5, 6.5)}};
+}
+
+double RayHit(const Eigen::Vector2d& o,
+              const Eigen::Vector2d& d,
+              const std::vector<Segment>& walls,
+              const std::vector<Circle>& people) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const Segment& s : walls) {
+    const Eigen::Vector2d e = s.b - s.a;
+    const double den = d.x() * e.y() - d.y() * e.x();
+    if (std::abs(den) < 1e-12) continue;
+    const Eigen::Vector2d w = s.a - o;
+    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
+    const double u = (w.x() * d.y() - w.y() * d.x()) / den;
+    if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
+  }
+  for (const Circle& c : people) {
+    const Eigen::Vector2d w = o - c.c;
+    const double b = w.dot(d), cc = w.squaredNorm() - c.r * c.r;
+    const double disc = b * b - cc;
+    if (disc < 0) continue;
+    const double t = -b - std::sqrt(disc);
+    if (t > 0) best = std::min(best, t);
+  }
+  return best;
+}
+
+LaserScan Cast(const Pose2& T_map_laser, const std::vector<Circle>& people = {}) {
+  LaserScan s;
+  s.angle_min_rad = -M_PI / 2;
+  s.angle_increment_rad = M_PI / 360;
+  s.range_min_m = 0.02;
+  s.range_max_m = 8.0;
+  for (int i = 0; i < 361; ++i) {
+    const double a = T_map_laser.theta() + s.BeamAngle(i);
+    const double r = RayHit(T_map_laser.translation(), {std::cos(a), std::sin(a)}, Room(), people);
+    s.ranges_m.push_back(std::min(r, s.range_max_m));
+  }
+  return s;
+}
+
+const Pose2 kBaseLaser(0.2, 0.0, 0.0);
+
+// The map of 12 scans along a path from 2, 2 towards 3, 2.5.
+OnlineMapper Mapped() {
+  OnlineMapper mapper;
+  for (int k = 0; k < 12; ++k) {
+    const Pose2 T(2.0 + 0.08 * k, 2.0 + 0.04 * k, 0.3 + 0.01 * k);
+    mapper.Insert(Cast(T * kBaseLaser), kBaseLaser, T);
+  }
+  return mapper;
+}
+
+TEST(OnlineMapperTest, LocalizesFromAPerturbedPrediction) {
+  const OnlineMapper mapper =
+      Mapped();
+  ASSERT_GT(mapper.summary().static_voxels, 100u);
+  const Pose2 truth(2.6, 2.25, 0.42);
+  const Pose2 predicted(2.75, 2.15, 0.35);
+  const auto loc = mapper.Localize(Cast(truth * kBaseLaser), kBaseLaser, predicted);
+  ASSERT_TRUE(loc.matched) << loc.message;
+  EXPECT_NEAR(loc.T_map_base.x(), truth.x(), 0.02);
+  EXPECT_NEAR(loc.T_map_base.y(), truth.y(), 0.02);
+  EXPECT_NEAR(loc.T_map_base.theta(), truth.theta(), 0.01);
+  EXPECT_GT(loc.covariance(0, 0), 0.0);
+  EXPECT_LT(loc.covariance(0, 0), 0.01);
+  // New viewpoints see a few returns the 12 mapping scans did not.
+  EXPECT_LE(loc.dynamic_beams, 5u);
+}
+
+TEST(OnlineMapperTest, PeopleBeamsAreDynamicAndExcludedBeamsStayOut) {
+  OnlineMapper mapper = Mapped();
+  const Pose2 T(2.4, 2.2, 0.4);
+  const std::vector<Circle> person{{Eigen::Vector2d(5.0, 4.5), 0.15}};
+  const LaserScan scan = Cast(T * kBaseLaser, person);
+  const auto loc = mapper.Localize(scan, kBaseLaser, T);
+  ASSERT_TRUE(loc.matched) << loc.message;
+  std::size_t on_person = 0;
+  for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
+    const double a = scan.BeamAngle(i);
+    const Eigen::Vector2d p = (T * kBaseLaser) * Eigen::Vector2d(scan.ranges_m[i] * std::cos(a),
+                                                                 scan.ranges_m[i] * std::sin(a));
+    if ((p - person[0].c).norm() < 0.2) {
+      ++on_person;
+      EXPECT_EQ(loc.is_static[i], 0) << "beam " << i << " on the person marked static";
+    }
+  }
+  ASSERT_GE(on_person, 3u);
+  EXPECT_GE(loc.dynamic_beams, on_person);
+  EXPECT_LE(loc.dynamic_beams, on_person + 5);
+  // Inserting the scan several times with the person's beams excluded keeps
+  // the person out of the static map.
+  std::vector<char> exclude(scan.ranges_m.size(), 0);
+  for (int i = 0; i < static_cast<int>(exclude.size()); ++i) exclude[i] = loc.is_static[i] ? 0 : 1;
+  for (int k = 0; k < 5; ++k) mapper.Insert(scan, kBaseLaser, T, exclude);
+  EXPECT_FALSE(std::isfinite(mapper.DistanceToStatic(person[0].c, 0.25)));
+  EXPECT_EQ(mapper.summary().beams_excluded, 5 * loc.dynamic_beams);
+  // Without exclusion, min_hits scans make it static.
+  for (int k = 0; k < 3; ++k) mapper.Insert(scan, kBaseLaser, T);
+  EXPECT_TRUE(std::isfinite(mapper.DistanceToStatic(person[0].c, 0.25)));
+}
+
+TEST(OnlineMapperTest, TransientReturnsNeedMinHits) {
+  OnlineMapper::Options options;
+  options.min_hits = 3;
+  OnlineMapper mapper(options);
+  const Pose2 T(2, 2, 0);
+  mapper.Insert(Cast(T * kBaseLaser), kBaseLaser, T);
+  mapper.Insert(Cast(T * kBaseLaser), kBaseLaser, T);
+  EXPECT_TRUE(mapper.empty());
+  const auto loc = mapper.Localize(Cast(T * kBaseLaser), kBaseLaser, T);
+  EXPECT_FALSE(loc.matched);
+  EXPECT_NE(loc.message.find("static map has 0 points"), std::string::npos) << loc.message;
+  mapper.Insert(Cast(T * kBaseLaser), kBaseLaser, T);
+  EXPECT_FALSE(mapper.empty());
+  EXPECT_EQ(mapper.StaticPoints().size(), mapper.summary().static_voxels);
+}
+
+TEST(OnlineMapperTest, BadInputThrowsAndLeavesTheMapUnchanged) {
+  OnlineMapper mapper = Mapped();
+  const auto before = mapper.summary().voxels;
+  LaserScan scan = Cast(Pose2(2.2, 2, 0));
+  EXPECT_THROW(mapper.Insert(scan, kBaseLaser, Pose2(2, 2, 0), std::vector<char>(3, 0)),
+               InputError);
+  EXPECT_THROW(mapper.Insert(scan, kBaseLaser, Pose2(std::nan(""), 2, 0)), InputError);
+  scan.ranges_m[10] = std::nan("");
+  EXPECT_THROW(mapper.Insert(scan, kBaseLaser, Pose2(2, 2, 0)), InputError);
+  EXPECT_THROW(mapper.Localize(scan, kBaseLaser, Pose2(2, 2, 0)), InputError);
+  EXPECT_EQ(mapper.summary().voxels, before);
+  OnlineMapper::Options bad;
+  bad.voxel_m = 0.0;
+  EXPECT_THROW(OnlineMapper{bad}, std::invalid_argument);
+}
+
+TEST(OnlineMapperTest, VoxelBoundIsCounted) {
+  OnlineMapper::Options options;
+  options.max_voxels = 50;
+  OnlineMapper mapper(options);
+  mapper.Insert(Cast(Pose2(2.2, 2, 0)), kBaseLaser, Pose2(2, 2, 0));
+  EXPECT_EQ(mapper.summary().voxels, 50u);
+  EXPECT_GT(mapper.summary().voxels_refused, 0u);
+}
+
+}  // namespace
+}  // namespace bcm::estimation
