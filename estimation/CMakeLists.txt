@@ -8,12 +8,17 @@ bcm_add_module(NAME estimation
     src/leg_tracker_reader.cc
     src/likelihood_field.cc
     src/log.cc
+    src/mot_evaluation.cc
     src/occupancy_grid.cc
+    src/people_detector.cc
     src/online_mapper.cc
     src/pose_graph.cc
     src/relations_reader.cc
     src/scan_matcher.cc
     src/slam_evaluation.cc
     src/trajectory_io.cc
+    src/track_csv.cc
+    src/track_manager.cc
+    src/kalman_tracker.cc
   PUBLIC_DEPS bcm::perception Eigen3::Eigen
   PRIVATE_DEPS Ceres::ceres nlohmann_json::nlohmann_json)

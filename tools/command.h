@@ -33,6 +33,9 @@ void AddBodyCommand(CLI::App& app, CommandAction* action);
 // `bcm slam` and `bcm eval slam` (tools/slam_command.cc).
 void AddSlamCommand(CLI::App& app, CommandAction* action);
 
-}  // namespace bcm::tools
+// `bcm eval mot` (tools/mot_command.cc): adds `mot` to the `eval`
+// subcommand made by AddSlamCommand, so it must be called after it.
+void AddMotCommand(CLI::App& app, CommandAction* action);
 
+}  // namespace bcm::tools
 #endif  // BCM_TOOLS_COMMAND_H_

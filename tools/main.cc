@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   bcm::tools::AddPoseCommand(app, &action);
   bcm::tools::AddBodyCommand(app, &action);
   bcm::tools::AddSlamCommand(app, &action);
+  bcm::tools::AddMotCommand(app, &action);  // after AddSlamCommand: adds to `eval`
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

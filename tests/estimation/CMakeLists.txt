@@ -16,3 +16,8 @@ bcm_add_test(estimation trajectory_io SOURCES trajectory_io_test.cc DEPS bcm::es
 bcm_add_test(estimation assignment SOURCES assignment_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation person_detection SOURCES person_detection_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation online_mapper SOURCES online_mapper_test.cc DEPS bcm::estimation)
+bcm_add_test(estimation mot_evaluation SOURCES mot_evaluation_test.cc DEPS bcm::estimation)
+bcm_add_test(estimation track_csv SOURCES track_csv_test.cc DEPS bcm::estimation)
+bcm_add_test(estimation track_manager SOURCES track_manager_test.cc DEPS bcm::estimation)
+bcm_add_test(estimation kalman_tracker SOURCES kalman_tracker_test.cc DEPS bcm::estimation)
+bcm_add_test(estimation people_detector SOURCES people_detector_test.cc DEPS bcm::estimation)

@@ -3,6 +3,8 @@
 bcm_add_test(integration hand_msr SOURCES hand_msr_test.cc DEPS bcm::perception)
 # LaserSlam on the full Intel log against the relations (docs/slam.md).
 bcm_add_test(integration slam_intel SOURCES slam_intel_test.cc DEPS bcm::estimation)
+# PeopleDetector on the real leg_tracker scans: leg recall / precision (docs/people-detection.md).
+bcm_add_test(integration people_detector_leg_tracker SOURCES people_detector_leg_tracker_test.cc DEPS bcm::estimation)
 if(TARGET bcm_tool)
   # `bcm slam` / `bcm eval slam` on the head of the Intel log.
   bcm_add_test(integration slam_cli SOURCES slam_cli_test.cc DEPS nlohmann_json::nlohmann_json)
@@ -21,4 +23,8 @@ if(TARGET bcm_tool)
   bcm_add_test(integration body_cli SOURCES body_cli_test.cc DEPS nlohmann_json::nlohmann_json)
   target_compile_definitions(integration_body_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
   add_dependencies(integration_body_cli_test bcm_tool)
+  # `bcm eval mot` on two small CSVs: JSON values by hand, bad input (docs/mot-evaluation.md).
+  bcm_add_test(integration mot_cli SOURCES mot_cli_test.cc DEPS bcm::simulation nlohmann_json::nlohmann_json)
+  target_compile_definitions(integration_mot_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
+  add_dependencies(integration_mot_cli_test bcm_tool)
 endif()
