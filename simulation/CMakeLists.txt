@@ -9,6 +9,7 @@ bcm_add_module(NAME simulation
     src/robot.cc
     src/scenario.cc
     src/simulator.cc
+    src/skeleton_dataset.cc
     src/visitor.cc
     src/world.cc
   PUBLIC_DEPS bcm::estimation bcm::perception bcm::core Eigen3::Eigen

@@ -18,3 +18,5 @@ bcm_add_executable(bcm_body_experiment
   SOURCES body_experiment.cc
   DEPS bcm::perception CLI11::CLI11)
 set_target_properties(bcm_body_experiment PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# --simulated: the simulated 3-class data set (bcm/simulation/skeleton_dataset.h).
+target_link_libraries(bcm_body_experiment PRIVATE bcm::simulation)
