@@ -8,6 +8,7 @@ bcm_add_module(NAME estimation
     src/leg_tracker_reader.cc
     src/likelihood_field.cc
     src/log.cc
+    src/marginalization.cc
     src/mot_evaluation.cc
     src/occupancy_grid.cc
     src/people_detector.cc
@@ -16,6 +17,7 @@ bcm_add_module(NAME estimation
     src/relations_reader.cc
     src/scan_matcher.cc
     src/slam_evaluation.cc
+    src/slammot_smoother.cc
     src/trajectory_io.cc
     src/track_csv.cc
     src/track_manager.cc

@@ -21,3 +21,7 @@ bcm_add_test(estimation track_csv SOURCES track_csv_test.cc DEPS bcm::estimation
 bcm_add_test(estimation track_manager SOURCES track_manager_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation kalman_tracker SOURCES kalman_tracker_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation people_detector SOURCES people_detector_test.cc DEPS bcm::estimation)
+# SLAMMOT: the private factors and marginalisation (estimation/src + Ceres), and the smoother.
+bcm_add_test(estimation slammot_factors SOURCES slammot_factors_test.cc DEPS bcm::estimation Ceres::ceres)
+target_include_directories(estimation_slammot_factors_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
+bcm_add_test(estimation slammot_smoother SOURCES slammot_smoother_test.cc DEPS bcm::estimation)
