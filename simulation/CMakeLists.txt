@@ -2,6 +2,7 @@ bcm_add_module(NAME simulation
   SOURCES
     src/body_model.cc
     src/camera_model.cc
+    src/crowd_scenario.cc
     src/eth_ucy_reader.cc
     src/geometry.cc
     src/laser_model.cc
