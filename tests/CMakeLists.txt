@@ -12,6 +12,7 @@ add_subdirectory(core)
 add_subdirectory(perception)
 add_subdirectory(estimation)
 add_subdirectory(cognition)
+add_subdirectory(policy)
 add_subdirectory(simulation)
 add_subdirectory(integration)
 
