@@ -7,6 +7,8 @@ bcm_add_executable(bcm_tool
     pose_command.cc
     body_command.cc
     mot_command.cc
+    map_command.cc
+    map_experiment.cc
   DEPS bcm::bcm CLI11::CLI11 nlohmann_json::nlohmann_json)
 # `bcm pose` finds the shared pose model here unless $BCM_SHARED_DIR is set.
 target_compile_definitions(bcm_tool PRIVATE BCM_SHARED_DIR_DEFAULT="${BCM_SHARED_DIR}")

@@ -37,5 +37,7 @@ void AddSlamCommand(CLI::App& app, CommandAction* action);
 // subcommand made by AddSlamCommand, so it must be called after it.
 void AddMotCommand(CLI::App& app, CommandAction* action);
 
+// `bcm map render | query | eval` (tools/map_command.cc).
+void AddMapCommand(CLI::App& app, CommandAction* action);
 }  // namespace bcm::tools
 #endif  // BCM_TOOLS_COMMAND_H_

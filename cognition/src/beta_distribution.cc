@@ -73,13 +73,59 @@ double LogRatioTimes(double a, double u, double u0) {
   return a * (std::log(u) - std::log(u0));
 }
 
-// log( x^a (1 - x)^b / B(a, b) ), written around the mean a / (a + b) so
-// that it keeps its precision for shapes of 1e5 and more.
-double LogPrefactor(double a, double b, double x) {
+// The parts of log( x^a (1 - x)^b / B(a, b) ) that depend on a and b only
+// (so that a quantile search computes them once, not per CDF evaluation).
+double LogPrefactorConstant(double a, double b) {
   const double s = a + b;
-  return LogRatioTimes(a, x, a / s) + LogRatioTimes(b, 1.0 - x, b / s) +
-         0.5 * (std::log(a) + std::log(b) - std::log(s) - std::log(2.0 * M_PI)) -
+  return 0.5 * (std::log(a) + std::log(b) - std::log(s) - std::log(2.0 * M_PI)) -
          StirlingCorrection(a) - StirlingCorrection(b) + StirlingCorrection(s);
+}
+
+// log( x^a (1 - x)^b / B(a, b) ), written around the mean a / (a + b) so
+// that it keeps its precision for shapes of 1e5 and more; `constant` is
+// LogPrefactorConstant(a, b).
+double LogPrefactor(double a, double b, double x, double constant) {
+  const double s = a + b;
+  return LogRatioTimes(a, x, a / s) + LogRatioTimes(b, 1.0 - x, b / s) + constant;
+}
+
+// I_x(a, b) for x in (0, 1), with the shape constant precomputed; *front_out
+// (if given) receives x^a (1 - x)^b / B(a, b) = x (1 - x) pdf(x).
+double IncompleteBetaInterior(
+    double a, double b, double x, double constant, double* front_out = nullptr) {
+  const double front = std::exp(LogPrefactor(a, b, x, constant));
+  if (front_out) *front_out = front;
+  if (x < (a + 1.0) / (a + b + 2.0)) {
+    return std::clamp(front * BetaContinuedFraction(a, b, x) / a, 0.0, 1.0);
+  }
+  return std::clamp(1.0 - front * BetaContinuedFraction(b, a, 1.0 - x) / b, 0.0, 1.0);
+}
+
+// A first guess of the quantile (Numerical Recipes 3rd ed., 6.4, after
+// Abramowitz and Stegun 26.5.22 for a, b >= 1; the tails' power laws
+// otherwise), close enough for a few Newton-Halley steps.
+double QuantileGuess(double a, double b, double p) {
+  double x;
+  if (a >= 1.0 && b >= 1.0) {
+    const double pp = p < 0.5 ? p : 1.0 - p;
+    const double t = std::sqrt(-2.0 * std::log(pp));
+    double z = (2.30753 + t * 0.27061) / (1.0 + t * (0.99229 + t * 0.04481)) - t;
+    if (p < 0.5) z = -z;
+    const double al = (z * z - 3.0) / 6.0;
+    const double h = 2.0 / (1.0 / (2.0 * a - 1.0) + 1.0 / (2.0 * b - 1.0));
+    const double w = z * std::sqrt(al + h) / h - (1.0 / (2.0 * b - 1.0) - 1.0 / (2.0 * a - 1.0)) *
+                                                     (al + 5.0 / 6.0 - 2.0 / (3.0 * h));
+    x = a / (a + b * std::exp(2.0 * w));
+  } else {
+    const double lna = std::log(a / (a + b)), lnb = std::log(b / (a + b));
+    const double t = std::exp(a * lna) / a, u = std::exp(b * lnb) / b, w = t + u;
+    if (p < t / w) {
+      x = std::pow(a * w * p, 1.0 / a);
+    } else {
+      x = 1.0 - std::pow(b * w * (1.0 - p), 1.0 / b);
+    }
+  }
+  return x;
 }
 
 }  // namespace
@@ -93,39 +139,50 @@ double RegularizedIncompleteBeta(double a, double b, double x) {
   }
   if (x == 0.0) return 0.0;
   if (x == 1.0) return 1.0;
-  const double front = std::exp(LogPrefactor(a, b, x));
-  if (x < (a + 1.0) / (a + b + 2.0)) {
-    return std::clamp(front * BetaContinuedFraction(a, b, x) / a, 0.0, 1.0);
-  }
-  return std::clamp(1.0 - front * BetaContinuedFraction(b, a, 1.0 - x) / b, 0.0, 1.0);
+  return IncompleteBetaInterior(a, b, x, LogPrefactorConstant(a, b));
 }
 
-double BetaQuantile(double a, double b, double p) {
-  CheckShape("BetaQuantile", a, b);
+namespace {
+
+void CheckProbability(const char* where, double p) {
   if (!(p >= 0.0 && p <= 1.0)) {
     std::ostringstream os;
-    os << "BetaQuantile: probability p = " << p << " must be in [0, 1]";
+    os << where << ": probability p = " << p << " must be in [0, 1]";
     throw InputError(os.str());
   }
+}
+
+// The quantile with valid arguments and LogPrefactorConstant(a, b) given.
+double QuantileWithConstant(double a, double b, double p, double constant) {
   if (p == 0.0) return 0.0;
   if (p == 1.0) return 1.0;
   double lo = 0.0, hi = 1.0;
-  // Start at the mean: inside the bracket and close for concentrated shapes.
-  double x = a / (a + b);
-  const double log_beta = std::lgamma(a) + std::lgamma(b) - std::lgamma(a + b);
+  // Start at the approximation when it is inside (0, 1), else at the mean.
+  double x = QuantileGuess(a, b, p);
+  if (!(x > 0.0 && x < 1.0)) x = a / (a + b);
   for (int iteration = 0; iteration < 200; ++iteration) {
-    const double f = RegularizedIncompleteBeta(a, b, x) - p;
+    double front = 0.0;
+    const double f = IncompleteBetaInterior(a, b, x, constant, &front) - p;
     if (f == 0.0) return x;
     if (f < 0.0) {
       lo = x;
     } else {
       hi = x;
     }
-    // Density at x (in logs, so extreme shapes neither overflow nor vanish).
-    const double log_pdf = (a - 1.0) * std::log(x) + (b - 1.0) * std::log1p(-x) - log_beta;
-    const double pdf = std::exp(log_pdf);
-    double next = (pdf > 0.0 && std::isfinite(pdf)) ? x - f / pdf : lo - 1.0;
+    // Density at x, from the CDF's prefactor (no further logarithms).
+    const double pdf = front / (x * (1.0 - x));
+    // Newton with Halley's correction (the density's log-derivative is
+    // (a - 1) / x - (b - 1) / (1 - x)): cubic convergence near the root.
+    double next = lo - 1.0;
+    bool halley = false;
+    if (pdf > 0.0 && std::isfinite(pdf)) {
+      halley = true;
+      const double u = f / pdf;
+      const double curvature = u * ((a - 1.0) / x - (b - 1.0) / (1.0 - x));
+      next = x - u / (1.0 - 0.5 * std::min(1.0, curvature));
+    }
     if (!(next > lo && next < hi)) {
+      halley = false;
       // Bisection; geometric in x (lower tail) or in 1 - x (upper tail)
       // while the bracket spans orders of magnitude, so that the extreme
       // quantiles of tiny shapes are reached.
@@ -143,12 +200,36 @@ double BetaQuantile(double a, double b, double p) {
       if (!(next > lo && next < hi)) return x;  // resolved to one representable step
     }
     const double scale = std::min(next, 1.0 - next);
-    if (std::fabs(next - x) <= 1e-15 * scale || hi - lo <= 1e-15 * std::min(hi, 1.0 - lo)) {
+    // A Halley step of relative size e leaves an error of order e^3: below
+    // 1e-8 the step lands within rounding, one CDF evaluation is saved.
+    const double tolerance = halley ? 1e-8 : 1e-15;
+    if (std::fabs(next - x) <= tolerance * scale || hi - lo <= 1e-15 * std::min(hi, 1.0 - lo)) {
       return next;
     }
     x = next;
   }
   return x;
+}
+
+}  // namespace
+
+double BetaQuantile(double a, double b, double p) {
+  CheckShape("BetaQuantile", a, b);
+  CheckProbability("BetaQuantile", p);
+  return QuantileWithConstant(a, b, p, LogPrefactorConstant(a, b));
+}
+
+BetaInterval BetaCentralInterval(double a, double b, double level) {
+  CheckShape("BetaCentralInterval", a, b);
+  if (!(level > 0.0 && level < 1.0)) {
+    std::ostringstream os;
+    os << "BetaCentralInterval: level = " << level << " must be in (0, 1)";
+    throw InputError(os.str());
+  }
+  const double constant = LogPrefactorConstant(a, b);
+  const double tail = 0.5 * (1.0 - level);
+  return {QuantileWithConstant(a, b, tail, constant),
+          QuantileWithConstant(a, b, 1.0 - tail, constant)};
 }
 
 }  // namespace bcm::cognition

@@ -48,6 +48,13 @@ std::string Str(const T& v) {
   return os.str();
 }
 
+// "Class::Function" or "Class::Function: interval i" for error messages.
+std::string Where(std::string_view name, long index) {
+  std::string out(name);
+  if (index >= 0) out += ": interval " + std::to_string(index);
+  return out;
+}
+
 bool SameInterval(const LmaInterval& a, const LmaInterval& b) {
   if (a.t_end_s != b.t_end_s) return false;
   for (int f = 0; f < kNumLmaFeatures; ++f) {
@@ -292,10 +299,12 @@ void CognitiveMap::Rebase(double t_s) {
   }
 }
 
-void CognitiveMap::CheckTime(double t_s, const std::string& where) const {
-  if (!std::isfinite(t_s)) throw InputError(where + ": t_s = " + Str(t_s) + " must be finite");
+void CognitiveMap::CheckTime(double t_s, std::string_view where_name, long index) const {
+  // The message prefix is built only on failure: no allocation per call.
+  auto where = [&] { return Where(where_name, index); };
+  if (!std::isfinite(t_s)) throw InputError(where() + ": t_s = " + Str(t_s) + " must be finite");
   if (t_s < t_now_s_) {
-    throw InputError(where + ": t_s = " + Str(t_s) + " is before the map's newest time " +
+    throw InputError(where() + ": t_s = " + Str(t_s) + " is before the map's newest time " +
                      Str(t_now_s_) + " (time going backwards)");
   }
 }
@@ -308,45 +317,48 @@ void CognitiveMap::AdvanceTo(double t_s) {
 
 // ---------------------------------------------------------------- validation
 
-void CognitiveMap::ValidateInterval(const PersonInterval& in, const std::string& where) const {
+void CognitiveMap::ValidateInterval(const PersonInterval& in,
+                                    std::string_view where_name,
+                                    long index) const {
+  auto where = [&] { return Where(where_name, index); };
   if (!std::isfinite(in.t_s))
-    throw InputError(where + ": t_s = " + Str(in.t_s) + " must be finite");
+    throw InputError(where() + ": t_s = " + Str(in.t_s) + " must be finite");
   if (!in.p_map_person.allFinite()) {
-    throw InputError(where + ": p_map_person = (" + Str(in.p_map_person.x()) + ", " +
+    throw InputError(where() + ": p_map_person = (" + Str(in.p_map_person.x()) + ", " +
                      Str(in.p_map_person.y()) + ") must be finite");
   }
   const Eigen::Matrix2d& S = in.covariance_m2;
-  if (!S.allFinite()) throw InputError(where + ": covariance_m2 must be finite");
+  if (!S.allFinite()) throw InputError(where() + ": covariance_m2 must be finite");
   const double asym = std::fabs(S(0, 1) - S(1, 0));
   if (asym > 1e-9 * std::max({std::fabs(S(0, 0)), std::fabs(S(1, 1)), 1e-300})) {
-    throw InputError(where + ": covariance_m2 off-diagonals " + Str(S(0, 1)) + " and " +
+    throw InputError(where() + ": covariance_m2 off-diagonals " + Str(S(0, 1)) + " and " +
                      Str(S(1, 0)) + " differ: must be symmetric");
   }
   const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(0, 1);
   if (!(S(0, 0) > 0 && S(1, 1) > 0 && det > 0)) {
-    throw InputError(where + ": covariance_m2 [" + Str(S(0, 0)) + ", " + Str(S(0, 1)) + "; " +
+    throw InputError(where() + ": covariance_m2 [" + Str(S(0, 0)) + ", " + Str(S(0, 1)) + "; " +
                      Str(S(1, 0)) + ", " + Str(S(1, 1)) + "] must be positive definite");
   }
   double sum = 0.0;
   for (int b = 0; b < kNumBodyBehaviors; ++b) {
     const double p = in.body_probabilities[b];
     if (!(p >= 0.0 && p <= 1.0)) {
-      throw InputError(where + ": body_probabilities[" +
+      throw InputError(where() + ": body_probabilities[" +
                        std::string(ToString(static_cast<perception::BodyBehavior>(b))) +
                        "] = " + Str(p) + " must be in [0, 1]");
     }
     sum += p;
   }
   if (!(std::fabs(sum - 1.0) <= options_.probability_tolerance)) {
-    throw InputError(where + ": body_probabilities sum to " + Str(sum) +
+    throw InputError(where() + ": body_probabilities sum to " + Str(sum) +
                      ", must be 1 within probability_tolerance " +
                      Str(options_.probability_tolerance));
   }
   if (!(std::isfinite(in.speed_mps) && in.speed_mps >= 0)) {
-    throw InputError(where + ": speed_mps = " + Str(in.speed_mps) + " must be finite and >= 0");
+    throw InputError(where() + ": speed_mps = " + Str(in.speed_mps) + " must be finite and >= 0");
   }
   if (!(std::isfinite(in.weight) && in.weight > 0)) {
-    throw InputError(where + ": weight = " + Str(in.weight) + " must be finite and > 0");
+    throw InputError(where() + ": weight = " + Str(in.weight) + " must be finite and > 0");
   }
   if (in.hand_features) {
     int present = 0;
@@ -357,23 +369,27 @@ void CognitiveMap::ValidateInterval(const PersonInterval& in, const std::string&
       const std::string name(ToString(static_cast<perception::LmaFeature>(f)));
       if (v->size() != options_.num_samples) {
         throw InputError(
-            where + ": hand feature '" + name + "' has " + std::to_string(v->size()) +
+            where() + ": hand feature '" + name + "' has " + std::to_string(v->size()) +
             " samples, must have num_samples = " + std::to_string(options_.num_samples));
       }
       if (!v->allFinite()) {
-        throw InputError(where + ": hand feature '" + name + "' holds a non-finite value");
+        throw InputError(where() + ": hand feature '" + name + "' holds a non-finite value");
       }
     }
     if (present == 0) {
-      throw InputError(where + ": hand_features is set but holds no feature (leave it empty)");
+      throw InputError(where() + ": hand_features is set but holds no feature (leave it empty)");
     }
   }
 }
 
 // ---------------------------------------------------------------- spreading
 
-CognitiveMap::Spread CognitiveMap::SpreadOf(const PersonInterval& in) const {
-  Spread spread;
+void CognitiveMap::SpreadOf(const PersonInterval& in, Spread* spread_out) const {
+  Spread& spread = *spread_out;
+  spread.inside.clear();
+  spread.outside = 0.0;
+  spread.truncated = 0.0;
+  spread.too_uncertain = false;
   const double k = options_.truncation_sigma;
   const double c = options_.cell_size_m;
   const Eigen::Matrix2d& S = in.covariance_m2;
@@ -387,42 +403,73 @@ CognitiveMap::Spread CognitiveMap::SpreadOf(const PersonInterval& in) const {
   const double candidates = (fx1 - fx0 + 1) * (fy1 - fy0 + 1);
   if (!(candidates <= options_.max_cells_per_interval)) {
     spread.too_uncertain = true;
-    return spread;
+    return;
   }
   const long long ix0 = static_cast<long long>(fx0), ix1 = static_cast<long long>(fx1);
   const long long iy0 = static_cast<long long>(fy0), iy1 = static_cast<long long>(fy1);
   const int ncols = static_cast<int>(ix1 - ix0 + 1), nrows = static_cast<int>(iy1 - iy0 + 1);
-  // Conditional y | x ~ N(my + beta (x - mx), s^2).
-  const double beta = S(0, 1) / S(0, 0);
-  const double s = std::sqrt(std::max(S(1, 1) - S(0, 1) * beta, 1e-300));
-  // Sub-interval width: small enough for the marginal (sx) and for the
-  // conditional mean sweeping across a row boundary (s / |beta|).
-  double piece = sx;
-  if (std::fabs(beta) > 0) piece = std::min(piece, s / std::fabs(beta));
-  piece = std::max(piece, (X1 - X0) / 512.0);
-  std::vector<double> row_bounds(nrows + 1);
+  // Scratch buffers reused across calls (per thread): no allocation once
+  // they have grown to the largest spread seen.
+  thread_local std::vector<double> row_bounds, mass, cdf, col_mass;
+  row_bounds.resize(nrows + 1);
   for (int r = 0; r <= nrows; ++r) {
     row_bounds[r] = std::clamp(options_.origin_y_m + (iy0 + r) * c, Y0, Y1);
   }
-  std::vector<double> mass(static_cast<std::size_t>(ncols) * nrows, 0.0);
-  std::vector<double> cdf(nrows + 1);
-  const double norm_x = 1.0 / (std::sqrt(2.0 * M_PI) * sx);
-  for (int col = 0; col < ncols; ++col) {
-    const double xa = std::max(options_.origin_x_m + (ix0 + col) * c, X0);
-    const double xb = std::min(options_.origin_x_m + (ix0 + col + 1) * c, X1);
-    if (!(xb > xa)) continue;
-    const int pieces = std::max(1, static_cast<int>(std::ceil((xb - xa) / piece)));
-    const double h = (xb - xa) / pieces;
-    for (int q = 0; q < pieces; ++q) {
-      const double mid = xa + (q + 0.5) * h;
-      for (int j = 0; j < 8; ++j) {
-        const double x = mid + 0.5 * h * kGlNodes[j];
-        const double dx = (x - mx) / sx;
-        const double wx = 0.5 * h * kGlWeights[j] * norm_x * std::exp(-0.5 * dx * dx);
-        const double m = my + beta * (x - mx);
-        for (int r = 0; r <= nrows; ++r) cdf[r] = NormalCdf((row_bounds[r] - m) / s);
-        for (int r = 0; r < nrows; ++r) {
-          mass[static_cast<std::size_t>(col) * nrows + r] += wx * (cdf[r + 1] - cdf[r]);
+  mass.assign(static_cast<std::size_t>(ncols) * nrows, 0.0);
+  cdf.resize(nrows + 1);
+  if (S(0, 1) == 0.0) {
+    // Axis-aligned: the Gaussian factorises, each cell's mass is the product
+    // of the exact marginal masses (differences of erf) of its column and row.
+    auto interval_mass = [](double za, double zb) {  // P(za < Z < zb), Z ~ N(0, 1)
+      // On the upper side by the upper tail, so neither side loses digits.
+      if (za > 0) return 0.5 * (std::erfc(za / std::sqrt(2.0)) - std::erfc(zb / std::sqrt(2.0)));
+      return NormalCdf(zb) - NormalCdf(za);
+    };
+    col_mass.resize(ncols);
+    for (int col = 0; col < ncols; ++col) {
+      const double xa = std::max(options_.origin_x_m + (ix0 + col) * c, X0);
+      const double xb = std::min(options_.origin_x_m + (ix0 + col + 1) * c, X1);
+      col_mass[col] = xb > xa ? interval_mass((xa - mx) / sx, (xb - mx) / sx) : 0.0;
+    }
+    for (int r = 0; r < nrows; ++r) {
+      cdf[r] = row_bounds[r + 1] > row_bounds[r]
+                   ? interval_mass((row_bounds[r] - my) / sy, (row_bounds[r + 1] - my) / sy)
+                   : 0.0;
+    }
+    for (int col = 0; col < ncols; ++col) {
+      for (int r = 0; r < nrows; ++r) {
+        mass[static_cast<std::size_t>(col) * nrows + r] = col_mass[col] * cdf[r];
+      }
+    }
+  } else {
+    // Correlated: x by Gauss-Legendre, y | x ~ N(my + beta (x - mx), s^2)
+    // by erf.
+    const double beta = S(0, 1) / S(0, 0);
+    const double s = std::sqrt(std::max(S(1, 1) - S(0, 1) * beta, 1e-300));
+    // Sub-interval width: twice the scale of the marginal (sx) or of the
+    // conditional mean sweeping across a row boundary (s / |beta|),
+    // whichever is smaller; 8 nodes per piece then agree with a fine 2D
+    // reference to 1e-13 per cell (FastSpreadEqualsReferenceIntegration;
+    // 4 x is off by 1e-11).
+    double piece = 2.0 * std::min(sx, s / std::fabs(beta));
+    piece = std::max(piece, (X1 - X0) / 512.0);
+    const double norm_x = 1.0 / (std::sqrt(2.0 * M_PI) * sx);
+    for (int col = 0; col < ncols; ++col) {
+      const double xa = std::max(options_.origin_x_m + (ix0 + col) * c, X0);
+      const double xb = std::min(options_.origin_x_m + (ix0 + col + 1) * c, X1);
+      if (!(xb > xa)) continue;
+      const int pieces = std::max(1, static_cast<int>(std::ceil((xb - xa) / piece)));
+      const double h = (xb - xa) / pieces;
+      double* column = mass.data() + static_cast<std::size_t>(col) * nrows;
+      for (int q = 0; q < pieces; ++q) {
+        const double mid = xa + (q + 0.5) * h;
+        for (int j = 0; j < 8; ++j) {
+          const double x = mid + 0.5 * h * kGlNodes[j];
+          const double dx = (x - mx) / sx;
+          const double wx = 0.5 * h * kGlWeights[j] * norm_x * std::exp(-0.5 * dx * dx);
+          const double m = my + beta * (x - mx);
+          for (int r = 0; r <= nrows; ++r) cdf[r] = NormalCdf((row_bounds[r] - m) / s);
+          for (int r = 0; r < nrows; ++r) column[r] += wx * (cdf[r + 1] - cdf[r]);
         }
       }
     }
@@ -433,19 +480,19 @@ CognitiveMap::Spread CognitiveMap::SpreadOf(const PersonInterval& in) const {
   spread.truncated = std::max(0.0, 1.0 - z);
   double inside = 0.0;
   for (int col = 0; col < ncols; ++col) {
+    const long long ix = ix0 + col;
+    if (ix < 0 || ix >= cells_x_) continue;
     for (int r = 0; r < nrows; ++r) {
+      const long long iy = iy0 + r;
+      if (iy < 0 || iy >= cells_y_) continue;
       const double share = mass[static_cast<std::size_t>(col) * nrows + r] / z;
-      const long long ix = ix0 + col, iy = iy0 + r;
-      if (ix >= 0 && iy >= 0 && ix < cells_x_ && iy < cells_y_) {
-        if (share > 0) {
-          spread.inside.emplace_back(static_cast<int>(iy * cells_x_ + ix), share);
-          inside += share;
-        }
+      if (share > 0) {
+        spread.inside.emplace_back(static_cast<int>(iy * cells_x_ + ix), share);
+        inside += share;
       }
     }
   }
   spread.outside = std::max(0.0, 1.0 - inside);
-  return spread;
 }
 
 void CognitiveMap::Observe(Cell& cell, double t_s) {
@@ -518,48 +565,57 @@ CognitiveMap::RecordSummary CognitiveMap::Record(const std::vector<PersonInterva
   if (batch.empty()) return summary;
   double t_max = -std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < batch.size(); ++i) {
-    const std::string where = "CognitiveMap::Record: interval " + std::to_string(i);
-    ValidateInterval(batch[i], where);
-    CheckTime(batch[i].t_s, where);
+    ValidateInterval(batch[i], "CognitiveMap::Record", static_cast<long>(i));
+    CheckTime(batch[i].t_s, "CognitiveMap::Record", static_cast<long>(i));
     t_max = std::max(t_max, batch[i].t_s);
   }
   // Canonical order: sorted by content, so the order within a batch cannot
   // change any floating-point sum or the prototype clustering.
-  std::vector<std::vector<double>> keys(batch.size());
-  for (std::size_t i = 0; i < batch.size(); ++i) {
-    const PersonInterval& in = batch[i];
-    std::vector<double>& key = keys[i];
-    key = {in.t_s,
-           in.p_map_person.x(),
-           in.p_map_person.y(),
-           in.covariance_m2(0, 0),
-           in.covariance_m2(0, 1),
-           in.covariance_m2(1, 0),
-           in.covariance_m2(1, 1),
-           in.body_probabilities[0],
-           in.body_probabilities[1],
-           in.body_probabilities[2],
-           in.speed_mps,
-           in.weight,
-           in.hand_features ? 1.0 : 0.0};
-    if (in.hand_features) {
-      key.push_back(in.hand_features->t_end_s);
-      for (const auto& v : in.hand_features->values) {
-        key.push_back(v ? 1.0 : 0.0);
-        if (v) key.insert(key.end(), v->data(), v->data() + v->size());
-      }
+  // The key: the fixed fields below, then (only on a tie, which needs equal
+  // fields and hand features on both) the hand series, lexicographically.
+  auto fixed_key = [](const PersonInterval& in) {
+    return std::array<double, 13>{in.t_s,
+                                  in.p_map_person.x(),
+                                  in.p_map_person.y(),
+                                  in.covariance_m2(0, 0),
+                                  in.covariance_m2(0, 1),
+                                  in.covariance_m2(1, 0),
+                                  in.covariance_m2(1, 1),
+                                  in.body_probabilities[0],
+                                  in.body_probabilities[1],
+                                  in.body_probabilities[2],
+                                  in.speed_mps,
+                                  in.weight,
+                                  in.hand_features ? 1.0 : 0.0};
+  };
+  auto hand_key = [](const PersonInterval& in, std::vector<double>* key) {
+    key->clear();
+    if (!in.hand_features) return;
+    key->push_back(in.hand_features->t_end_s);
+    for (const auto& v : in.hand_features->values) {
+      key->push_back(v ? 1.0 : 0.0);
+      if (v) key->insert(key->end(), v->data(), v->data() + v->size());
     }
-  }
-  std::vector<std::size_t> order(batch.size());
+  };
+  thread_local std::vector<std::array<double, 13>> keys;
+  keys.resize(batch.size());
+  for (std::size_t i = 0; i < batch.size(); ++i) keys[i] = fixed_key(batch[i]);
+  thread_local std::vector<std::size_t> order;
+  order.resize(batch.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(), [&keys](std::size_t a, std::size_t b) {
-    return keys[a] < keys[b];
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (keys[a] != keys[b]) return keys[a] < keys[b];
+    thread_local std::vector<double> ka, kb;
+    hand_key(batch[a], &ka);
+    hand_key(batch[b], &kb);
+    return ka < kb;
   });
-  // Spreads are computed before any change: SpreadOf only reads geometry.
-  std::vector<Spread> spreads(batch.size());
+  // Reused across calls (per thread), so the share lists keep their capacity.
+  thread_local std::vector<Spread> spreads;
+  if (spreads.size() < batch.size()) spreads.resize(batch.size());
   for (std::size_t i : order) {
     if (batch[i].speed_mps > options_.pedestrian_speed_mps) continue;
-    spreads[i] = SpreadOf(batch[i]);
+    SpreadOf(batch[i], &spreads[i]);
   }
   Rebase(t_max);
   t_now_s_ = std::max(t_now_s_, t_max);
@@ -727,7 +783,6 @@ CognitiveMap::CellQuery CognitiveMap::Query(const CellIndex& c) const {
   q.first_observed_s = cell.first_observed_s;
   q.last_observed_s = cell.last_observed_s;
   const double ls = LongScale();
-  const double tail = 0.5 * (1.0 - options_.credible_level);
   double a0 = 0.0, person = 0.0;
   for (int b = 0; b < kNumBodyBehaviors; ++b) {
     q.mass[b] = cell.mass[b] * ls;
@@ -737,7 +792,8 @@ CognitiveMap::CellQuery CognitiveMap::Query(const CellIndex& c) const {
   int best = 0;
   for (int b = 0; b < kNumBodyBehaviors; ++b) {
     const double a = options_.dirichlet_prior + q.mass[b];
-    q.behavior[b] = {a / a0, BetaQuantile(a, a0 - a, tail), BetaQuantile(a, a0 - a, 1.0 - tail)};
+    const BetaInterval ci = BetaCentralInterval(a, a0 - a, options_.credible_level);
+    q.behavior[b] = {a / a0, ci.lower, ci.upper};
     if (q.behavior[b].mean > q.behavior[best].mean) best = b;
   }
   q.most_likely = static_cast<perception::BodyBehavior>(best);
@@ -749,7 +805,8 @@ CognitiveMap::CellQuery CognitiveMap::Query(const CellIndex& c) const {
   q.empty_evidence = cell.empty * ls;
   const double oa = options_.occupancy_prior + person;
   const double ob = options_.occupancy_prior + q.empty_evidence;
-  q.occupancy = {oa / (oa + ob), BetaQuantile(oa, ob, tail), BetaQuantile(oa, ob, 1.0 - tail)};
+  const BetaInterval oci = BetaCentralInterval(oa, ob, options_.credible_level);
+  q.occupancy = {oa / (oa + ob), oci.lower, oci.upper};
   auto it = prototypes_.find(Index(c));
   if (it != prototypes_.end()) {
     for (int b = 0; b < kNumBodyBehaviors; ++b) {
@@ -775,7 +832,8 @@ double CognitiveMap::Probability(const CellIndex& c, perception::BodyBehavior be
 CognitiveMap::Normality CognitiveMap::Judge(const PersonInterval& observed) const {
   ValidateInterval(observed, "CognitiveMap::Judge");
   Normality n;
-  const Spread spread = SpreadOf(observed);
+  thread_local Spread spread;
+  SpreadOf(observed, &spread);
   if (spread.too_uncertain || spread.inside.empty()) {
     n.decision = Decision::kUnseen;
     return n;

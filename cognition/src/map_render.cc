@@ -48,7 +48,55 @@ bool MapRenderer::Options::IsValid(std::string* why) const {
   return true;
 }
 
+void OccupancyBackground::Validate() const {
+  if (!(std::isfinite(resolution_m) && resolution_m > 0)) {
+    throw InputError("OccupancyBackground: resolution_m = " + Format(resolution_m, 6) +
+                     " must be finite and > 0");
+  }
+  if (!(std::isfinite(origin_x_m) && std::isfinite(origin_y_m))) {
+    throw InputError("OccupancyBackground: the origin must be finite");
+  }
+  if (width <= 0 || height <= 0 ||
+      occupied.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
+    throw InputError("OccupancyBackground: " + std::to_string(occupied.size()) + " cells for a " +
+                     std::to_string(width) + " x " + std::to_string(height) +
+                     " grid (width and height must be > 0 and match)");
+  }
+}
+
 MapRenderer::MapRenderer() : MapRenderer(Options()) {}
+
+void MapRenderer::SetBackground(const OccupancyBackground& background) {
+  background.Validate();
+  background_ = background;
+}
+
+void MapRenderer::DrawBackground(Image& image, const CognitiveMap& map) const {
+  if (!background_) return;
+  const OccupancyBackground& g = *background_;
+  const CognitiveMap::Options& o = map.options();
+  const double px_per_m = options_.cell_px / o.cell_size_m;
+  const double y_end = kTop + map.cells_y() * options_.cell_px;
+  const double x_max = o.origin_x_m + map.cells_x() * o.cell_size_m;
+  const double y_max = o.origin_y_m + map.cells_y() * o.cell_size_m;
+  constexpr Rgb kWall{60, 60, 60};
+  for (int iy = 0; iy < g.height; ++iy) {
+    for (int ix = 0; ix < g.width; ++ix) {
+      if (!g.occupied[static_cast<std::size_t>(iy) * g.width + ix]) continue;
+      const double x0 = g.origin_x_m + ix * g.resolution_m, y0 = g.origin_y_m + iy * g.resolution_m;
+      const double x1 = x0 + g.resolution_m, y1 = y0 + g.resolution_m;
+      // Only what lies over the map's grid.
+      const double cx0 = std::max(x0, o.origin_x_m), cx1 = std::min(x1, x_max);
+      const double cy0 = std::max(y0, o.origin_y_m), cy1 = std::min(y1, y_max);
+      if (!(cx1 > cx0 && cy1 > cy0)) continue;
+      const int px0 = static_cast<int>(std::floor(kLeft + (cx0 - o.origin_x_m) * px_per_m));
+      const int px1 = static_cast<int>(std::ceil(kLeft + (cx1 - o.origin_x_m) * px_per_m)) - 1;
+      const int py0 = static_cast<int>(std::floor(y_end - (cy1 - o.origin_y_m) * px_per_m));
+      const int py1 = static_cast<int>(std::ceil(y_end - (cy0 - o.origin_y_m) * px_per_m)) - 1;
+      image.FillRect(px0, py0, std::max(px0, px1), std::max(py0, py1), kWall);
+    }
+  }
+}
 
 MapRenderer::MapRenderer(const Options& options) : options_(options) {
   std::string why;
@@ -146,6 +194,7 @@ Image MapRenderer::RenderLayer(const CognitiveMap& map,
       }
     }
   }
+  DrawBackground(image, map);
   image.DrawRect(kLeft - 1, kTop - 1, kLeft + map.cells_x() * c, kTop + map.cells_y() * c, kBlack);
   ColourBar(image, map, max_value, "s");
   return image;
@@ -174,6 +223,7 @@ Image MapRenderer::RenderNormality(const CognitiveMap& map, perception::BodyBeha
       }
     }
   }
+  DrawBackground(image, map);
   image.DrawRect(kLeft - 1, kTop - 1, kLeft + map.cells_x() * c, kTop + map.cells_y() * c, kBlack);
   ColourBar(image, map, 1.0, "score");
   return image;

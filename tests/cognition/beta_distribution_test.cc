@@ -1,6 +1,7 @@
 #include "bcm/cognition/beta_distribution.h"
 
 #include <cmath>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -70,6 +71,48 @@ TEST(BetaDistribution, QuantileInvertsTheCdf) {
   EXPECT_NEAR(BetaQuantile(2.0, 3.0, 0.5248), 0.4, 1e-12);
   EXPECT_EQ(BetaQuantile(2.0, 3.0, 0.0), 0.0);
   EXPECT_EQ(BetaQuantile(2.0, 3.0, 1.0), 1.0);
+}
+
+// Reference quantile: plain bisection on the CDF (no guess, no Newton).
+double BisectionQuantile(double a, double b, double p) {
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-17; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (RegularizedIncompleteBeta(a, b, mid) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+TEST(BetaDistribution, FastQuantileEqualsBisectionReference) {
+  // The first guess, Halley steps and early stop must not change the
+  // quantile beyond what the CDF itself resolves.
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> log_shape(std::log(0.5), std::log(3000.0));
+  std::uniform_real_distribution<double> prob(0.01, 0.99);
+  for (int i = 0; i < 300; ++i) {
+    const double a = std::exp(log_shape(rng)), b = std::exp(log_shape(rng)), p = prob(rng);
+    const double x = BetaQuantile(a, b, p);
+    const double ref = BisectionQuantile(a, b, p);
+    // Both within the CDF's own rounding (about 1e-14 for shapes of 1e3).
+    EXPECT_NEAR(RegularizedIncompleteBeta(a, b, x), p, 1e-12) << a << " " << b << " " << p;
+    EXPECT_NEAR(x, ref, 1e-12 * std::max(ref, 1e-3)) << a << " " << b << " " << p;
+  }
+}
+
+TEST(BetaDistribution, CentralIntervalEqualsTwoQuantiles) {
+  for (double a : {0.3, 1.0, 6.5, 250.0}) {
+    for (double b : {0.5, 2.0, 19.0, 4000.0}) {
+      for (double level : {0.5, 0.9, 0.95}) {
+        const BetaInterval ci = BetaCentralInterval(a, b, level);
+        const double tail = 0.5 * (1.0 - level);
+        EXPECT_EQ(ci.lower, BetaQuantile(a, b, tail));
+        EXPECT_EQ(ci.upper, BetaQuantile(a, b, 1.0 - tail));
+        EXPECT_LT(ci.lower, ci.upper);
+      }
+    }
+  }
+  EXPECT_THROW(BetaCentralInterval(1.0, 1.0, 1.0), InputError);
+  EXPECT_THROW(BetaCentralInterval(0.0, 1.0, 0.9), InputError);
 }
 
 TEST(BetaDistribution, RejectsBadArguments) {

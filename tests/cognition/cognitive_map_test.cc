@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <random>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "bcm/core/error.h"
@@ -149,6 +151,95 @@ TEST(CognitiveMap, GaussianSpreadMatchesTheAnalyticCellMass) {
   const double p = (phi(std::min(0.3 / sigma, k)) - phi(0.0)) / z1;
   EXPECT_NEAR(map.Query({10, 10}).mass[0], p * p, 1e-10);  // cell [3.0, 3.3]^2
   EXPECT_NEAR(map.Query({9, 9}).mass[0], p * p, 1e-10);    // cell [2.7, 3.0]^2
+}
+
+// Reference cell masses: each candidate cell's square (clipped to the
+// truncation box) integrated on its own by a fine 2D Gauss-Legendre rule
+// (8 x 8 sub-squares of 8 x 8 nodes) of the full bivariate density, then
+// renormalised over the box: independent of the separable and conditional
+// paths of the map.
+// Cell (ix, iy) -> share of the interval's weight, for every candidate cell.
+std::map<std::pair<int, int>, double> ReferenceCellMasses(const PersonInterval& in,
+                                                          const CognitiveMap& map) {
+  static const double kNodes[8] = {-0.9602898564975363,
+                                   -0.7966664774136267,
+                                   -0.5255324099163290,
+                                   -0.1834346424956498,
+                                   0.1834346424956498,
+                                   0.5255324099163290,
+                                   0.7966664774136267,
+                                   0.9602898564975363};
+  static const double kWeights[8] = {0.1012285362903763,
+                                     0.2223810344533745,
+                                     0.3137066458778873,
+                                     0.3626837833783620,
+                                     0.3626837833783620,
+                                     0.3137066458778873,
+                                     0.2223810344533745,
+                                     0.1012285362903763};
+  const double k = map.options().truncation_sigma, c = map.options().cell_size_m;
+  const Eigen::Matrix2d& S = in.covariance_m2;
+  const Eigen::Matrix2d info = S.inverse();
+  const double norm = 1.0 / (2.0 * M_PI * std::sqrt(S.determinant()));
+  const Eigen::Vector2d mu = in.p_map_person;
+  const double X0 = mu.x() - k * std::sqrt(S(0, 0)), X1 = mu.x() + k * std::sqrt(S(0, 0));
+  const double Y0 = mu.y() - k * std::sqrt(S(1, 1)), Y1 = mu.y() + k * std::sqrt(S(1, 1));
+  auto integrate = [&](double xa, double xb, double ya, double yb) {
+    xa = std::max(xa, X0), xb = std::min(xb, X1), ya = std::max(ya, Y0), yb = std::min(yb, Y1);
+    if (!(xb > xa && yb > ya)) return 0.0;
+    constexpr int kSub = 8;
+    const double hx = (xb - xa) / kSub, hy = (yb - ya) / kSub;
+    double sum = 0.0;
+    for (int i = 0; i < kSub; ++i) {
+      for (int j = 0; j < kSub; ++j) {
+        for (int a = 0; a < 8; ++a) {
+          for (int b = 0; b < 8; ++b) {
+            const Eigen::Vector2d d(xa + (i + 0.5 + 0.5 * kNodes[a]) * hx - mu.x(),
+                                    ya + (j + 0.5 + 0.5 * kNodes[b]) * hy - mu.y());
+            sum += 0.25 * hx * hy * kWeights[a] * kWeights[b] * norm *
+                   std::exp(-0.5 * d.dot(info * d));
+          }
+        }
+      }
+    }
+    return sum;
+  };
+  // Each cell meeting the box, by the same rule; Z is their sum.
+  std::map<std::pair<int, int>, double> masses;
+  double z = 0.0;
+  for (int ix = static_cast<int>(std::floor(X0 / c)); ix * c < X1; ++ix) {
+    for (int iy = static_cast<int>(std::floor(Y0 / c)); iy * c < Y1; ++iy) {
+      const double m = integrate(ix * c, (ix + 1) * c, iy * c, (iy + 1) * c);
+      masses[{ix, iy}] = m;
+      z += m;
+    }
+  }
+  for (auto& [cell, m] : masses) m /= z;
+  return masses;
+}
+
+TEST(CognitiveMap, FastSpreadEqualsReferenceIntegration) {
+  // Random means (some across the border), sizes and correlations (zero for
+  // half of them: the separable path; the others: the conditional path).
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> pos(-0.2, 7.2), sig(0.04, 0.35), rho(-0.8, 0.8);
+  for (int i = 0; i < 12; ++i) {
+    PersonInterval in = At(1.0, pos(rng), pos(rng), 0.1, kStand);
+    const double sx = sig(rng), sy = sig(rng), r = i % 2 == 0 ? 0.0 : rho(rng);
+    in.covariance_m2 << sx * sx, r * sx * sy, r * sx * sy, sy * sy;
+    CognitiveMap map;
+    ASSERT_EQ(map.Record({in}).intervals, 1u);
+    const auto reference = ReferenceCellMasses(in, map);
+    double inside = 0.0;
+    for (const auto& [cell, m] : reference) {
+      const CellIndex c{cell.first, cell.second};
+      if (!map.Contains(c)) continue;
+      inside += m;
+      EXPECT_NEAR(map.Query(c).mass[0], m, 1e-12)
+          << "interval " << i << " rho " << r << " cell " << c.ix << ", " << c.iy;
+    }
+    EXPECT_NEAR(TotalMass(map), inside, 1e-11);  // and nothing beyond the candidates
+  }
 }
 
 TEST(CognitiveMap, PosteriorsAreProbabilitiesSummingToOne) {

@@ -109,5 +109,40 @@ TEST(MapRenderer, WritesAllFiguresAsPng) {
   if (const char* keep = std::getenv("BCM_RENDER_DIR")) (void)renderer.WriteAll(map, keep);
 }
 
+TEST(MapRenderer, OccupancyBackgroundDrawsOccupiedCellsOverTheLayers) {
+  const CognitiveMap map = Small();
+  // A 0.1 m occupancy grid over the map with one occupied cell at
+  // [1.6, 1.7] x [5.5, 5.6], inside the map cell (5, 18) of the bench layer.
+  OccupancyBackground g;
+  g.resolution_m = 0.1;
+  g.width = 70;
+  g.height = 70;
+  g.occupied.assign(70 * 70, false);
+  g.occupied[55 * 70 + 16] = true;
+  MapRenderer plain, with_walls;
+  with_walls.SetBackground(g);
+  const Image a = plain.RenderLayer(map, BodyBehavior::kSit);
+  const Image b = with_walls.RenderLayer(map, BodyBehavior::kSit);
+  // Its centre (1.65, 5.55) in pixels: 20 px per 0.3 m cell, the grid's
+  // top-left corner at (56, 28), y down.
+  const double px_per_m = 20 / 0.3;
+  const int x = static_cast<int>(56 + 1.65 * px_per_m);
+  const int y = static_cast<int>(28 + (map.cells_y() * 0.3 - 5.55) * px_per_m);
+  EXPECT_EQ(b.At(x, y), (Rgb{60, 60, 60}));
+  EXPECT_NE(a.At(x, y), b.At(x, y));
+  // Elsewhere the two images agree.
+  const Eigen::Vector2i far = Inside(plain, map, {20, 2});
+  EXPECT_EQ(a.At(far.x(), far.y()), b.At(far.x(), far.y()));
+
+  OccupancyBackground bad = g;
+  bad.occupied.pop_back();
+  EXPECT_THROW(with_walls.SetBackground(bad), InputError);
+  bad = g;
+  bad.resolution_m = 0.0;
+  EXPECT_THROW(with_walls.SetBackground(bad), InputError);
+  // The rejected backgrounds left the accepted one in place.
+  EXPECT_EQ(with_walls.RenderLayer(map, BodyBehavior::kSit), b);
+}
+
 }  // namespace
 }  // namespace bcm::cognition

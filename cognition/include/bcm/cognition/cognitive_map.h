@@ -28,9 +28,10 @@
 // mu with covariance S is spread over the cells by the Gaussian N(mu, S):
 // the candidate cells are those meeting the box mu +- k sqrt(diag S) (k =
 // truncation_sigma); each gets the Gaussian's exact mass over its square
-// (x by 8-point Gauss-Legendre, y|x by erf: the conditional of a 2D Gaussian
-// is Gaussian), and the masses are divided by their sum Z over the candidate
-// cells, so each interval spreads exactly w (renormalisation over the
+// (axis-aligned S: the product of the erf differences of its column and
+// row; otherwise x by 8-point Gauss-Legendre, y|x by erf: the conditional
+// of a 2D Gaussian is Gaussian), and the masses are divided by their sum Z
+// over the candidate cells, so each interval spreads exactly w (renormalisation over the
 // truncation: the mass 1 - Z beyond the box is counted in
 // RecordSummary::truncated_mass, in units of w). Candidate cells outside the
 // grid keep their share out of the map (counted as mass_outside_grid, never
@@ -95,9 +96,13 @@
 // Memory: 10 doubles + 1 counter (88 bytes) per cell, plus per hand
 // prototype 22 series of num_samples doubles, 22 weights and a weight (about
 // 2 kB with the heap overhead), stored only in cells where hands were recorded.
-// Cost (one core, RelWithDebInfo, sigma 0.1 m): about 60 000 intervals/s
-// recorded without hand features; Probability a few ns; Query (with its 8
-// Beta quantiles) about 100 us; Judge about 45 us.
+// Cost (one core, Release, tests/benchmarks/cognitive_map_benchmark,
+// docs/cognitive-map.md): recording without hand features, sigma 10 cm,
+// about 2.6 million intervals/s for axis-aligned covariances (cell masses
+// as products of erf differences) and 250 000 - 340 000/s for correlated
+// ones (x by Gauss-Legendre, y | x by erf); no allocation per call once the
+// per-thread scratch buffers have grown. Probability about 6 ns; Query
+// (4 credible intervals) about 5.6 us; Judge about 9 us.
 //
 // File format (version 1, binary, little-endian): "BCMCMAP1" magic, u32
 // version, u64 payload size, payload, u32 CRC32 (zlib) of the payload.
@@ -362,8 +367,9 @@ class CognitiveMap {
 
   friend class CognitiveMapCodec;
 
-  void ValidateInterval(const PersonInterval& in, const std::string& where) const;
-  void CheckTime(double t_s, const std::string& where) const;
+  // `where` names the function; index >= 0 adds "interval <index>".
+  void ValidateInterval(const PersonInterval& in, std::string_view where, long index = -1) const;
+  void CheckTime(double t_s, std::string_view where, long index = -1) const;
   void Rebase(double t_s);
   double LongScale() const;    // stored long-term value * this = evidence now
   double RecentScale() const;  // stored recent value * this = evidence now
@@ -376,7 +382,8 @@ class CognitiveMap {
     double truncated = 0.0;                      // 1 - Z
     bool too_uncertain = false;
   };
-  Spread SpreadOf(const PersonInterval& in) const;
+  // Fills *spread (its list reused, so no allocation once it has grown).
+  void SpreadOf(const PersonInterval& in, Spread* spread) const;
   void Observe(Cell& cell, double t_s);
   double PrototypeSimilarity(const Prototype& p, const perception::LmaInterval& x) const;
   // Adds a prototype-weighted observation; returns true if merged.

@@ -5,7 +5,8 @@
 // normality map per behavior (the Judge score of a person doing that
 // behavior at the cell centre). Never-seen cells are light grey; cells seen
 // with nobody there are the bottom of the colour scale, so "never seen"
-// and "seen, nobody does this here" differ on the figure too.
+// and "seen, nobody does this here" differ on the figure too. An occupancy
+// map (SetBackground) adds the walls and objects in dark grey.
 //
 // Pipeline: CognitiveMap (cognitive_map.h) -> here -> bcm::Image -> PNG
 // (bcm map render, reports, debugging).
@@ -24,6 +25,22 @@
 #include "bcm/core/image.h"
 
 namespace bcm::cognition {
+
+// An occupancy map drawn under the heat maps (as the ROS map_server files
+// `bcm slam` writes): its occupied cells are drawn dark over the layers, so
+// the walls and objects show where the behaviors happen.
+struct OccupancyBackground {
+  double origin_x_m = 0.0;  // map frame position of cell (0, 0)'s lower-left corner
+  double origin_y_m = 0.0;
+  double resolution_m = 0.05;  // > 0
+  int width = 0;               // cells along x
+  int height = 0;              // cells along y
+  // Row-major from the lowest y row (the map frame, not the image's rows):
+  // true = occupied.
+  std::vector<bool> occupied;
+  // InputError unless sizes match and the resolution is finite and > 0.
+  void Validate() const;
+};
 
 class MapRenderer {
  public:
@@ -47,6 +64,10 @@ class MapRenderer {
   // paths. IoError if a file cannot be written.
   std::vector<std::string> WriteAll(const CognitiveMap& map, const std::string& directory) const;
 
+  // Draws `background`'s occupied cells on every later image (Validate()d:
+  // InputError). Without one, the layers alone are drawn.
+  void SetBackground(const OccupancyBackground& background);
+
   // Pixel of the top-left corner of a cell in the rendered images.
   Eigen::Vector2i CellCorner(const CognitiveMap& map, const CellIndex& cell) const;
 
@@ -59,7 +80,10 @@ class MapRenderer {
                  double max_value,
                  const std::string& unit) const;
 
+  void DrawBackground(Image& image, const CognitiveMap& map) const;
+
   Options options_;
+  std::optional<OccupancyBackground> background_;
 };
 
 }  // namespace bcm::cognition
