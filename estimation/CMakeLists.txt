@@ -17,6 +17,7 @@ bcm_add_module(NAME estimation
     src/relations_reader.cc
     src/scan_matcher.cc
     src/slam_evaluation.cc
+    src/slammot.cc
     src/slammot_smoother.cc
     src/trajectory_io.cc
     src/track_csv.cc

@@ -37,7 +37,12 @@ void AddSlamCommand(CLI::App& app, CommandAction* action);
 // subcommand made by AddSlamCommand, so it must be called after it.
 void AddMotCommand(CLI::App& app, CommandAction* action);
 
+// `bcm smooth` (tools/smooth_command.cc).
+void AddSmoothCommand(CLI::App& app, CommandAction* action);
+
 // `bcm map render | query | eval` (tools/map_command.cc).
 void AddMapCommand(CLI::App& app, CommandAction* action);
+
 }  // namespace bcm::tools
+
 #endif  // BCM_TOOLS_COMMAND_H_

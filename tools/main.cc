@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   bcm::tools::AddBodyCommand(app, &action);
   bcm::tools::AddSlamCommand(app, &action);
   bcm::tools::AddMotCommand(app, &action);  // after AddSlamCommand: adds to `eval`
+  bcm::tools::AddSmoothCommand(app, &action);
   bcm::tools::AddMapCommand(app, &action);
   try {
     app.parse(argc, argv);

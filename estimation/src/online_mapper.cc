@@ -1,5 +1,6 @@
 #include "bcm/estimation/online_mapper.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -20,6 +21,8 @@ bool OnlineMapper::Options::IsValid(std::string* why) const {
     out << "voxel_m " << voxel_m << " must be finite and > 0";
   } else if (min_hits < 1) {
     out << "min_hits " << min_hits << " must be >= 1";
+  } else if (!(min_static_span_s >= 0.0) || !std::isfinite(min_static_span_s)) {
+    out << "min_static_span_s " << min_static_span_s << " must be finite and >= 0";
   } else if (!(static_distance_m > 0.0) || !std::isfinite(static_distance_m)) {
     out << "static_distance_m " << static_distance_m << " must be finite and > 0";
   } else if (!(min_match_score >= 0.0 && min_match_score <= 1.0)) {
@@ -28,6 +31,8 @@ bool OnlineMapper::Options::IsValid(std::string* why) const {
     out << "min_match_sigma_m " << min_match_sigma_m << " must be finite and > 0";
   } else if (!(min_match_sigma_rad > 0.0) || !std::isfinite(min_match_sigma_rad)) {
     out << "min_match_sigma_rad " << min_match_sigma_rad << " must be finite and > 0";
+  } else if (!(clear_margin_m >= 0.0) || !std::isfinite(clear_margin_m)) {
+    out << "clear_margin_m " << clear_margin_m << " must be finite and >= 0";
   } else if (max_voxels < 1) {
     out << "max_voxels must be >= 1";
   } else {
@@ -41,7 +46,8 @@ std::string OnlineMapper::Summary::BriefReport() const {
   std::ostringstream out;
   out << "OnlineMapper: " << scans_localized << " scans localised (" << matched << " matched, "
       << match_failed << " not), " << scans_inserted << " inserted, " << beams_excluded
-      << " beams excluded as people, " << static_voxels << " static of " << voxels << " voxels";
+      << " beams excluded as people, " << static_voxels << " static of " << voxels << " voxels, "
+      << voxels_cleared << " cleared by free space";
   if (voxels_refused > 0) out << ", " << voxels_refused << " voxels refused (max_voxels)";
   return out.str();
 }
@@ -69,7 +75,7 @@ double OnlineMapper::DistanceToStatic(const Eigen::Vector2d& p_map, double max_d
   for (std::int64_t iy = cy - reach; iy <= cy + reach; ++iy) {
     for (std::int64_t ix = cx - reach; ix <= cx + reach; ++ix) {
       const auto it = voxels_.find(Key(ix, iy));
-      if (it == voxels_.end() || it->second.hits < options_.min_hits) continue;
+      if (it == voxels_.end() || !it->second.is_static) continue;
       const Eigen::Vector2d c = it->second.sum / it->second.points;
       const double d2 = (c - p_map).squaredNorm();
       if (d2 <= best2) {
@@ -204,6 +210,44 @@ void OnlineMapper::Insert(const LaserScan& scan,
   const std::uint32_t index = ++scans_inserted_;
   ++summary_.scans_inserted;
   const Pose2 T_map_laser = T_map_base * T_base_laser;
+  // Free space first: voxels a beam passes through (up to clear_margin_m
+  // before its end) lose a hit, and go when they have none: people who
+  // walked there, or stood and left, do not stay in the map.
+  if (options_.clear_free_space) {
+    const double step = options_.voxel_m;
+    for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
+      const double r = scan.IsReturn(i) ? scan.ranges_m[i] : scan.range_max_m;
+      const double end = std::min(r, options_.filter.max_range_m) - options_.clear_margin_m;
+      if (end <= options_.filter.min_range_m) continue;
+      const double a = scan.BeamAngle(i);
+      const Eigen::Vector2d o = T_map_laser.translation();
+      const Eigen::Vector2d d = T_map_laser.rotation() * Eigen::Vector2d(std::cos(a), std::sin(a));
+      std::int64_t last_key = std::numeric_limits<std::int64_t>::min();
+      for (double s = options_.filter.min_range_m; s < end; s += step) {
+        const std::int64_t key = KeyOf(o + s * d);
+        if (key == last_key) continue;
+        last_key = key;
+        const auto it = voxels_.find(key);
+        if (it == voxels_.end() || it->second.last_miss_scan == index) continue;
+        it->second.last_miss_scan = index;
+        if (--it->second.hits > 0) continue;
+        if (it->second.is_static) {
+          const Eigen::Vector2d c = it->second.sum / it->second.points;
+          auto& tile = tiles_[Key(static_cast<std::int64_t>(std::floor(c.x() / tile_m_)),
+                                  static_cast<std::int64_t>(std::floor(c.y() / tile_m_)))];
+          const auto t = std::find(tile.begin(), tile.end(), key);
+          if (t != tile.end()) {
+            *t = tile.back();
+            tile.pop_back();
+          }
+          --summary_.static_voxels;
+        }
+        voxels_.erase(it);
+        --summary_.voxels;
+        ++summary_.voxels_cleared;
+      }
+    }
+  }
   for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
     if (!scan.IsReturn(i)) continue;
     const double r = scan.ranges_m[i];
@@ -228,16 +272,28 @@ void OnlineMapper::Insert(const LaserScan& scan,
     voxel.sum += p;
     ++voxel.points;
     if (voxel.last_scan != index) {
+      if (voxel.hits == 0) voxel.first_t = scan.t;
       voxel.last_scan = index;
       ++voxel.hits;
-      if (voxel.hits == options_.min_hits) {
-        const Eigen::Vector2d c = voxel.sum / voxel.points;
-        const auto tx = static_cast<std::int64_t>(std::floor(c.x() / tile_m_));
-        const auto ty = static_cast<std::int64_t>(std::floor(c.y() / tile_m_));
-        tiles_[Key(tx, ty)].push_back(key);
-        ++summary_.static_voxels;
-      }
+      if (voxel.hits == options_.min_hits && !voxel.is_static) pending_.emplace(voxel.first_t, key);
     }
+  }
+  // Voxels with min_hits hits become static once min_static_span_s has
+  // passed since their first hit.
+  while (!pending_.empty() && scan.t - pending_.begin()->first >= options_.min_static_span_s) {
+    const std::int64_t key = pending_.begin()->second;
+    pending_.erase(pending_.begin());
+    const auto it = voxels_.find(key);
+    if (it == voxels_.end() || it->second.is_static || it->second.hits < options_.min_hits) {
+      continue;  // cleared meanwhile (it is pending again when hit enough)
+    }
+    Voxel& voxel = it->second;
+    voxel.is_static = true;
+    const Eigen::Vector2d c = voxel.sum / voxel.points;
+    const auto tx = static_cast<std::int64_t>(std::floor(c.x() / tile_m_));
+    const auto ty = static_cast<std::int64_t>(std::floor(c.y() / tile_m_));
+    tiles_[Key(tx, ty)].push_back(key);
+    ++summary_.static_voxels;
   }
 }
 

@@ -17,6 +17,8 @@ std::string_view ToString(DetectionSource source) {
       return "torso";
     case DetectionSource::kCamera:
       return "camera";
+    case DetectionSource::kDynamic:
+      return "dynamic";
   }
   return "unknown";
 }

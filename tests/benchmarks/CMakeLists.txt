@@ -14,21 +14,27 @@ bcm_set_warnings(hand_benchmark)
 add_executable(body_benchmark body_benchmark.cc)
 target_link_libraries(body_benchmark PRIVATE bcm::perception bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(body_benchmark)
+
 add_executable(cognitive_map_benchmark cognitive_map_benchmark.cc)
 target_link_libraries(cognitive_map_benchmark PRIVATE bcm::cognition benchmark::benchmark_main)
 bcm_set_warnings(cognitive_map_benchmark)
+
 add_executable(body_training_benchmark body_training_benchmark.cc)
 target_link_libraries(body_training_benchmark PRIVATE bcm::simulation benchmark::benchmark_main)
 bcm_set_warnings(body_training_benchmark)
+
 add_executable(slammot_smoother_benchmark slammot_smoother_benchmark.cc)
 target_link_libraries(slammot_smoother_benchmark PRIVATE bcm::estimation benchmark::benchmark_main)
 bcm_set_warnings(slammot_smoother_benchmark)
+
 add_executable(kalman_tracker_benchmark kalman_tracker_benchmark.cc)
 target_link_libraries(kalman_tracker_benchmark PRIVATE bcm::estimation benchmark::benchmark_main)
 bcm_set_warnings(kalman_tracker_benchmark)
+
 add_executable(people_detector_benchmark people_detector_benchmark.cc)
 target_link_libraries(people_detector_benchmark PRIVATE bcm::estimation bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(people_detector_benchmark)
+
 add_executable(policy_benchmark policy_benchmark.cc)
 target_link_libraries(policy_benchmark PRIVATE bcm::policy benchmark::benchmark_main)
 bcm_set_warnings(policy_benchmark)

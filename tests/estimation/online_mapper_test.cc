@@ -75,9 +75,16 @@ LaserScan Cast(const Pose2& T_map_laser, const std::vector<Circle>& people = {})
 
 const Pose2 kBaseLaser(0.2, 0.0, 0.0);
 
+// Static after min_hits scans at any times (the test scans are all at t = 0).
+OnlineMapper::Options NoSpan() {
+  OnlineMapper::Options o;
+  o.min_static_span_s = 0.0;
+  return o;
+}
+
 // The map of 12 scans along a path from 2, 2 towards 3, 2.5.
 OnlineMapper Mapped() {
-  OnlineMapper mapper;
+  OnlineMapper mapper(NoSpan());
   for (int k = 0; k < 12; ++k) {
     const Pose2 T(2.0 + 0.08 * k, 2.0 + 0.04 * k, 0.3 + 0.01 * k);
     mapper.Insert(Cast(T * kBaseLaser), kBaseLaser, T);
@@ -86,8 +93,7 @@ OnlineMapper Mapped() {
 }
 
 TEST(OnlineMapperTest, LocalizesFromAPerturbedPrediction) {
-  const OnlineMapper mapper =
-      Mapped();
+  const OnlineMapper mapper = Mapped();
   ASSERT_GT(mapper.summary().static_voxels, 100u);
   const Pose2 truth(2.6, 2.25, 0.42);
   const Pose2 predicted(2.75, 2.15, 0.35);
@@ -135,7 +141,7 @@ TEST(OnlineMapperTest, PeopleBeamsAreDynamicAndExcludedBeamsStayOut) {
 }
 
 TEST(OnlineMapperTest, TransientReturnsNeedMinHits) {
-  OnlineMapper::Options options;
+  OnlineMapper::Options options = NoSpan();
   options.min_hits = 3;
   OnlineMapper mapper(options);
   const Pose2 T(2, 2, 0);
@@ -148,6 +154,30 @@ TEST(OnlineMapperTest, TransientReturnsNeedMinHits) {
   mapper.Insert(Cast(T * kBaseLaser), kBaseLaser, T);
   EXPECT_FALSE(mapper.empty());
   EXPECT_EQ(mapper.StaticPoints().size(), mapper.summary().static_voxels);
+}
+
+TEST(OnlineMapperTest, StaticNeedsHitsSpanningMinStaticSpan) {
+  OnlineMapper::Options options;
+  options.min_hits = 3;
+  options.min_static_span_s = 2.0;
+  OnlineMapper mapper(options);
+  const Pose2 T(2, 2, 0);
+  LaserScan scan = Cast(T * kBaseLaser);
+  // Five scans within 0.5 s (a foot planted during a step): not static.
+  for (int k = 0; k < 5; ++k) {
+    scan.t = 0.1 * k;
+    mapper.Insert(scan, kBaseLaser, T);
+  }
+  EXPECT_TRUE(mapper.empty());
+  scan.t = 1.9;
+  mapper.Insert(scan, kBaseLaser, T);
+  EXPECT_TRUE(mapper.empty());
+  scan.t = 2.0;
+  mapper.Insert(scan, kBaseLaser, T);
+  EXPECT_FALSE(mapper.empty());
+  OnlineMapper::Options bad;
+  bad.min_static_span_s = -1.0;
+  EXPECT_THROW(OnlineMapper{bad}, std::invalid_argument);
 }
 
 TEST(OnlineMapperTest, BadInputThrowsAndLeavesTheMapUnchanged) {
@@ -167,7 +197,7 @@ TEST(OnlineMapperTest, BadInputThrowsAndLeavesTheMapUnchanged) {
 }
 
 TEST(OnlineMapperTest, VoxelBoundIsCounted) {
-  OnlineMapper::Options options;
+  OnlineMapper::Options options = NoSpan();
   options.max_voxels = 50;
   OnlineMapper mapper(options);
   mapper.Insert(Cast(Pose2(2.2, 2, 0)), kBaseLaser, Pose2(2, 2, 0));

@@ -5,6 +5,8 @@ bcm_add_test(integration hand_msr SOURCES hand_msr_test.cc DEPS bcm::perception)
 bcm_add_test(integration slam_intel SOURCES slam_intel_test.cc DEPS bcm::estimation)
 # PeopleDetector on the real leg_tracker scans: leg recall / precision (docs/people-detection.md).
 bcm_add_test(integration people_detector_leg_tracker SOURCES people_detector_leg_tracker_test.cc DEPS bcm::estimation)
+# SLAMMOT end to end on the simulated exhibition (slammot.h, docs/slammot.md).
+bcm_add_test(integration slammot SOURCES slammot_test.cc DEPS bcm::estimation bcm::simulation)
 if(TARGET bcm_tool)
   # `bcm slam` / `bcm eval slam` on the head of the Intel log.
   bcm_add_test(integration slam_cli SOURCES slam_cli_test.cc DEPS nlohmann_json::nlohmann_json)

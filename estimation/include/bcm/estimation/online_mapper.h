@@ -20,6 +20,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -39,15 +40,21 @@ class OnlineMapper {
     // Matching from a prediction one scan old: a narrow window.
     ScanMatcher::Options matcher = [] {
       ScanMatcher::Options m;
-      m.search_window_m = 0.3;
-      m.search_window_rad = 0.15;
-      m.angular_step_rad = 0.005;
+      m.resolution_m = 0.1;
+      m.sigma_m = 0.1;
+      m.search_window_m = 0.1;
+      m.search_window_rad = 0.05;
+      m.angular_step_rad = 0.01;
       return m;
     }();
     // Voxel edge of the static map (m). > 0.
     double voxel_m = 0.05;
-    // Scans that must hit a voxel before it is static. >= 1.
-    int min_hits = 3;
+    // A voxel is static once min_hits scans have hit it and
+    // min_static_span_s (s) has passed since the first: a walking person's
+    // foot stands still for about half a second per step, structure stays
+    // (and structure seen at a grazing angle is hit by few scans). >= 1; >= 0.
+    int min_hits = 2;
+    double min_static_span_s = 1.0;
     // A return within this distance of a static voxel is static (m). > 0.
     double static_distance_m = 0.12;
     // Mean field score to accept a match (in [0, 1]).
@@ -56,6 +63,11 @@ class OnlineMapper {
     // matcher's Laplace covariance is optimistic. > 0.
     double min_match_sigma_m = 0.02;
     double min_match_sigma_rad = 0.005;
+    // Free-space clearing: a voxel a beam passes through, farther than
+    // clear_margin_m (m, >= 0) before the beam's end, loses a hit and is
+    // removed at none.
+    bool clear_free_space = true;
+    double clear_margin_m = 0.15;
     // Static-map size bound; beyond it new voxels are refused (counted). >= 1.
     std::size_t max_voxels = 4'000'000;
     bool IsValid(std::string* why) const;
@@ -70,6 +82,7 @@ class OnlineMapper {
     std::size_t voxels = 0;          // all voxels hit at least once
     std::size_t static_voxels = 0;   // hit by at least min_hits scans
     std::size_t voxels_refused = 0;  // beyond max_voxels
+    std::size_t voxels_cleared = 0;  // removed by free space
     std::string BriefReport() const;
   };
 
@@ -121,8 +134,11 @@ class OnlineMapper {
   struct Voxel {
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();  // of the points inserted
     int points = 0;
-    int hits = 0;                 // scans that hit it
-    std::uint32_t last_scan = 0;  // 1-based index of the last scan that hit it
+    int hits = 0;                      // scans that hit it
+    std::uint32_t last_scan = 0;       // 1-based index of the last scan that hit it
+    double first_t = 0.0;              // time of the first scan that hit it
+    std::uint32_t last_miss_scan = 0;  // the last scan whose beam passed through it
+    bool is_static = false;
   };
   static std::int64_t Key(std::int64_t ix, std::int64_t iy) {
     return (ix << 32) ^ (iy & 0xffffffff);
@@ -135,6 +151,7 @@ class OnlineMapper {
   // Static voxel centres bucketed in tiles of tile_m_ for range queries.
   double tile_m_ = 2.0;
   std::unordered_map<std::int64_t, std::vector<std::int64_t>> tiles_;
+  std::multimap<double, std::int64_t> pending_;  // first_t -> voxel with min_hits, not static yet
   std::uint32_t scans_inserted_ = 0;
   Summary summary_;
 };

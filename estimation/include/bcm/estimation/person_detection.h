@@ -22,6 +22,7 @@ enum class DetectionSource : int {
   kSingleLeg = 1,  // one leg-sized cluster (the other leg hidden)
   kTorso = 2,      // one wider cluster (a seated person, a person close by)
   kCamera = 3,     // a skeleton's bearing with a range (laser or size)
+  kDynamic = 4,    // a person-sized group of returns off the static map (slammot.h)
 };
 std::string_view ToString(DetectionSource source);
 
