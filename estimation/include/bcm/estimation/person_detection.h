@@ -30,10 +30,10 @@ std::string_view ToString(DetectionSource source);
 using BodyProbabilities = std::array<double, perception::kNumBodyBehaviors>;
 
 struct PersonDetection {
-  double t = 0.0;                                   // s
-  Eigen::Vector2d p_base = Eigen::Vector2d::Zero();  // m, robot base frame
+  double t = 0.0;                                                        // s
+  Eigen::Vector2d p_base = Eigen::Vector2d::Zero();                      // m, robot base frame
   Eigen::Matrix2d covariance_base = 0.01 * Eigen::Matrix2d::Identity();  // m^2, SPD
-  double confidence = 1.0;                          // in (0, 1]
+  double confidence = 1.0;                                               // in (0, 1]
   DetectionSource source = DetectionSource::kLegPair;
   // Behavior evidence carried by a camera detection (the body classifier's
   // window output), attached to the track it is associated with.
