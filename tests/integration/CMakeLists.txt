@@ -35,3 +35,12 @@ if(TARGET bcm_tool)
   target_compile_definitions(integration_map_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
   add_dependencies(integration_map_cli_test bcm_tool)
 endif()
+if(TARGET tour_guide)
+  # The tour guide end to end, short: 2 learning minutes, 70 s of use with
+  # the builtin obstruction (examples/tour_guide, docs/tour-guide.md).
+  bcm_add_test(integration tour_guide SOURCES tour_guide_test.cc DEPS nlohmann_json::nlohmann_json)
+  target_compile_definitions(integration_tour_guide_test PRIVATE
+    BCM_TOUR_GUIDE_PATH="$<TARGET_FILE:tour_guide>"
+    TOUR_GUIDE_TEST_ARGS="--learn-minutes 2 --use-seconds 70")
+  add_dependencies(integration_tour_guide_test tour_guide)
+endif()
