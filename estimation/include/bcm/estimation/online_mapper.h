@@ -140,8 +140,11 @@ class OnlineMapper {
     std::uint32_t last_miss_scan = 0;  // the last scan whose beam passed through it
     bool is_static = false;
   };
+  // The two cell indices packed into one key (unsigned shift: defined for
+  // negative indices).
   static std::int64_t Key(std::int64_t ix, std::int64_t iy) {
-    return (ix << 32) ^ (iy & 0xffffffff);
+    return static_cast<std::int64_t>((static_cast<std::uint64_t>(ix) << 32) ^
+                                     (static_cast<std::uint64_t>(iy) & 0xffffffffu));
   }
   std::int64_t KeyOf(const Eigen::Vector2d& p) const;
   std::vector<Eigen::Vector2d> StaticPointsNear(const Eigen::Vector2d& center, double radius) const;
