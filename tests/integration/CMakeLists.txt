@@ -29,6 +29,10 @@ if(TARGET bcm_tool)
   bcm_add_test(integration mot_cli SOURCES mot_cli_test.cc DEPS bcm::simulation nlohmann_json::nlohmann_json)
   target_compile_definitions(integration_mot_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
   add_dependencies(integration_mot_cli_test bcm_tool)
+  # `bcm smooth` on a short simulated log, and bad input (docs/slammot.md).
+  bcm_add_test(integration smooth_cli SOURCES smooth_cli_test.cc DEPS bcm::core nlohmann_json::nlohmann_json)
+  target_compile_definitions(integration_smooth_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
+  add_dependencies(integration_smooth_cli_test bcm_tool)
   # `bcm map eval | query | render`: the exhibition experiment (30 simulated
   # minutes, seed 1), a query and a render of its map (docs/cognitive-map.md).
   bcm_add_test(integration map_cli SOURCES map_cli_test.cc DEPS bcm::core nlohmann_json::nlohmann_json)
