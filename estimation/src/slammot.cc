@@ -514,11 +514,12 @@ struct Slammot::Impl {
       const auto f = travel.find(id);
       return f != travel.end() && f->second >= options.walked_min_m;
     };
-    for (const int id : observed_now) {
-      const Eigen::Vector2d& birth = birth_p.emplace(id, observed_at[id]).first->second;
+    const auto record_travel = [&](int id, const Eigen::Vector2d& p) {
+      const Eigen::Vector2d& birth = birth_p.emplace(id, p).first->second;
       double& far = travel[id];
-      far = std::max(far, (observed_at[id] - birth).norm());
-    }
+      far = std::max(far, (p - birth).norm());
+    };
+    for (const int id : observed_now) record_travel(id, observed_at[id]);
     if (kalman) {
       for (const MapDetection& d : map_detections) {
         // The Kalman tracker does not say which detection it matched: each
@@ -533,9 +534,7 @@ struct Slammot::Impl {
           }
         }
         if (best < 0) continue;
-        const Eigen::Vector2d& birth = birth_p.emplace(best, d.p_map).first->second;
-        double& far = travel[best];
-        far = std::max(far, (d.p_map - birth).norm());
+        record_travel(best, d.p_map);
         if (walked(best)) people_now.push_back(d.p_map);
       }
       for (const auto& k : kalman->LiveTracks()) {
