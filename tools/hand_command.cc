@@ -4,6 +4,7 @@
 //
 //   bcm hand eval --set hand-5 --train s01,s03,s05 --test s07,s09 --json
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <iomanip>
@@ -31,8 +32,37 @@ struct HandEvalArgs {
   std::string train = "s01,s03,s05";
   std::string test = "s07,s09";
   std::string fusion = "sugeno";
+  // The defaults are those of HandEvaluationOptions (design "D" of
+  // docs/hand-behavior.md); the LOSO design: --scales within-class
+  // --densities loso --density-sum 2 --adaptive-scale 2 --speeds 0.8,1.25.
+  std::string scales{perception::ToString(perception::HandEvaluationOptions{}.scale_method)};
+  std::string densities{perception::ToString(perception::HandEvaluationOptions{}.density_method)};
+  double density_sum = perception::HandEvaluationOptions{}.density_sum;
+  double adaptive_scale = perception::HandEvaluationOptions{}.library.adaptive_scale_multiplier;
+  std::string speeds = "none";
+  int best_recordings = 1;
   bool json = false;
 };
+
+// "0.8,1.25" -> {0.8, 1.25}; "none" -> {}; InputError naming the option.
+std::vector<double> ParseSpeeds(const std::string& list) {
+  std::vector<double> out;
+  if (list == "none") return out;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || end != item.c_str() + item.size() || !std::isfinite(v) || !(v > 0.0) ||
+        v == 1.0) {
+      throw InputError("hand eval: --speeds '" + list + "': '" + item +
+                       "' is not a number > 0 and != 1 (or give 'none')");
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) throw InputError("hand eval: --speeds is empty (give e.g. 0.8,1.25 or none)");
+  return out;
+}
 
 // "s01,s03" -> {1, 3}; InputError naming the option for anything else.
 std::vector<int> ParseSubjects(const std::string& list, const std::string& option) {
@@ -118,6 +148,16 @@ int RunHandEval(const HandEvalArgs& args) {
 
   perception::HandEvaluationOptions options;
   options.library.integral = fusion;
+  options.scale_method = perception::HandScaleMethodFromString(args.scales);
+  options.density_method = perception::HandDensityMethodFromString(args.densities);
+  options.density_sum = args.density_sum;
+  options.library.adaptive_scale_multiplier = args.adaptive_scale;
+  options.library.best_recordings = args.best_recordings;
+  options.library_speeds = ParseSpeeds(args.speeds);
+  {
+    std::string why;
+    if (!options.IsValid(&why)) throw InputError("hand eval: invalid option: " + why);
+  }
   const perception::HandEvaluation e = perception::EvaluateHandBehaviors(train, test, options);
 
   if (args.json) {
@@ -131,6 +171,14 @@ int RunHandEval(const HandEvalArgs& args) {
     j["labels"] = e.labels;
     j["feature_fscore"] = e.feature_fscore;
     j["densities"] = e.densities_used;
+    j["feature_loso_accuracy"] = e.loso_densities.accuracy;
+    j["feature_scales"] = e.feature_scales;
+    j["scales"] = args.scales;
+    j["density_method"] = args.densities;
+    j["density_sum"] = args.density_sum;
+    j["adaptive_scale"] = args.adaptive_scale;
+    j["speeds"] = options.library_speeds;
+    j["best_recordings"] = args.best_recordings;
     std::vector<std::string> names;
     for (int f = 0; f < perception::kNumLmaFeatures; ++f) {
       names.emplace_back(perception::ToString(static_cast<perception::LmaFeature>(f)));
@@ -147,7 +195,9 @@ int RunHandEval(const HandEvalArgs& args) {
   }
   std::cout << "bcm hand eval: set " << args.set << ", train " << args.train << " (" << train.size()
             << " sequences), test " << args.test << " (" << test.size() << " sequences), fusion "
-            << args.fusion << "\n";
+            << args.fusion << ", scales " << args.scales << ", densities " << args.densities
+            << " (sum " << args.density_sum << "), adaptive scale " << args.adaptive_scale
+            << ", speeds " << args.speeds << "\n";
   std::cout << e.BriefReport();
   return 0;
 }
@@ -170,6 +220,26 @@ void AddHandCommand(CLI::App& app, CommandAction* action) {
       ->capture_default_str();
   eval->add_option("--test", args->test, "test subjects, e.g. s07,s09")->capture_default_str();
   eval->add_option("--fusion", args->fusion, "fuzzy integral: sugeno or choquet")
+      ->capture_default_str();
+  eval->add_option("--scales", args->scales, "feature scales: within-class or pair-quantile")
+      ->capture_default_str();
+  eval->add_option("--densities",
+                   args->densities,
+                   "densities: loso (leave-one-subject-out accuracy) or fscore (paper Eq. 19)")
+      ->capture_default_str();
+  eval->add_option(
+          "--density-sum", args->density_sum, "densities scaled to this sum; 0 = as learnt")
+      ->capture_default_str();
+  eval->add_option("--adaptive-scale",
+                   args->adaptive_scale,
+                   "scale multiplier of the observed interval's median distance; 0 = fixed scales")
+      ->capture_default_str();
+  eval->add_option("--speeds",
+                   args->speeds,
+                   "playback speeds of time-scaled training copies in the library, or none")
+      ->capture_default_str();
+  eval->add_option(
+          "--best-recordings", args->best_recordings, "behavior score = mean of its k best")
       ->capture_default_str();
   eval->add_flag("--json", args->json, "print one JSON object");
   eval->callback([args, action]() { *action = [args]() { return RunHandEval(*args); }; });

@@ -13,7 +13,7 @@
 namespace bcm::perception {
 namespace {
 
-constexpr int kFormatVersion = 1;
+constexpr int kFormatVersion = 2;
 constexpr const char* kMagic = "bcm_hand_behavior_library";
 
 bool IsValidName(const std::string& name) {
@@ -91,6 +91,12 @@ bool HandBehaviorLibrary::Options::IsValid(std::string* why) const {
     out << "similarity." << sub;
   } else if (best_recordings < 1) {
     out << "best_recordings = " << best_recordings << " must be >= 1";
+  } else if (!std::isfinite(adaptive_scale_multiplier) || adaptive_scale_multiplier < 0.0) {
+    out << "adaptive_scale_multiplier = " << adaptive_scale_multiplier
+        << " must be finite and >= 0";
+  } else if (adaptive_scale_multiplier > 0.0 && !(similarity.offset > 0.0)) {
+    out << "adaptive_scale_multiplier = " << adaptive_scale_multiplier
+        << " needs similarity.offset > 0 (it is " << similarity.offset << ")";
   } else if (!(same_threshold >= 0.0 && same_threshold <= 1.0)) {
     out << "same_threshold = " << same_threshold << " must be in [0, 1]";
   } else if (integral != FuzzyIntegral::kSugeno && integral != FuzzyIntegral::kChoquet) {
@@ -199,14 +205,39 @@ HandBehaviorLibrary::Match HandBehaviorLibrary::Identify(const LmaInterval& obse
   const std::vector<std::string> names = behaviors();
   std::vector<std::vector<double>> fused_by_behavior(names.size());
   std::size_t last = 0;
-  for (const Recording& r : recordings_) {
-    const FeatureSimilarities s = similarity_.Compare(observed, r.interval, scales_);
+  // Distances (12) to every recording first: the adaptive scales need them all.
+  std::vector<FeatureDistances> distances(recordings_.size());
+  for (std::size_t i = 0; i < recordings_.size(); ++i) {
+    distances[i] = HandSimilarity::Distances(observed, recordings_[i].interval);
+  }
+  match.feature_scales = scales_;
+  if (options_.adaptive_scale_multiplier > 0.0) {
+    std::vector<double> column;
+    column.reserve(recordings_.size());
+    for (int f = 0; f < kNumLmaFeatures; ++f) {
+      column.clear();
+      for (const FeatureDistances& d : distances) {
+        if (d[f]) column.push_back(*d[f]);
+      }
+      if (column.empty()) continue;
+      // The lower median for an even count (a value that occurs).
+      const std::size_t k = (column.size() - 1) / 2;
+      std::nth_element(
+          column.begin(), column.begin() + static_cast<std::ptrdiff_t>(k), column.end());
+      if (column[k] > 0.0) {
+        match.feature_scales[f] =
+            options_.adaptive_scale_multiplier * column[k] / options_.similarity.offset;
+      }
+    }
+  }
+  for (std::size_t i = 0; i < recordings_.size(); ++i) {
+    const Recording& r = recordings_[i];
     std::uint32_t mask = 0;
     h.clear();
     for (int f = 0; f < kNumLmaFeatures; ++f) {
-      if (s[f]) {
+      if (distances[i][f]) {
         mask |= 1u << f;
-        h.push_back(*s[f]);
+        h.push_back(similarity_.FromDistance(*distances[i][f] / match.feature_scales[f]));
       }
     }
     auto it =
@@ -264,6 +295,7 @@ std::string HandBehaviorLibrary::ToText() const {
   out << "integral " << ToString(options_.integral) << "\n";
   out << "same_threshold " << options_.same_threshold << "\n";
   out << "best_recordings " << options_.best_recordings << "\n";
+  out << "adaptive_scale_multiplier " << options_.adaptive_scale_multiplier << "\n";
   out << "densities";
   if (has_densities_) {
     for (double g : densities_) out << " " << g;
@@ -298,6 +330,7 @@ void HandBehaviorLibrary::Save(const std::string& path) const {
 HandBehaviorLibrary HandBehaviorLibrary::Load(const std::string& path) {
   RequireRegularFile(path, "hand behavior library");
   Reader in(path);
+  long long version = 0;
   {
     auto t = in.Next(kMagic);
     if (t[0] != kMagic) {
@@ -306,10 +339,10 @@ HandBehaviorLibrary HandBehaviorLibrary::Load(const std::string& path) {
                   t[0] + "'");
     }
     if (t.size() != 2) in.Fail("version", "expected one version number");
-    const long long version = ParseInt(t[1], in.Where("version"));
-    if (version != kFormatVersion) {
+    version = ParseInt(t[1], in.Where("version"));
+    if (version != 1 && version != kFormatVersion) {
       in.Fail("version",
-              "unsupported version " + t[1] + " (this build reads version " +
+              "unsupported version " + t[1] + " (this build reads versions 1 and " +
                   std::to_string(kFormatVersion) + ")");
     }
   }
@@ -340,6 +373,10 @@ HandBehaviorLibrary HandBehaviorLibrary::Load(const std::string& path) {
       in.Fail("best_recordings", "best_recordings " + t[1] + " must be in [1, 1000000]");
     }
     options.best_recordings = static_cast<int>(k);
+  }
+  if (version >= 2) {
+    options.adaptive_scale_multiplier = ParseDouble(in.Key("adaptive_scale_multiplier", 1)[1],
+                                                    in.Where("adaptive_scale_multiplier"));
   }
   std::string why;
   if (!options.IsValid(&why)) in.Fail("options", "invalid options: " + why);

@@ -71,11 +71,28 @@ bool HandEvaluationOptions::IsValid(std::string* why) const {
         << " must equal intervals.num_samples = " << intervals.num_samples;
   } else if (max_pairs < 2) {
     out << "max_pairs = " << max_pairs << " must be >= 2";
+  } else if (scale_method != HandScaleMethod::kPairQuantile &&
+             scale_method != HandScaleMethod::kWithinClass) {
+    out << "scale_method = " << static_cast<int>(scale_method) << " is not a HandScaleMethod";
+  } else if (!std::isfinite(scale_multiplier) || !(scale_multiplier > 0.0)) {
+    out << "scale_multiplier = " << scale_multiplier << " must be finite and > 0";
+  } else if (scale_method == HandScaleMethod::kWithinClass && !(library.similarity.offset > 0.0)) {
+    out << "library.similarity.offset = " << library.similarity.offset
+        << " must be > 0 with scale_method within-class (the scale maps the spread to it)";
+  } else if (density_method != HandDensityMethod::kFScore &&
+             density_method != HandDensityMethod::kLoso) {
+    out << "density_method = " << static_cast<int>(density_method) << " is not a HandDensityMethod";
   } else if (!(scale_quantile == 0.0 || (scale_quantile > 0.0 && scale_quantile <= 1.0))) {
     out << "scale_quantile = " << scale_quantile << " must be 0 or in (0, 1]";
   } else if (!(density_sum == 0.0 || (std::isfinite(density_sum) && density_sum > 0.0 &&
                                       density_sum <= kNumLmaFeatures))) {
     out << "density_sum = " << density_sum << " must be 0 or in (0, " << kNumLmaFeatures << "]";
+  } else if (std::any_of(library_speeds.begin(), library_speeds.end(), [](double v) {
+               return !std::isfinite(v) || !(v > 0.0) || v == 1.0;
+             })) {
+    out << "library_speeds holds";
+    for (double v : library_speeds) out << " " << v;
+    out << "; each must be finite, > 0 and != 1";
   } else if (library_stride < 1) {
     out << "library_stride = " << library_stride << " must be >= 1";
   } else {
@@ -83,6 +100,43 @@ bool HandEvaluationOptions::IsValid(std::string* why) const {
   }
   if (why) *why = out.str();
   return false;
+}
+
+std::string_view ToString(HandScaleMethod m) {
+  switch (m) {
+    case HandScaleMethod::kPairQuantile:
+      return "pair-quantile";
+    case HandScaleMethod::kWithinClass:
+      return "within-class";
+  }
+  BCM_CHECK(false, "HandScaleMethod value " << static_cast<int>(m));
+  return "";
+}
+
+HandScaleMethod HandScaleMethodFromString(std::string_view name) {
+  for (HandScaleMethod m : {HandScaleMethod::kPairQuantile, HandScaleMethod::kWithinClass}) {
+    if (ToString(m) == name) return m;
+  }
+  throw InputError("unknown scale method '" + std::string(name) +
+                   "' (known: pair-quantile, within-class)");
+}
+
+std::string_view ToString(HandDensityMethod m) {
+  switch (m) {
+    case HandDensityMethod::kFScore:
+      return "fscore";
+    case HandDensityMethod::kLoso:
+      return "loso";
+  }
+  BCM_CHECK(false, "HandDensityMethod value " << static_cast<int>(m));
+  return "";
+}
+
+HandDensityMethod HandDensityMethodFromString(std::string_view name) {
+  for (HandDensityMethod m : {HandDensityMethod::kFScore, HandDensityMethod::kLoso}) {
+    if (ToString(m) == name) return m;
+  }
+  throw InputError("unknown density method '" + std::string(name) + "' (known: fscore, loso)");
 }
 
 std::vector<LabelledSkeletonSequence> LabelMsrAction3d(const MsrAction3dDataset& data,
@@ -96,12 +150,71 @@ std::vector<LabelledSkeletonSequence> LabelMsrAction3d(const MsrAction3dDataset&
     label << "a" << std::setw(2) << std::setfill('0') << s.action;
     l.label = label.str();
     l.name = s.name();
+    std::ostringstream group;
+    group << "s" << std::setw(2) << std::setfill('0') << s.subject;
+    l.group = group.str();
     try {
       l.frames = projector.ProjectSequence(s.skeletons);
     } catch (const InputError& e) {
       throw InputError("LabelMsrAction3d: sequence '" + l.name + "': " + e.what());
     }
     out.push_back(std::move(l));
+  }
+  return out;
+}
+
+LabelledSkeletonSequence TimeScaledSequence(const LabelledSkeletonSequence& sequence,
+                                            double speed,
+                                            double max_gap_s) {
+  const std::string where = "TimeScaledSequence('" + sequence.name + "')";
+  if (!std::isfinite(speed) || !(speed > 0.0)) {
+    throw InputError(where + ": speed = " + std::to_string(speed) + " must be finite and > 0");
+  }
+  if (!std::isfinite(max_gap_s) || !(max_gap_s > 0.0)) {
+    throw InputError(where + ": max_gap_s = " + std::to_string(max_gap_s) +
+                     " must be finite and > 0");
+  }
+  const auto& in = sequence.frames;
+  if (in.size() < 2) {
+    throw InputError(where + ": " + std::to_string(in.size()) + " frame(s); need at least 2");
+  }
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (!std::isfinite(in[i].t_s) || (i > 0 && !(in[i].t_s > in[i - 1].t_s))) {
+      std::ostringstream out;
+      out << where << ": frame " << i << " has time " << in[i].t_s
+          << " s (times must be finite and strictly increasing)";
+      throw InputError(out.str());
+    }
+  }
+  constexpr double kSameTime = 1e-9;
+  const double t0 = in.front().t_s;
+  const double dt = (in.back().t_s - t0) / static_cast<double>(in.size() - 1);
+  LabelledSkeletonSequence out = sequence;
+  out.frames.clear();
+  std::size_t a = 0;  // in[a].t_s <= tau < in[a + 1].t_s
+  for (std::size_t k = 0;; ++k) {
+    const double tau = t0 + speed * static_cast<double>(k) * dt;
+    if (tau > in.back().t_s + kSameTime) break;
+    while (a + 1 < in.size() && in[a + 1].t_s <= tau + kSameTime) ++a;
+    StampedSkeleton2D frame;
+    frame.t_s = t0 + static_cast<double>(k) * dt;
+    const StampedSkeleton2D& lo = in[a];
+    if (std::abs(tau - lo.t_s) <= kSameTime || a + 1 == in.size()) {
+      frame.skeleton = lo.skeleton;
+    } else {
+      const StampedSkeleton2D& hi = in[a + 1];
+      if (hi.t_s - lo.t_s <= max_gap_s) {
+        const double w = (tau - lo.t_s) / (hi.t_s - lo.t_s);
+        for (int j = 0; j < kNumCoco18; ++j) {
+          const Keypoint2D& p = lo.skeleton.keypoints[j];
+          const Keypoint2D& q = hi.skeleton.keypoints[j];
+          if (!p.IsPresent() || !q.IsPresent()) continue;
+          frame.skeleton.keypoints[j].p = (1.0 - w) * p.p + w * q.p;
+          frame.skeleton.keypoints[j].confidence = std::min(p.confidence, q.confidence);
+        }
+      }
+    }
+    out.frames.push_back(frame);
   }
   return out;
 }
@@ -235,9 +348,31 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
   for (const auto& [i, j] : pairs) {
     distances.push_back(HandSimilarity::Distances(rec[i].interval, rec[j].interval));
   }
-  // Feature scales: the quantile pair lands at the logistic's midpoint.
+  // Feature scales: the within-class spread, or the quantile pair, lands
+  // at the logistic's midpoint.
   const double offset = options.library.similarity.offset;
-  if (options.scale_quantile > 0.0 && offset > 0.0) {
+  std::vector<LmaInterval> rec_intervals;
+  std::vector<int> rec_labels, rec_sequences, rec_groups;
+  if (options.scale_method == HandScaleMethod::kWithinClass ||
+      options.density_method == HandDensityMethod::kLoso) {
+    std::map<std::string, int> group_index;
+    for (const Recorded& r : rec) {
+      rec_intervals.push_back(r.interval);
+      rec_labels.push_back(r.label);
+      rec_sequences.push_back(static_cast<int>(r.sequence));
+      // An empty group: the sequence is its own group.
+      const std::string& g = train[r.sequence].group;
+      const std::string key = g.empty() ? "sequence " + std::to_string(r.sequence) : "group " + g;
+      rec_groups.push_back(
+          group_index.emplace(key, static_cast<int>(group_index.size())).first->second);
+    }
+  }
+  if (options.scale_method == HandScaleMethod::kWithinClass) {
+    const WithinClassScales w = LearnWithinClassScales(
+        rec_intervals, rec_labels, rec_sequences, options.scale_multiplier, offset);
+    e.feature_scales = w.scales;
+    e.scales_kept_at_one = w.kept_at_one;
+  } else if (options.scale_quantile > 0.0 && offset > 0.0) {
     for (int f = 0; f < kNumLmaFeatures; ++f) {
       std::vector<double> d;
       for (const auto& x : distances) {
@@ -262,8 +397,22 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
   }
   e.densities = learner.Learn();
   e.feature_fscore = e.densities.Densities();
-  auto densities = options.chance_corrected_densities ? e.densities.ChanceCorrectedDensities()
-                                                      : e.feature_fscore;
+  std::array<double, kNumLmaFeatures> densities{};
+  if (options.density_method == HandDensityMethod::kLoso) {
+    try {
+      e.loso_densities = LearnLosoDensities(rec_intervals, rec_labels, rec_groups);
+    } catch (const InputError& err) {
+      throw InputError(
+          "EvaluateHandBehaviors: leave-one-subject-out densities (density_method loso) need "
+          "training sequences of at least 2 groups (subjects) and 2 labels; use density_method "
+          "fscore otherwise: " +
+          std::string(err.what()));
+    }
+    densities = e.loso_densities.density;
+  } else {
+    densities = options.chance_corrected_densities ? e.densities.ChanceCorrectedDensities()
+                                                   : e.feature_fscore;
+  }
   if (options.density_sum > 0.0) {
     try {
       densities = ScaleDensitiesToSum(densities, options.density_sum, &e.densities_capped);
@@ -280,6 +429,21 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
   library.SetFeatureScales(e.feature_scales);
   for (std::size_t i = 0; i < rec.size(); i += options.library_stride) {
     library.AddRecording(e.labels[rec[i].label], rec[i].interval);
+  }
+  for (double speed : options.library_speeds) {
+    for (const auto& s : train) {
+      if (s.frames.size() < 2) continue;  // nothing to play faster or slower
+      std::size_t not_recorded = 0;       // too early / gaps in a copy: not a training count
+      const std::vector<LmaInterval> copies =
+          Intervals(TimeScaledSequence(s, speed, options.intervals.max_gap_s),
+                    options,
+                    "time-scaled training",
+                    &not_recorded);
+      for (std::size_t i = 0; i < copies.size(); i += options.library_stride) {
+        library.AddRecording(s.label, copies[i]);
+        ++e.recordings_time_scaled;
+      }
+    }
   }
   e.recordings = library.num_recordings();
 
@@ -317,8 +481,9 @@ std::string HandEvaluation::BriefReport() const {
       << " intervals), sequence accuracy " << sequence_accuracy << " (" << sequences_correct << "/"
       << sequences << ")\n";
   out << "training: " << train_intervals << " intervals (" << train_intervals_not_recorded
-      << " not recorded), " << recordings
-      << " recordings; test intervals not recorded: " << test_intervals_not_recorded << "\n";
+      << " not recorded), " << recordings << " recordings (" << recordings_time_scaled
+      << " from time-scaled copies); test intervals not recorded: " << test_intervals_not_recorded
+      << "\n";
   out << "confusion (rows: true, columns: predicted";
   for (const auto& l : labels) out << " " << l;
   out << "; last: unidentified)\n";
@@ -330,6 +495,7 @@ std::string HandEvaluation::BriefReport() const {
   out << "densities used (after scaling; " << densities_capped << " held at 1):";
   for (double g : densities_used) out << " " << std::setprecision(3) << g;
   out << std::setprecision(4) << "\n";
+  if (loso_densities.groups > 0) out << loso_densities.BriefReport();
   out << densities.BriefReport();
   return out.str();
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -199,6 +200,188 @@ std::string DensityLearner::Summary::BriefReport() const {
     out << std::left << std::setw(30) << ToString(static_cast<LmaFeature>(f)) << " threshold "
         << r.threshold << " precision " << r.precision << " recall " << r.recall << " F "
         << r.fscore << " pairs " << r.pairs << " missing " << r.missing << "\n";
+  }
+  return out.str();
+}
+
+namespace {
+
+// The present series of feature f as rows of a matrix (all must have one
+// length and finite values), with the index of each row's interval.
+struct FeatureRows {
+  Eigen::MatrixXd rows;  // present intervals x samples
+  std::vector<std::size_t> interval;
+};
+
+FeatureRows PresentRows(const std::vector<LmaInterval>& intervals,
+                        int f,
+                        const std::string& where) {
+  FeatureRows out;
+  Eigen::Index length = -1;
+  for (std::size_t i = 0; i < intervals.size(); ++i) {
+    const auto& v = intervals[i].values[f];
+    if (!v) continue;
+    if (length < 0) length = v->size();
+    if (v->size() != length || !v->allFinite()) {
+      std::ostringstream out_msg;
+      out_msg << where << ": feature " << ToString(static_cast<LmaFeature>(f)) << " of interval "
+              << i << " has " << v->size() << " samples"
+              << (v->allFinite() ? "" : " with a non-finite value")
+              << " (the first present one has " << length << "; all must match and be finite)";
+      throw InputError(out_msg.str());
+    }
+    out.interval.push_back(i);
+  }
+  out.rows.resize(static_cast<Eigen::Index>(out.interval.size()),
+                  std::max<Eigen::Index>(length, 0));
+  for (std::size_t r = 0; r < out.interval.size(); ++r) {
+    out.rows.row(static_cast<Eigen::Index>(r)) = intervals[out.interval[r]].values[f]->transpose();
+  }
+  return out;
+}
+
+void RequireSameSizes(std::size_t n,
+                      std::size_t labels,
+                      std::size_t other,
+                      const char* other_name,
+                      const std::string& where) {
+  if (labels != n || other != n) {
+    std::ostringstream out;
+    out << where << ": " << n << " intervals, " << labels << " labels and " << other << " "
+        << other_name << " (must be equal)";
+    throw InputError(out.str());
+  }
+}
+
+}  // namespace
+
+WithinClassScales LearnWithinClassScales(const std::vector<LmaInterval>& intervals,
+                                         const std::vector<int>& labels,
+                                         const std::vector<int>& sequences,
+                                         double multiplier,
+                                         double offset) {
+  const std::string where = "LearnWithinClassScales";
+  RequireSameSizes(intervals.size(), labels.size(), sequences.size(), "sequences", where);
+  if (!std::isfinite(multiplier) || !(multiplier > 0.0)) {
+    std::ostringstream out;
+    out << where << ": multiplier = " << multiplier << " must be finite and > 0";
+    throw InputError(out.str());
+  }
+  if (!std::isfinite(offset) || !(offset > 0.0)) {
+    std::ostringstream out;
+    out << where << ": offset = " << offset
+        << " must be finite and > 0 (the similarity offset of (13))";
+    throw InputError(out.str());
+  }
+  WithinClassScales result;
+  std::vector<FeatureRows> rows;
+  rows.reserve(kNumLmaFeatures);
+  for (int f = 0; f < kNumLmaFeatures; ++f) rows.push_back(PresentRows(intervals, f, where));
+  std::vector<double> d;
+  for (int f = 0; f < kNumLmaFeatures; ++f) {
+    const FeatureRows& fr = rows[f];
+    d.clear();
+    for (std::size_t a = 0; a < fr.interval.size(); ++a) {
+      const std::size_t i = fr.interval[a];
+      for (std::size_t b = a + 1; b < fr.interval.size(); ++b) {
+        const std::size_t j = fr.interval[b];
+        if (labels[i] != labels[j] || sequences[i] == sequences[j]) continue;
+        d.push_back(
+            (fr.rows.row(static_cast<Eigen::Index>(a)) - fr.rows.row(static_cast<Eigen::Index>(b)))
+                .norm());
+      }
+    }
+    result.pairs[f] = d.size();
+    if (d.empty()) {
+      result.kept_at_one.push_back(static_cast<LmaFeature>(f));
+      continue;
+    }
+    // The lower median for an even count (a value that occurs).
+    const std::size_t k = (d.size() - 1) / 2;
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k), d.end());
+    if (!(d[k] > 0.0)) {
+      result.kept_at_one.push_back(static_cast<LmaFeature>(f));
+      continue;
+    }
+    result.scales[f] = multiplier * d[k] / offset;
+  }
+  return result;
+}
+
+std::string WithinClassScales::BriefReport() const {
+  std::ostringstream out;
+  out << "within-class scales (" << kept_at_one.size() << " kept at 1):";
+  out << std::setprecision(4);
+  for (int f = 0; f < kNumLmaFeatures; ++f) {
+    out << " " << ToString(static_cast<LmaFeature>(f)) << "=" << scales[f] << " (" << pairs[f]
+        << " pairs)";
+  }
+  return out.str();
+}
+
+LosoDensities LearnLosoDensities(const std::vector<LmaInterval>& intervals,
+                                 const std::vector<int>& labels,
+                                 const std::vector<int>& groups) {
+  const std::string where = "LearnLosoDensities";
+  RequireSameSizes(intervals.size(), labels.size(), groups.size(), "groups", where);
+  std::vector<int> distinct_labels(labels.begin(), labels.end());
+  std::sort(distinct_labels.begin(), distinct_labels.end());
+  distinct_labels.erase(std::unique(distinct_labels.begin(), distinct_labels.end()),
+                        distinct_labels.end());
+  std::vector<int> distinct_groups(groups.begin(), groups.end());
+  std::sort(distinct_groups.begin(), distinct_groups.end());
+  distinct_groups.erase(std::unique(distinct_groups.begin(), distinct_groups.end()),
+                        distinct_groups.end());
+  if (distinct_labels.size() < 2 || distinct_groups.size() < 2) {
+    std::ostringstream out;
+    out << where << ": " << distinct_labels.size() << " label(s) and " << distinct_groups.size()
+        << " group(s); leave-one-group-out needs at least 2 of each";
+    throw InputError(out.str());
+  }
+  LosoDensities result;
+  result.labels = distinct_labels.size();
+  result.groups = distinct_groups.size();
+  result.chance = 1.0 / static_cast<double>(result.labels);
+  for (int f = 0; f < kNumLmaFeatures; ++f) {
+    const FeatureRows fr = PresentRows(intervals, f, where);
+    const Eigen::Index n = static_cast<Eigen::Index>(fr.interval.size());
+    std::size_t correct = 0, evaluated = 0;
+    for (Eigen::Index a = 0; a < n; ++a) {
+      const std::size_t i = fr.interval[static_cast<std::size_t>(a)];
+      double best = std::numeric_limits<double>::infinity();
+      std::size_t nearest = 0;
+      bool found = false;
+      for (Eigen::Index b = 0; b < n; ++b) {
+        const std::size_t j = fr.interval[static_cast<std::size_t>(b)];
+        if (groups[j] == groups[i]) continue;
+        const double d2 = (fr.rows.row(a) - fr.rows.row(b)).squaredNorm();
+        if (d2 < best) {  // ties: the first in order
+          best = d2;
+          nearest = j;
+          found = true;
+        }
+      }
+      if (!found) continue;
+      ++evaluated;
+      if (labels[nearest] == labels[i]) ++correct;
+    }
+    result.evaluated[f] = evaluated;
+    if (evaluated == 0) continue;
+    result.accuracy[f] = static_cast<double>(correct) / static_cast<double>(evaluated);
+    result.density[f] = result.accuracy[f] > result.chance
+                            ? (result.accuracy[f] - result.chance) / (1.0 - result.chance)
+                            : 0.0;
+  }
+  return result;
+}
+
+std::string LosoDensities::BriefReport() const {
+  std::ostringstream out;
+  out << "leave-one-group-out densities: " << groups << " groups, " << labels << " labels (chance "
+      << std::fixed << std::setprecision(3) << chance << ")\n";
+  for (int f = 0; f < kNumLmaFeatures; ++f) {
+    out << std::left << std::setw(30) << ToString(static_cast<LmaFeature>(f)) << " accuracy "
+        << accuracy[f] << " density " << density[f] << " evaluated " << evaluated[f] << "\n";
   }
   return out.str();
 }

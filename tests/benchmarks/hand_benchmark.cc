@@ -6,6 +6,11 @@
 //    frames (5 samples + 3 for the jerk), the interval recording and
 //    Identify (per-feature similarity to 250 recordings + Sugeno fusion).
 //  - BM_HandIdentifyOnly: Identify alone on a recorded interval.
+// Each with argument 0: the default options of EvaluateHandBehaviors
+// (design D: fixed scales, F-score densities), and 1: the opt-in LOSO
+// design of docs/hand-behavior.md (within-class scales, leave-one-subject-
+// out densities, adaptive scales: Identify computes 250 x 22 distances, 22
+// medians and 250 fusions).
 //
 //   build/tests/benchmarks/hand_benchmark --benchmark_min_time=2
 #include <map>
@@ -54,35 +59,62 @@ std::vector<LmaInterval> Intervals(const std::vector<StampedSkeleton2D>& frames)
   return out;
 }
 
-const Fixture& GetFixture() {
-  static const Fixture fixture = [] {
-    const auto train = Load({1, 3, 5});
-    const auto test = Load({7});
-    const HandEvaluation e = EvaluateHandBehaviors(train, test);
-    Fixture f;
-    f.library.SetDensities(e.densities_used);
-    f.library.SetFeatureScales(e.feature_scales);
-    std::map<std::string, int> count;
-    for (const auto& s : train) {
-      for (const LmaInterval& in : Intervals(s.frames)) {
-        if (count[s.label] < kRecordingsPerBehavior) {
-          f.library.AddRecording(s.label, in);
-          ++count[s.label];
-        }
+// The defaults (false) or the LOSO design (true).
+HandEvaluationOptions Options(bool loso_design) {
+  HandEvaluationOptions o;
+  if (loso_design) {
+    o.scale_method = HandScaleMethod::kWithinClass;
+    o.scale_multiplier = 1.5;
+    o.density_method = HandDensityMethod::kLoso;
+    o.density_sum = 2.0;
+    o.library.adaptive_scale_multiplier = 2.0;
+    o.library_speeds = {0.8, 1.25};
+  }
+  return o;
+}
+
+Fixture MakeFixture(bool loso_design) {
+  const auto train = Load({1, 3, 5});
+  const auto test = Load({7});
+  const HandEvaluationOptions options = Options(loso_design);
+  const HandEvaluation e = EvaluateHandBehaviors(train, test, options);
+  // The library with the options and learnt densities and scales of
+  // EvaluateHandBehaviors, with 50 of the training intervals per behavior.
+  Fixture f{HandBehaviorLibrary(options.library), {}, {}};
+  f.library.SetDensities(e.densities_used);
+  f.library.SetFeatureScales(e.feature_scales);
+  std::map<std::string, int> count;
+  for (const auto& s : train) {
+    for (const LmaInterval& in : Intervals(s.frames)) {
+      if (count[s.label] < kRecordingsPerBehavior) {
+        f.library.AddRecording(s.label, in);
+        ++count[s.label];
       }
     }
-    if (f.library.num_recordings() != 5u * kRecordingsPerBehavior) {
-      throw std::runtime_error("hand_benchmark: fewer than 50 intervals for some behavior");
-    }
-    f.stream = test.front().frames;
-    f.observed = Intervals(f.stream).back();
-    return f;
-  }();
-  return fixture;
+  }
+  if (f.library.num_recordings() != 5u * kRecordingsPerBehavior) {
+    throw std::runtime_error("hand_benchmark: fewer than 50 intervals for some behavior");
+  }
+  f.stream = test.front().frames;
+  f.observed = Intervals(f.stream).back();
+  return f;
+}
+
+const Fixture& GetFixture(bool loso_design) {
+  static const Fixture defaults = MakeFixture(false);
+  if (!loso_design) return defaults;
+  static const Fixture loso = MakeFixture(true);
+  return loso;
+}
+
+std::string Label(const Fixture& f, bool loso_design) {
+  return std::to_string(f.library.num_recordings()) + " recordings, " +
+         (loso_design ? "LOSO design" : "defaults (D)");
 }
 
 void BM_HandIdentifyInterval(benchmark::State& state) {
-  const Fixture& f = GetFixture();
+  const bool loso_design = state.range(0) != 0;
+  const Fixture& f = GetFixture(loso_design);
   const std::size_t n = f.stream.size();
   LmaFeatureExtractor extractor;
   IntervalRecorder recorder;
@@ -97,19 +129,20 @@ void BM_HandIdentifyInterval(benchmark::State& state) {
     const HandBehaviorLibrary::Match m = f.library.Identify(*r.interval);
     benchmark::DoNotOptimize(m.score);
   }
-  state.SetLabel(std::to_string(f.library.num_recordings()) + " recordings");
+  state.SetLabel(Label(f, loso_design));
 }
-BENCHMARK(BM_HandIdentifyInterval)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_HandIdentifyInterval)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_HandIdentifyOnly(benchmark::State& state) {
-  const Fixture& f = GetFixture();
+  const bool loso_design = state.range(0) != 0;
+  const Fixture& f = GetFixture(loso_design);
   for (auto _ : state) {
     const HandBehaviorLibrary::Match m = f.library.Identify(f.observed);
     benchmark::DoNotOptimize(m.score);
   }
-  state.SetLabel(std::to_string(f.library.num_recordings()) + " recordings");
+  state.SetLabel(Label(f, loso_design));
 }
-BENCHMARK(BM_HandIdentifyOnly)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_HandIdentifyOnly)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace bcm::perception

@@ -44,11 +44,47 @@ TEST(HandCli, Hand5JsonHasTheFiguresAndTheyAgree) {
   }
   EXPECT_EQ(total, intervals);
   EXPECT_NEAR(j.at("accuracy").get<double>(), static_cast<double>(diagonal) / intervals, 1e-12);
-  EXPECT_GE(j.at("accuracy").get<double>(), 0.66);
+  // docs/hand-behavior.md: the defaults are design D, 0.695 (173/249) per
+  // interval and 0.800 (24/30) per sequence.
+  EXPECT_EQ(diagonal, 173u);
+  EXPECT_NEAR(j.at("sequence_accuracy").get<double>(), 24.0 / 30.0, 1e-12);
+  EXPECT_EQ(j.at("scales"), "pair-quantile");
+  EXPECT_EQ(j.at("density_method"), "fscore");
+  EXPECT_EQ(j.at("density_sum").get<double>(), 3.0);
+  EXPECT_EQ(j.at("adaptive_scale").get<double>(), 0.0);
+  EXPECT_EQ(j.at("speeds").size(), 0u);
   for (const auto& f : j["feature_fscore"]) {
     EXPECT_GT(f.get<double>(), 0.0);
     EXPECT_LE(f.get<double>(), 1.0);
   }
+  // The D flags spelt out give the same run.
+  const ToolRun d = RunTool("hand eval " + Data() +
+                            " --set hand-5 --train s01,s03,s05 --test s07,s09 --json"
+                            " --scales pair-quantile --densities fscore --density-sum 3"
+                            " --adaptive-scale 0 --speeds none");
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  const nlohmann::json jd = nlohmann::json::parse(d.out);
+  EXPECT_EQ(jd.at("confusion"), j.at("confusion"));
+  EXPECT_EQ(jd.at("densities"), j.at("densities"));
+  EXPECT_EQ(jd.at("feature_scales"), j.at("feature_scales"));
+}
+
+TEST(HandCli, LosoDesignFromTheFlags) {
+  const ToolRun r = RunTool("hand eval " + Data() +
+                            " --set hand-5 --train s01,s03,s05 --test s07,s09 --json"
+                            " --scales within-class --densities loso --density-sum 2"
+                            " --adaptive-scale 2 --speeds 0.8,1.25");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  // docs/hand-behavior.md: 0.522 (130/249), 0.667 (20/30).
+  EXPECT_NEAR(j.at("accuracy").get<double>(), 130.0 / 249.0, 1e-12);
+  EXPECT_NEAR(j.at("sequence_accuracy").get<double>(), 20.0 / 30.0, 1e-12);
+  EXPECT_EQ(j.at("density_method"), "loso");
+  EXPECT_EQ(j.at("speeds"), nlohmann::json::parse("[0.8, 1.25]"));
+  ASSERT_EQ(j.at("feature_loso_accuracy").size(), 22u);
+  double sum = 0.0;
+  for (const auto& g : j["densities"]) sum += g.get<double>();
+  EXPECT_NEAR(sum, 2.0, 1e-9);
 }
 
 TEST(HandCli, ChoquetAndReadableTable) {
@@ -66,6 +102,10 @@ TEST(HandCli, BadUsageExitsTwoWithAMessage) {
   for (const Case& c : {Case{"--set hand-6", "hand-6"},
                         Case{"--train s02 --test s07", "s02"},
                         Case{"--train '' --test s07", "--train is empty"},
+                        Case{"--speeds 0.8,x", "--speeds"},
+                        Case{"--densities median", "median"},
+                        Case{"--scales widest", "widest"},
+                        Case{"--adaptive-scale -1", "adaptive_scale_multiplier"},
                         Case{"--train s01 --test s01", "both"},
                         Case{"--train s1x --test s07", "s1x"},
                         Case{"--fusion mean", "mean"}}) {

@@ -1,7 +1,9 @@
 // Hand behavior identification (22 LMA features, per-feature similarity,
 // Sugeno lambda-fuzzy integral) on the real MSR Action3D skeletons, the
 // protocol of `bcm hand eval` and docs/hand-behavior.md: hand-5, train on
-// s01, s03, s05, test on s07, s09, every 1 s interval.
+// s01, s03, s05, test on s07, s09, every 1 s interval; and the
+// leave-one-subject-out over the training subjects; the defaults (design D)
+// and the opt-in LOSO design.
 #include <numeric>
 #include <string>
 #include <vector>
@@ -23,11 +25,43 @@ std::vector<LabelledSkeletonSequence> Load(const std::vector<int>& subjects) {
   return LabelMsrAction3d(LoadMsrAction3d(bcm::testing::SharedData("skeletons/msr_action3d"), o));
 }
 
-TEST(HandMsrAction3d, Hand5HeldOutSubjectsBeatTheLandedBaseline) {
+// The pooled leave-one-training-subject-out (LOSO) accuracy over s01, s03,
+// s05 (train on two, test on the third; no test subject used).
+double Loso(const HandEvaluationOptions& options, std::size_t* correct, std::size_t* intervals) {
+  *correct = 0;
+  *intervals = 0;
+  for (int held : {1, 3, 5}) {
+    std::vector<int> rest;
+    for (int s : {1, 3, 5}) {
+      if (s != held) rest.push_back(s);
+    }
+    const HandEvaluation e = EvaluateHandBehaviors(Load(rest), Load({held}), options);
+    *correct += e.correct;
+    *intervals += e.intervals;
+  }
+  return static_cast<double>(*correct) / static_cast<double>(*intervals);
+}
+
+// The LOSO design of docs/hand-behavior.md (opt-in; it won the LOSO but not
+// the held-out split): within-class scales x1.5, LOSO densities scaled to
+// sum 2, adaptive scales m = 2, tempo copies 0.8 and 1.25.
+HandEvaluationOptions LosoDesign() {
+  HandEvaluationOptions o;
+  o.scale_method = HandScaleMethod::kWithinClass;
+  o.scale_multiplier = 1.5;
+  o.density_method = HandDensityMethod::kLoso;
+  o.density_sum = 2.0;
+  o.library.adaptive_scale_multiplier = 2.0;
+  o.library_speeds = {0.8, 1.25};
+  return o;
+}
+
+TEST(HandMsrAction3d, Hand5HeldOutSubjectsDefaultsAreDesignD) {
   const auto train = Load({1, 3, 5});
   const auto test = Load({7, 9});
   ASSERT_EQ(train.size(), 45u);
   ASSERT_EQ(test.size(), 30u);
+  EXPECT_EQ(train.front().group, "s01");
   const HandEvaluation e = EvaluateHandBehaviors(train, test);
   EXPECT_EQ(e.labels, (std::vector<std::string>{"a01", "a03", "a05", "a06", "a10"}));
   EXPECT_EQ(e.intervals, 249u);
@@ -37,36 +71,43 @@ TEST(HandMsrAction3d, Hand5HeldOutSubjectsBeatTheLandedBaseline) {
                e.unidentified[i];
   }
   EXPECT_EQ(counted, e.intervals);
-  // docs/hand-behavior.md reports 0.695 per interval, 0.80 per sequence;
-  // the landed form (raw F-scores, median scale) gets 0.562 / 0.667.
-  EXPECT_GE(e.accuracy, 0.66) << e.BriefReport();
-  EXPECT_GE(e.sequence_accuracy, 0.75) << e.BriefReport();
+  // The defaults (D): no LOSO densities, no tempo copies, F-scores to sum 3.
+  EXPECT_EQ(e.loso_densities.groups, 0u);
+  EXPECT_EQ(e.recordings_time_scaled, 0u);
   double sum = 0.0;
   for (double g : e.densities_used) sum += g;
   EXPECT_NEAR(sum, 3.0, 1e-9);
+  // docs/hand-behavior.md: 0.695 (173/249) per interval, 0.800 (24/30) per sequence.
+  EXPECT_EQ(e.correct, 173u) << e.BriefReport();
+  EXPECT_EQ(e.sequences_correct, 24u) << e.BriefReport();
+  EXPECT_EQ(e.sequences, 30u);
 
+  // The landed form (scale quantile 0.5, raw F-scores) is far worse: 0.562.
   HandEvaluationOptions paper;
   paper.scale_quantile = 0.5;
   paper.density_sum = 0.0;
   const HandEvaluation p = EvaluateHandBehaviors(train, test, paper);
   EXPECT_GT(e.accuracy, p.accuracy + 0.08) << p.BriefReport();
+
+  // The LOSO design through its options: 0.522 (130/249), 0.667 (20/30).
+  const HandEvaluation l = EvaluateHandBehaviors(train, test, LosoDesign());
+  EXPECT_EQ(l.loso_densities.groups, 3u);
+  EXPECT_GT(l.recordings_time_scaled, 0u);
+  EXPECT_EQ(l.correct, 130u) << l.BriefReport();
+  EXPECT_EQ(l.sequences_correct, 20u) << l.BriefReport();
 }
 
 TEST(HandMsrAction3d, LeaveOneTrainingSubjectOutMatchesTheDocs) {
-  // The cross-validation the defaults were chosen by (no test subject used).
+  // docs/hand-behavior.md: the LOSO ranks the LOSO design above D (0.581
+  // against 0.460), the held-out split the other way round (above).
   std::size_t correct = 0, intervals = 0;
-  for (int held : {1, 3, 5}) {
-    std::vector<int> rest;
-    for (int s : {1, 3, 5}) {
-      if (s != held) rest.push_back(s);
-    }
-    const HandEvaluation e = EvaluateHandBehaviors(Load(rest), Load({held}));
-    correct += e.correct;
-    intervals += e.intervals;
-  }
+  const double d = Loso(HandEvaluationOptions{}, &correct, &intervals);
   EXPECT_EQ(intervals, 389u);
-  // docs/hand-behavior.md: 0.460 pooled (the landed defaults: 0.396).
-  EXPECT_GE(static_cast<double>(correct) / intervals, 0.43);
+  EXPECT_EQ(correct, 179u) << d;
+  const double loso = Loso(LosoDesign(), &correct, &intervals);
+  EXPECT_EQ(intervals, 389u);
+  EXPECT_EQ(correct, 226u) << loso;
+  EXPECT_GT(loso, d + 0.08);
 }
 
 }  // namespace

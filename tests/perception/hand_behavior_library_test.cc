@@ -1,9 +1,11 @@
 #include "bcm/perception/hand_behavior_library.h"
 
+#include <algorithm>
 #include <fstream>
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -223,6 +225,112 @@ TEST(HandBehaviorLibrary, OptionsDefaultsValidAndBadRejected) {
   EXPECT_NE(why.find("best_recordings"), std::string::npos);
 }
 
+TEST(HandBehaviorLibrary, AdaptiveScalesAreTheMedianDistanceToTheLibrary) {
+  std::mt19937 rng(4);
+  HandBehaviorLibrary::Options o;
+  o.adaptive_scale_multiplier = 2.0;
+  HandBehaviorLibrary library(o);
+  library.SetDensities(Densities(0.3));
+  FeatureScales fixed;
+  fixed.fill(7.0);
+  library.SetFeatureScales(fixed);
+  std::vector<LmaInterval> recs;
+  for (double base : {0.0, 0.5, 2.0}) {
+    recs.push_back(Make(base, 0.05, &rng));
+    library.AddRecording(base < 1.0 ? "wave" : "punch", recs.back());
+  }
+  LmaInterval observed = Make(0.1, 0.05, &rng);
+  observed.values[6].reset();  // missing: keeps the fixed scale
+  const auto m = library.Identify(observed);
+  ASSERT_TRUE(m.computable);
+  FeatureScales expected = fixed;
+  for (int f = 0; f < kNumLmaFeatures; ++f) {
+    if (!observed.values[f]) continue;
+    std::vector<double> d;
+    for (const auto& r : recs) d.push_back((*observed.values[f] - *r.values[f]).norm());
+    std::sort(d.begin(), d.end());
+    expected[f] = 2.0 * d[1] / 0.3;  // the median of 3
+    EXPECT_NEAR(m.feature_scales[f], expected[f], 1e-12) << f;
+  }
+  EXPECT_EQ(m.feature_scales[6], 7.0);
+  // The score is the fusion of (13) with those scales against the best recording.
+  double best_wave = 0.0;
+  for (int i = 0; i < 2; ++i) {
+    const auto h = HandSimilarity().Compare(observed, recs[i], m.feature_scales);
+    std::vector<std::optional<double>> hv(h.begin(), h.end());
+    best_wave = std::max(best_wave, *FuseWithMissing(hv, std::vector<double>(22, 0.3)));
+  }
+  EXPECT_NEAR(*m.scores.at("wave"), best_wave, 1e-15);
+  EXPECT_EQ(m.behavior, "wave");
+  // Fixed scales (multiplier 0): the scales used are the set ones.
+  HandBehaviorLibrary plain;
+  plain.SetDensities(Densities(0.3));
+  plain.SetFeatureScales(fixed);
+  plain.AddRecording("wave", recs[0]);
+  EXPECT_EQ(plain.Identify(observed).feature_scales, fixed);
+}
+
+TEST(HandBehaviorLibrary, AdaptiveScalesOptionsAndFilesRoundTrip) {
+  std::string why;
+  HandBehaviorLibrary::Options o;
+  o.adaptive_scale_multiplier = -1.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("adaptive_scale_multiplier = -1"), std::string::npos);
+  EXPECT_THROW(HandBehaviorLibrary{o}, std::invalid_argument);
+  o.adaptive_scale_multiplier = 2.0;
+  o.similarity.offset = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("offset"), std::string::npos);
+  o.similarity.offset = 0.3;
+  HandBehaviorLibrary library(o);
+  std::mt19937 rng(12);
+  library.SetDensities(Densities(0.4));
+  library.AddRecording("wave", Make(0.0, 0.02, &rng));
+  library.AddRecording("clap", Make(1.0, 0.02, &rng));
+  const std::string path = bcm::testing::TempDir() + "/adaptive.bcmlib";
+  library.Save(path);
+  const HandBehaviorLibrary loaded = HandBehaviorLibrary::Load(path);
+  EXPECT_EQ(loaded.options().adaptive_scale_multiplier, 2.0);
+  const LmaInterval probe = Make(0.2, 0.05, &rng);
+  EXPECT_EQ(loaded.Identify(probe).score, library.Identify(probe).score);
+  // A version 1 file (no adaptive_scale_multiplier line) reads with fixed scales.
+  std::string v1 = library.ToText();
+  v1.replace(v1.find("bcm_hand_behavior_library 2"), 27, "bcm_hand_behavior_library 1");
+  v1.erase(v1.find("adaptive_scale_multiplier 2\n"), 28);
+  const HandBehaviorLibrary old =
+      HandBehaviorLibrary::Load(bcm::testing::WriteTempFile("v1.bcmlib", v1));
+  EXPECT_EQ(old.options().adaptive_scale_multiplier, 0.0);
+  EXPECT_EQ(old.num_recordings(), 2u);
+}
+
+TEST(HandBehaviorLibrary, FeaturesWithZeroDensityDoNotMakeAnIntervalComparable) {
+  // Leave-one-subject-out densities are 0 for features no better than
+  // chance: an interval whose common features all have density 0 has no
+  // measure and is counted as not comparable, never fused.
+  std::mt19937 rng(14);
+  HandBehaviorLibrary::Options o;
+  o.adaptive_scale_multiplier = 2.0;
+  HandBehaviorLibrary library(o);
+  std::array<double, kNumLmaFeatures> g{};
+  g[0] = 0.6;
+  g[1] = 0.5;
+  library.SetDensities(g);
+  const LmaInterval rec = Make(0.0, 0.01, &rng);
+  library.AddRecording("wave", rec);
+  LmaInterval observed = Make(0.0, 0.02, &rng);
+  const auto full = library.Identify(observed);
+  ASSERT_TRUE(full.computable);
+  // The fusion only sees features 0 and 1 (the others weigh nothing).
+  const auto h = HandSimilarity().Compare(observed, rec, full.feature_scales);
+  EXPECT_NEAR(full.score, *FuseWithMissing({h[0], h[1]}, std::vector<double>{0.6, 0.5}), 1e-12);
+  observed.values[0].reset();
+  observed.values[1].reset();
+  const auto none = library.Identify(observed);
+  EXPECT_FALSE(none.computable);
+  EXPECT_EQ(none.not_comparable, 1u);
+  EXPECT_EQ(none.compared, 0u);
+}
+
 TEST(HandBehaviorLibrary, SaveLoadRoundTrip) {
   HandBehaviorLibrary library = TwoBehaviors();
   FeatureScales scales;
@@ -278,34 +386,42 @@ void ExpectLoadError(const std::string& from,
 
 TEST(HandBehaviorLibrary, LoadRejectsMalformedFiles) {
   // Line 1 is the comment, 2 the magic, 3 num_samples, ..., 8
-  // best_recordings, 9 densities, 10 feature_scales, 11 recordings, 12 the
-  // first recording, 13 its first feature.
-  ExpectLoadError("bcm_hand_behavior_library 1",
-                  "bcm_hand_behavior_library 2",
+  // best_recordings, 9 adaptive_scale_multiplier, 10 densities, 11
+  // feature_scales, 12 recordings, 13 the first recording, 14 its first
+  // feature.
+  ExpectLoadError("bcm_hand_behavior_library 2",
+                  "bcm_hand_behavior_library 3",
                   2,
                   "version",
-                  "unsupported version 2");
+                  "unsupported version 3");
   ExpectLoadError("bcm_hand_behavior_library", "something_else", 2, "magic", "not a hand");
   ExpectLoadError("num_samples 5", "num_samples five", 3, "num_samples", "five");
   ExpectLoadError("integral sugeno", "integral mean", 6, "integral", "unknown fuzzy integral");
-  ExpectLoadError("densities 0.69999999999999996", "densities 1.7", 9, "densities", "1.7");
+  ExpectLoadError("densities 0.69999999999999996", "densities 1.7", 10, "densities", "1.7");
   ExpectLoadError(
       "recordings 6", "recordings 7", 0, "recording", "expected 'recording', found 'end'");
-  ExpectLoadError("recording wave", "recording Wave", 12, "behavior", "Wave");
+  ExpectLoadError("recording wave", "recording Wave", 13, "behavior", "Wave");
   ExpectLoadError("r_hand_r_shoulder_distance",
                   "l_hand_l_shoulder_distance",
-                  13,
+                  14,
                   "r_hand_r_shoulder_distance",
                   "expected 'r_hand_r_shoulder_distance'");
   ExpectLoadError("hand_hand_distance ",
                   "hand_hand_distance 1 ",
-                  17,
+                  18,
                   "hand_hand_distance",
                   "expected 5 values");
   ExpectLoadError("end\n", "end\nrecording wave 1\n", 0, "end", "content after 'end'");
   ExpectLoadError("end\n", "", 0, "end", "unexpected end of file");
   ExpectLoadError("best_recordings 1", "best_recordings 0", 8, "best_recordings", "[1, 1000000]");
-  ExpectLoadError("feature_scales 1 ", "feature_scales -1 ", 10, "feature_scales", "> 0");
+  ExpectLoadError("feature_scales 1 ", "feature_scales -1 ", 11, "feature_scales", "> 0");
+  ExpectLoadError("adaptive_scale_multiplier 0",
+                  "adaptive_scale_multiplier -1",
+                  0,
+                  "options",
+                  "adaptive_scale_multiplier = -1");
+  ExpectLoadError(
+      "adaptive_scale_multiplier 0", "best_x 0", 9, "adaptive_scale_multiplier", "expected");
   EXPECT_THROW(HandBehaviorLibrary::Load(bcm::testing::TempDir() + "/absent.bcmlib"), InputError);
 }
 

@@ -1,5 +1,6 @@
 #include "bcm/perception/hand_evaluation.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <random>
@@ -72,6 +73,20 @@ std::vector<LabelledSkeletonSequence> Set(int per_label, std::uint32_t seed) {
   return out;
 }
 
+// The leave-one-subject-out design of docs/hand-behavior.md (opt-in; the
+// defaults are design D): within-class scales x1.5, LOSO densities scaled
+// to sum 2, adaptive scales m = 2, tempo copies 0.8 and 1.25.
+HandEvaluationOptions LosoDesign() {
+  HandEvaluationOptions o;
+  o.scale_method = HandScaleMethod::kWithinClass;
+  o.scale_multiplier = 1.5;
+  o.density_method = HandDensityMethod::kLoso;
+  o.density_sum = 2.0;
+  o.library.adaptive_scale_multiplier = 2.0;
+  o.library_speeds = {0.8, 1.25};
+  return o;
+}
+
 TEST(EvaluateHandBehaviors, SeparatesDistinctSyntheticBehaviors) {
   const auto train = Set(4, 1), test = Set(2, 2);
   const HandEvaluation e = EvaluateHandBehaviors(train, test);
@@ -80,7 +95,15 @@ TEST(EvaluateHandBehaviors, SeparatesDistinctSyntheticBehaviors) {
   EXPECT_EQ(e.intervals, 6u * 16u);
   EXPECT_EQ(e.test_intervals_not_recorded, 6u * 4u);
   EXPECT_EQ(e.train_intervals, 12u * 16u);
+  // The defaults (design D): every training interval, no time-scaled
+  // copies, the F-scores scaled to sum 3, no leave-one-subject-out run.
   EXPECT_EQ(e.recordings, 12u * 16u);
+  EXPECT_EQ(e.recordings_time_scaled, 0u);
+  EXPECT_EQ(e.loso_densities.groups, 0u);
+  double sum = 0.0;
+  for (double g : e.densities_used) sum += g;
+  EXPECT_NEAR(sum, 3.0, 1e-9);
+  EXPECT_EQ(e.densities_used, ScaleDensitiesToSum(e.feature_fscore, 3.0));
   EXPECT_EQ(e.sequences, 6u);
   EXPECT_GE(e.accuracy, 0.9) << e.BriefReport();
   EXPECT_EQ(e.sequence_accuracy, 1.0) << e.BriefReport();
@@ -102,6 +125,22 @@ TEST(EvaluateHandBehaviors, SeparatesDistinctSyntheticBehaviors) {
   EXPECT_NE(e.BriefReport().find("confusion"), std::string::npos);
 }
 
+TEST(EvaluateHandBehaviors, LosoDesignSeparatesDistinctSyntheticBehaviors) {
+  const auto train = Set(4, 1), test = Set(2, 2);
+  const HandEvaluation e = EvaluateHandBehaviors(train, test, LosoDesign());
+  EXPECT_EQ(e.intervals, 6u * 16u);
+  EXPECT_EQ(e.train_intervals, 12u * 16u);
+  // The training intervals and those of the time-scaled copies (speeds 0.8, 1.25).
+  EXPECT_GT(e.recordings_time_scaled, 12u * 16u);
+  EXPECT_EQ(e.recordings, 12u * 16u + e.recordings_time_scaled);
+  // No groups given: each sequence is a group for the leave-one-out densities.
+  EXPECT_EQ(e.loso_densities.groups, 12u);
+  EXPECT_EQ(e.loso_densities.labels, 3u);
+  EXPECT_EQ(e.densities_used, ScaleDensitiesToSum(e.loso_densities.density, 2.0));
+  EXPECT_GE(e.accuracy, 0.9) << e.BriefReport();
+  EXPECT_EQ(e.sequence_accuracy, 1.0) << e.BriefReport();
+}
+
 TEST(EvaluateHandBehaviors, SampledPairsAndStrideGiveTheSameProtocol) {
   const auto train = Set(3, 3), test = Set(1, 4);
   HandEvaluationOptions o;
@@ -110,20 +149,29 @@ TEST(EvaluateHandBehaviors, SampledPairsAndStrideGiveTheSameProtocol) {
   const HandEvaluation e = EvaluateHandBehaviors(train, test, o);
   EXPECT_EQ(e.densities.pairs, 2000u);
   EXPECT_EQ(e.recordings, 9u * 16u / 2u);
+  EXPECT_EQ(e.recordings_time_scaled, 0u);
   EXPECT_GE(e.accuracy, 0.85) << e.BriefReport();
+  // With tempo copies the stride applies to each copy's intervals too.
+  o.library_speeds = {0.8, 1.25};
+  const HandEvaluation e2 = EvaluateHandBehaviors(train, test, o);
+  EXPECT_GT(e2.recordings_time_scaled, 0u);
+  EXPECT_EQ(e2.recordings, 9u * 16u / 2u + e2.recordings_time_scaled);
+  EXPECT_GE(e2.accuracy, 0.85) << e2.BriefReport();
 }
 
 TEST(EvaluateHandBehaviors, ScalesAndDensityVariants) {
   const auto train = Set(3, 7), test = Set(1, 8);
   HandEvaluationOptions o;
+  o.scale_method = HandScaleMethod::kPairQuantile;
   o.scale_quantile = 0.0;  // the paper's unscaled form
   const HandEvaluation unit = EvaluateHandBehaviors(train, test, o);
   EXPECT_EQ(unit.feature_scales, UnitFeatureScales());
-  o = {};
+  o.scale_quantile = 1.0;
   const HandEvaluation scaled = EvaluateHandBehaviors(train, test, o);
   // The hand jerk (w/s^3) varies far more than a distance (w): its scale is larger.
   EXPECT_GT(scaled.feature_scales[static_cast<int>(LmaFeature::kRHandJerk)],
             10.0 * scaled.feature_scales[static_cast<int>(LmaFeature::kRHandRShoulderDistance)]);
+  o.density_method = HandDensityMethod::kFScore;
   o.chance_corrected_densities = true;
   const HandEvaluation corrected = EvaluateHandBehaviors(train, test, o);
   // The F-scores reported are the same; only the library's densities differ.
@@ -151,6 +199,22 @@ TEST(EvaluateHandBehaviors, RejectsBadInput) {
     EXPECT_NE(std::string(e.what()).find("frame 7"), std::string::npos) << e.what();
   }
   EXPECT_THROW((void)EvaluateHandBehaviors({}, Set(1, 6)), InputError);
+  {
+    // One subject: no leave-one-subject-out densities; the F-scores still work.
+    auto one_subject = Set(2, 5);
+    for (auto& s : one_subject) s.group = "s01";
+    HandEvaluationOptions loso;
+    loso.density_method = HandDensityMethod::kLoso;
+    try {
+      (void)EvaluateHandBehaviors(one_subject, Set(1, 6), loso);
+      FAIL();
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("density_method fscore"), std::string::npos) << e.what();
+    }
+    HandEvaluationOptions fscore;
+    fscore.density_method = HandDensityMethod::kFScore;
+    EXPECT_GT(EvaluateHandBehaviors(one_subject, Set(1, 6), fscore).accuracy, 0.5);
+  }
   auto bad_label = Set(1, 6);
   bad_label[0].label = "Wave";
   EXPECT_THROW((void)EvaluateHandBehaviors(bad_label, Set(1, 6)), InputError);
@@ -213,6 +277,7 @@ TEST(ScaleDensitiesToSum, RejectsBadInput) {
 TEST(EvaluateHandBehaviors, DensitySumScalesTheLibraryDensities) {
   const auto train = Set(3, 11), test = Set(1, 12);
   HandEvaluationOptions o;
+  o.density_method = HandDensityMethod::kFScore;
   o.density_sum = 0.0;  // the paper's raw F-scores
   const HandEvaluation raw = EvaluateHandBehaviors(train, test, o);
   EXPECT_EQ(raw.densities_used, raw.feature_fscore);
@@ -225,9 +290,123 @@ TEST(EvaluateHandBehaviors, DensitySumScalesTheLibraryDensities) {
   EXPECT_GE(scaled.accuracy, 0.8) << scaled.BriefReport();
 }
 
+// A 5 fps sequence whose right wrist moves at 10 px/s along x (x = 100 + 10 t).
+LabelledSkeletonSequence Linear(int frames) {
+  LabelledSkeletonSequence s;
+  s.label = "wave";
+  s.name = "linear";
+  s.group = "s01";
+  for (int k = 0; k < frames; ++k) {
+    Skeleton2D sk;
+    const double t = 0.2 * k;
+    sk.Set(Coco18::kRWrist, Eigen::Vector2d(100 + 10 * t, 50), 0.9);
+    sk.Set(Coco18::kNeck, Eigen::Vector2d(0, 0), 1.0);
+    s.frames.push_back(StampedSkeleton2D{t, sk});
+  }
+  return s;
+}
+
+TEST(TimeScaledSequence, PlaysTheMotionFasterOrSlower) {
+  const LabelledSkeletonSequence s = Linear(11);  // t = 0 .. 2 s
+  const LabelledSkeletonSequence fast = TimeScaledSequence(s, 1.25);
+  EXPECT_EQ(fast.label, "wave");
+  EXPECT_EQ(fast.group, "s01");
+  // Frames every 0.2 s showing t = 0, 0.25, ..., 2.0: 9 frames.
+  ASSERT_EQ(fast.frames.size(), 9u);
+  for (std::size_t k = 0; k < fast.frames.size(); ++k) {
+    EXPECT_NEAR(fast.frames[k].t_s, 0.2 * k, 1e-12);
+    EXPECT_NEAR(fast.frames[k].skeleton[Coco18::kRWrist].p.x(), 100 + 10 * 0.25 * k, 1e-9);
+    EXPECT_EQ(fast.frames[k].skeleton[Coco18::kRWrist].confidence, 0.9);
+  }
+  const LabelledSkeletonSequence slow = TimeScaledSequence(s, 0.8);
+  // t shown = 0.16 k up to 2.0: 13 frames; the wrist speed is 0.8 * 10 px / s.
+  ASSERT_EQ(slow.frames.size(), 13u);
+  EXPECT_NEAR(slow.frames[5].skeleton[Coco18::kRWrist].p.x() -
+                  slow.frames[4].skeleton[Coco18::kRWrist].p.x(),
+              0.8 * 10 * 0.2,
+              1e-9);
+  // Speed 1 gives the same frames.
+  const LabelledSkeletonSequence same = TimeScaledSequence(s, 1.0);
+  ASSERT_EQ(same.frames.size(), s.frames.size());
+  EXPECT_EQ(same.frames[7].skeleton[Coco18::kRWrist].p, s.frames[7].skeleton[Coco18::kRWrist].p);
+}
+
+TEST(TimeScaledSequence, MissingKeypointsAndGapsStayMissing) {
+  LabelledSkeletonSequence s = Linear(11);
+  s.frames[3].skeleton[Coco18::kRWrist].confidence = 0.0;  // missing at t = 0.6
+  const LabelledSkeletonSequence fast = TimeScaledSequence(s, 1.25);
+  // Frame 2 shows t = 0.5 (between 0.4 and 0.6): missing; frame 3 shows
+  // t = 0.75 (between 0.6 and 0.8): missing; frame 4 shows t = 1.0: present.
+  EXPECT_FALSE(fast.frames[2].skeleton.IsPresent(Coco18::kRWrist));
+  EXPECT_FALSE(fast.frames[3].skeleton.IsPresent(Coco18::kRWrist));
+  EXPECT_TRUE(fast.frames[4].skeleton.IsPresent(Coco18::kRWrist));
+  EXPECT_TRUE(fast.frames[2].skeleton.IsPresent(Coco18::kNeck));
+  // A gap longer than max_gap_s: nothing interpolated across it.
+  LabelledSkeletonSequence gappy = Linear(3);
+  gappy.frames[2].t_s = 2.0;  // 0, 0.2, 2.0: mean step 1.0
+  const LabelledSkeletonSequence g = TimeScaledSequence(gappy, 0.5, 0.5);
+  ASSERT_EQ(g.frames.size(), 5u);  // shows t = 0, 0.5, 1.0, 1.5, 2.0
+  EXPECT_FALSE(g.frames[1].skeleton.IsPresent(Coco18::kRWrist));
+  EXPECT_TRUE(g.frames[4].skeleton.IsPresent(Coco18::kRWrist));
+}
+
+TEST(TimeScaledSequence, RejectsBadInput) {
+  const LabelledSkeletonSequence s = Linear(5);
+  EXPECT_THROW((void)TimeScaledSequence(s, 0.0), InputError);
+  EXPECT_THROW((void)TimeScaledSequence(s, std::nan("")), InputError);
+  EXPECT_THROW((void)TimeScaledSequence(s, 1.2, -1.0), InputError);
+  EXPECT_THROW((void)TimeScaledSequence(Linear(1), 1.2), InputError);
+  LabelledSkeletonSequence bad = s;
+  bad.frames[3].t_s = bad.frames[2].t_s;
+  try {
+    (void)TimeScaledSequence(bad, 1.2);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("linear"), std::string::npos) << e.what();
+  }
+}
+
+TEST(EvaluateHandBehaviors, LearntScalesAndDensitiesAreThoseOfTheTrainingIntervals) {
+  auto train = Set(2, 21), test = Set(1, 22);
+  // Two "subjects": the first sequence of each label in s01, the second in s02.
+  for (std::size_t i = 0; i < train.size(); ++i) train[i].group = i % 2 ? "s02" : "s01";
+  HandEvaluationOptions o = LosoDesign();
+  o.library_speeds.clear();
+  const HandEvaluation e = EvaluateHandBehaviors(train, test, o);
+  EXPECT_EQ(e.loso_densities.groups, 2u);
+  // The same learning steps run directly on the training intervals.
+  std::vector<LmaInterval> in;
+  std::vector<int> labels, sequences, groups;
+  const std::vector<std::string> names = {"clap", "punch", "wave"};
+  for (std::size_t i = 0; i < train.size(); ++i) {
+    std::vector<double> t;
+    std::vector<Skeleton2D> sk;
+    for (const auto& f : train[i].frames) {
+      t.push_back(f.t_s);
+      sk.push_back(f.skeleton);
+    }
+    for (auto& r : IntervalRecorder().RecordSliding(ExtractLmaFeatures(t, sk))) {
+      if (!r.interval) continue;
+      in.push_back(*r.interval);
+      labels.push_back(
+          static_cast<int>(std::find(names.begin(), names.end(), train[i].label) - names.begin()));
+      sequences.push_back(static_cast<int>(i));
+      groups.push_back(static_cast<int>(i % 2));
+    }
+  }
+  const WithinClassScales w = LearnWithinClassScales(in, labels, sequences, 1.5, 0.3);
+  EXPECT_EQ(e.feature_scales, w.scales);
+  const LosoDensities d = LearnLosoDensities(in, labels, groups);
+  EXPECT_EQ(e.loso_densities.density, d.density);
+  EXPECT_EQ(e.densities_used, ScaleDensitiesToSum(d.density, 2.0));
+  EXPECT_GE(e.accuracy, 0.8) << e.BriefReport();
+}
+
 TEST(HandEvaluationOptions, DefaultsValidAndBadRejected) {
   std::string why;
   EXPECT_TRUE(HandEvaluationOptions{}.IsValid(&why));
+  EXPECT_TRUE(LosoDesign().IsValid(&why)) << why;
   HandEvaluationOptions o;
   o.library.num_samples = 6;
   EXPECT_FALSE(o.IsValid(&why));
@@ -246,6 +425,35 @@ TEST(HandEvaluationOptions, DefaultsValidAndBadRejected) {
   EXPECT_NE(why.find("density_sum"), std::string::npos);
   o.density_sum = -1.0;
   EXPECT_FALSE(o.IsValid(&why));
+  o = {};
+  o.scale_multiplier = 0.0;
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("scale_multiplier"), std::string::npos);
+  o = {};
+  o.scale_method = static_cast<HandScaleMethod>(7);
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("scale_method"), std::string::npos);
+  o = {};
+  o.density_method = static_cast<HandDensityMethod>(7);
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("density_method"), std::string::npos);
+  o = {};
+  o.library_speeds = {0.8, 1.0};
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("library_speeds"), std::string::npos);
+  o.library_speeds = {-2.0};
+  EXPECT_FALSE(o.IsValid(&why));
+  o = {};
+  o.library.similarity.offset = 0.0;  // pair-quantile scales: unit scales, valid
+  EXPECT_TRUE(o.IsValid(&why)) << why;
+  o.scale_method = HandScaleMethod::kWithinClass;  // maps the spread to the offset
+  EXPECT_FALSE(o.IsValid(&why));
+  EXPECT_NE(why.find("offset"), std::string::npos);
+  EXPECT_EQ(HandScaleMethodFromString(ToString(HandScaleMethod::kWithinClass)),
+            HandScaleMethod::kWithinClass);
+  EXPECT_EQ(HandDensityMethodFromString("fscore"), HandDensityMethod::kFScore);
+  EXPECT_THROW((void)HandDensityMethodFromString("median"), InputError);
+  EXPECT_THROW((void)HandScaleMethodFromString(""), InputError);
   o = {};
   o.intervals.interval_s = -1;
   EXPECT_FALSE(o.IsValid(&why));

@@ -1,8 +1,11 @@
 #include "bcm/perception/hand_similarity.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -166,6 +169,130 @@ TEST(DensityLearner, RejectsBadPairsAndOneSidedData) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("0 'different'"), std::string::npos) << e.what();
   }
+}
+
+// An interval with only feature `f` present, all samples `value`.
+LmaInterval OnlyFeature(int f, double value) {
+  LmaInterval in;
+  in.values[f] = Eigen::VectorXd::Constant(5, value);
+  return in;
+}
+
+TEST(LearnWithinClassScales, ScaleIsTheMedianWithinClassDistanceOverTheOffset) {
+  // Feature 4 only. Label 0 at 0.0, 0.1, 0.4 (sequences 0, 1, 2): pair
+  // distances 0.1, 0.4, 0.3 times sqrt(5); label 1 at 5.0 and 5.2 (sequences
+  // 3, 4): 0.2 sqrt(5). A sixth interval of label 1 shares sequence 3 and is
+  // far away: pairs within one sequence do not count, but its pair with
+  // sequence 4 does (distance 9.8 sqrt(5)). Same-label pairs from different
+  // sequences: {0.1, 0.2, 0.3, 0.4, 9.8} sqrt(5), median 0.3 sqrt(5).
+  std::vector<LmaInterval> in;
+  for (double v : {0.0, 0.1, 0.4, 5.0, 5.2, 15.0}) in.push_back(OnlyFeature(4, v));
+  const std::vector<int> labels = {0, 0, 0, 1, 1, 1};
+  const std::vector<int> sequences = {0, 1, 2, 3, 4, 3};
+  const WithinClassScales w = LearnWithinClassScales(in, labels, sequences, 1.5, 0.3);
+  EXPECT_EQ(w.pairs[4], 5u);
+  EXPECT_NEAR(w.scales[4], 1.5 * 0.3 * std::sqrt(5.0) / 0.3, 1e-12);
+  // The other 21 features were never present: kept at 1, listed.
+  EXPECT_EQ(w.kept_at_one.size(), 21u);
+  EXPECT_EQ(w.scales[0], 1.0);
+  EXPECT_EQ(w.pairs[0], 0u);
+  EXPECT_NE(w.BriefReport().find("21 kept at 1"), std::string::npos);
+  // Different-label distances do not enter: moving label 1 far away changes nothing.
+  std::vector<LmaInterval> shifted = in;
+  for (int i = 3; i < 6; ++i) *shifted[i].values[4] = shifted[i].values[4]->array() + 100.0;
+  EXPECT_EQ(LearnWithinClassScales(shifted, labels, sequences, 1.5, 0.3).scales[4], w.scales[4]);
+}
+
+TEST(LearnWithinClassScales, ConstantFeatureKeepsScaleOne) {
+  std::vector<LmaInterval> in = {OnlyFeature(2, 1.0), OnlyFeature(2, 1.0)};
+  const WithinClassScales w = LearnWithinClassScales(in, {0, 0}, {0, 1}, 1.0, 0.3);
+  EXPECT_EQ(w.pairs[2], 1u);
+  EXPECT_EQ(w.scales[2], 1.0);
+  EXPECT_EQ(w.kept_at_one.size(), 22u);
+}
+
+TEST(LearnWithinClassScales, RejectsBadInput) {
+  std::vector<LmaInterval> in = {OnlyFeature(0, 1.0), OnlyFeature(0, 2.0)};
+  EXPECT_THROW((void)LearnWithinClassScales(in, {0}, {0, 1}, 1.0, 0.3), InputError);
+  EXPECT_THROW((void)LearnWithinClassScales(in, {0, 0}, {0, 1}, 0.0, 0.3), InputError);
+  EXPECT_THROW((void)LearnWithinClassScales(in, {0, 0}, {0, 1}, 1.0, std::nan("")), InputError);
+  try {
+    (void)LearnWithinClassScales(in, {0, 0}, {0, 1}, -2.0, 0.3);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("multiplier = -2"), std::string::npos) << e.what();
+  }
+  in[1].values[0] = Eigen::VectorXd::Constant(4, 1.0);  // 4 samples against 5
+  EXPECT_THROW((void)LearnWithinClassScales(in, {0, 0}, {0, 1}, 1.0, 0.3), InputError);
+}
+
+TEST(LearnLosoDensities, RanksADiscriminativeFeatureAboveANoiseFeature) {
+  // 3 subjects x 2 labels x 6 intervals. Feature 0 = the label plus small
+  // noise (the nearest interval of another subject always has the right
+  // label); feature 1 = noise of the same size independent of the label.
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.05);
+  std::vector<LmaInterval> in;
+  std::vector<int> labels, groups;
+  for (int g = 0; g < 3; ++g) {
+    for (int label = 0; label < 2; ++label) {
+      for (int k = 0; k < 6; ++k) {
+        LmaInterval x;
+        Eigen::VectorXd a(5), b(5);
+        for (int i = 0; i < 5; ++i) {
+          a[i] = label + noise(rng);
+          b[i] = noise(rng);
+        }
+        x.values[0] = a;
+        x.values[1] = b;
+        in.push_back(x);
+        labels.push_back(10 + label);  // any ints
+        groups.push_back(7 * g);
+      }
+    }
+  }
+  const LosoDensities d = LearnLosoDensities(in, labels, groups);
+  EXPECT_EQ(d.groups, 3u);
+  EXPECT_EQ(d.labels, 2u);
+  EXPECT_EQ(d.chance, 0.5);
+  EXPECT_EQ(d.evaluated[0], 36u);
+  EXPECT_EQ(d.accuracy[0], 1.0);
+  EXPECT_EQ(d.density[0], 1.0);
+  EXPECT_GT(d.density[0], d.density[1] + 0.5) << d.BriefReport();
+  EXPECT_GE(d.density[1], 0.0);
+  EXPECT_NEAR(d.density[1], std::max(0.0, (d.accuracy[1] - 0.5) / 0.5), 1e-15);
+  // Never present: not evaluated, density 0.
+  EXPECT_EQ(d.evaluated[5], 0u);
+  EXPECT_EQ(d.density[5], 0.0);
+}
+
+TEST(LearnLosoDensities, LeavesTheWholeGroupOut) {
+  // Two groups; each label's only close neighbour is in the same group, so
+  // leaving the group out the nearest one has the other label: accuracy 0.
+  std::vector<LmaInterval> in = {
+      OnlyFeature(3, 0.0), OnlyFeature(3, 0.01), OnlyFeature(3, 1.0), OnlyFeature(3, 1.01)};
+  const std::vector<int> labels = {0, 1, 1, 0};
+  const LosoDensities d = LearnLosoDensities(in, labels, {0, 0, 1, 1});
+  // Interval 0 (group 0, label 0): nearest in group 1 is 1.0 (label 1): wrong;
+  // interval 1 (label 1): nearest 1.0 (label 1): right; 2 (label 1): nearest
+  // 0.01 (label 1): right; 3 (label 0): nearest 0.01 (label 1): wrong.
+  EXPECT_EQ(d.evaluated[3], 4u);
+  EXPECT_EQ(d.accuracy[3], 0.5);
+  EXPECT_EQ(d.density[3], 0.0);  // no better than chance
+}
+
+TEST(LearnLosoDensities, RejectsBadInput) {
+  std::vector<LmaInterval> in = {OnlyFeature(0, 1.0), OnlyFeature(0, 2.0)};
+  EXPECT_THROW((void)LearnLosoDensities(in, {0, 1}, {0}), InputError);
+  try {
+    (void)LearnLosoDensities(in, {0, 1}, {4, 4});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("1 group(s)"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)LearnLosoDensities(in, {2, 2}, {0, 1}), InputError);
+  in[0].values[0] = Eigen::VectorXd::Constant(5, std::nan(""));
+  EXPECT_THROW((void)LearnLosoDensities(in, {0, 1}, {0, 1}), InputError);
 }
 
 }  // namespace

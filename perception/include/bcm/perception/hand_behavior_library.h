@@ -16,7 +16,8 @@
 //   auto again = bcm::perception::HandBehaviorLibrary::Load("hands.bcmlib");
 //
 // Fusion: against one recording, the per-feature similarities (13) (with
-// the feature scales, see hand_similarity.h) of the
+// the feature scales, fixed or adapted to the observed interval, see
+// Options::adaptive_scale_multiplier) of the
 // features present in both intervals are fused by the fuzzy integral with
 // the lambda measure rebuilt over those features' densities
 // (FuseWithMissing). A behavior's score is the best (largest) fused
@@ -27,15 +28,17 @@
 // recordings would blur them. A recording with which no measure exists
 // (too few common features) is skipped and counted.
 //
-// File format (text, version 1; blank lines and lines starting with '#'
-// are ignored; numbers with 17 significant digits):
-//   bcm_hand_behavior_library 1
+// File format (text, version 2; blank lines and lines starting with '#'
+// are ignored; numbers with 17 significant digits; version 1 files, without
+// the adaptive_scale_multiplier line, are read with it 0):
+//   bcm_hand_behavior_library 2
 //   num_samples 5
 //   similarity_slope 13
 //   similarity_offset 0.3
 //   integral sugeno
 //   same_threshold 0.5
 //   best_recordings 1
+//   adaptive_scale_multiplier 0
 //   densities <22 numbers in [0, 1]>        or: densities none
 //   feature_scales <22 numbers > 0>
 //   recordings <N>
@@ -72,6 +75,17 @@ class HandBehaviorLibrary {
     // A behavior's score is the mean fused similarity of its this many best
     // recordings; 1 = the nearest recording (see the header comment); >= 1.
     int best_recordings = 1;
+    // > 0: the scale of feature f in (13) is set per observed interval to
+    //   adaptive_scale_multiplier * m_f / similarity.offset,
+    // m_f the median distance (12) of feature f from the observed interval
+    // to the recordings that have it (the fixed feature_scales when m_f is
+    // 0): the similarity is 0.5 at this multiple of the observed interval's
+    // typical distance to the library, so a feature on which a new person is
+    // far from every recording (an idle hand held differently) still ranks
+    // the recordings instead of giving 0 to all. 0: the fixed scales (the
+    // paper's form with SetFeatureScales). Finite, 0 or > 0 (needs
+    // similarity.offset > 0).
+    double adaptive_scale_multiplier = 0.0;
     bool IsValid(std::string* why) const;
   };
 
@@ -84,6 +98,9 @@ class HandBehaviorLibrary {
     std::map<std::string, std::optional<double>> scores;
     std::size_t compared = 0;        // recordings fused
     std::size_t not_comparable = 0;  // recordings skipped (no measure over the common features)
+    // The scales of (13) used for this interval (the fixed ones, or the
+    // adaptive ones, see Options::adaptive_scale_multiplier).
+    FeatureScales feature_scales = UnitFeatureScales();
   };
 
   HandBehaviorLibrary();

@@ -1,13 +1,14 @@
 // Evaluation of the hand behavior identifier on labelled skeleton
 // sequences (issue 5; paper Table 4): learn from training sequences, identify
 // every 1 s interval of the test sequences, report accuracy per interval and
-// per sequence (majority vote), the confusion matrix and the per-feature
-// F-scores (the densities).
+// per sequence (majority vote), the confusion matrix, the per-feature
+// F-scores (19) and leave-one-subject-out accuracies.
 //
 // Pipeline: labelled 2D skeleton sequences (e.g. MSR Action3D through
-// kinect_projection.h) -> LMA features -> sliding intervals -> densities
-// from same/different training pairs -> HandBehaviorLibrary of all training
-// intervals -> Identify each test interval (here).
+// kinect_projection.h) -> LMA features -> sliding intervals -> feature
+// scales and densities learnt from the training intervals ->
+// HandBehaviorLibrary of all training intervals (and of time-scaled copies
+// of the training sequences) -> Identify each test interval (here).
 //
 //   std::vector<bcm::perception::LabelledSkeletonSequence> train = ..., test = ...;
 //   bcm::perception::HandEvaluation e = bcm::perception::EvaluateHandBehaviors(train, test, {});
@@ -21,8 +22,15 @@
 // and would make every feature look good), labelled "same" when their
 // behaviors are equal; all such pairs if there are at most max_pairs, else
 // max_pairs drawn uniformly with a fixed seed (the natural same/different
-// ratio is kept). The same pairs give the feature scales (scale_quantile).
-// Every library_stride-th training interval is recorded.
+// ratio is kept); they give the F-scores (19), and with
+// HandScaleMethod::kPairQuantile the feature scales (scale_quantile).
+// With kWithinClass the scales come from same-behavior pairs of different
+// sequences (LearnWithinClassScales); with HandDensityMethod::kLoso the
+// densities from leave-one-group-out over the training intervals grouped by
+// LabelledSkeletonSequence::group (LearnLosoDensities). Everything is
+// learnt from the training sequences only. Every library_stride-th training
+// interval is recorded, and so is every library_stride-th interval of each
+// time-scaled copy (library_speeds).
 // A test interval with no comparable recording counts as wrong (and as
 // unidentified). A sequence's vote is the most frequent best match over its
 // identified intervals (ties: the first label in order); a sequence without
@@ -34,6 +42,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "bcm/perception/hand_behavior_library.h"
@@ -48,32 +57,85 @@ struct LabelledSkeletonSequence {
   std::string label;                      // behavior name, [a-z0-9_]+
   std::string name;                       // for messages, e.g. "a01_s03_e02"
   std::vector<StampedSkeleton2D> frames;  // strictly increasing t_s
+  // The subject (any group name, e.g. "s03") for the leave-one-group-out
+  // densities; empty = the sequence is a group of its own.
+  std::string group;
 };
+
+// How the per-feature distance scales of (13) are learnt.
+enum class HandScaleMethod : int {
+  // q-quantile of the feature's distances over the training pairs (same
+  // and different) mapped to the logistic's midpoint (scale_quantile).
+  kPairQuantile = 0,
+  // The within-class spread: scale_multiplier x the median distance over
+  // same-behavior pairs from different sequences maps to the midpoint
+  // (LearnWithinClassScales).
+  kWithinClass = 1,
+};
+// "pair-quantile", "within-class"; FromString throws InputError.
+std::string_view ToString(HandScaleMethod m);
+HandScaleMethod HandScaleMethodFromString(std::string_view name);
+
+// How the densities g_i are learnt.
+enum class HandDensityMethod : int {
+  kFScore = 0,  // the paper's (19): F-score of the best threshold over training pairs
+  // Leave-one-subject-out 1-NN accuracy of each feature alone, chance
+  // corrected (LearnLosoDensities; groups = LabelledSkeletonSequence::group).
+  kLoso = 1,
+};
+// "fscore", "loso"; FromString throws InputError.
+std::string_view ToString(HandDensityMethod m);
+HandDensityMethod HandDensityMethodFromString(std::string_view name);
 
 struct HandEvaluationOptions {
   LmaFeatureExtractor::Options features;
   IntervalRecorder::Options intervals;
-  // num_samples must equal intervals.num_samples.
+  // num_samples must equal intervals.num_samples. Default: the library's
+  // defaults (fixed feature scales, adaptive_scale_multiplier 0).
   HandBehaviorLibrary::Options library;
   std::size_t max_pairs = 20000;  // training pairs for the densities; >= 2
   int library_stride = 1;         // record every k-th training interval; >= 1
-  std::uint32_t seed = 1;         // for the pair draw
-  // Feature scales of (13): scale_f = q_f / offset with q_f this quantile
-  // of feature f's distances (12) over the training pairs, so that the
-  // quantile pair has similarity 0.5 and the distances fall in the
-  // logistic's graded range; in (0, 1], or 0 for unit scales (the paper's
-  // form; also when offset = 0).
-  // 1 (the largest training distance maps to the logistic's midpoint)
-  // measured best by leave-one-subject-out on MSR Action3D (docs/hand-behavior.md).
+  // Playback speeds of extra, time-scaled copies of every training sequence
+  // (TimeScaledSequence) whose intervals are added to the library (not used
+  // for the scales and densities): people perform a behavior faster or
+  // slower, and two or three training subjects cover few tempos. Each
+  // finite, > 0 and != 1; empty (the default) = no copies.
+  std::vector<double> library_speeds;
+  std::uint32_t seed = 1;  // for the pair draw
+  // The defaults are the session-1 design "D" of docs/hand-behavior.md:
+  // pair-quantile scales with quantile 1, F-score densities scaled to sum
+  // 3, fixed scales, no time-scaled copies. The learnt alternatives
+  // (kWithinClass, kLoso, adaptive scales, library_speeds) are opt-in: they
+  // won leave-one-subject-out on the training subjects but not on the
+  // held-out subjects, and pooled over both estimates the two designs are
+  // equal (docs/hand-behavior.md).
+  // Feature scales of (13).
+  HandScaleMethod scale_method = HandScaleMethod::kPairQuantile;
+  // kWithinClass: scale_f = scale_multiplier * (median same-behavior
+  // distance of feature f) / offset; finite, > 0. 1.5: the similarity is
+  // 0.5 at 1.5 times the typical distance between two executions of a
+  // behavior.
+  double scale_multiplier = 1.5;
+  // kPairQuantile: scale_f = q_f / offset with q_f this quantile of feature
+  // f's distances (12) over the training pairs, so that the quantile pair
+  // has similarity 0.5 and the distances fall in the logistic's graded
+  // range; in (0, 1], or 0 for unit scales (the paper's form; also when
+  // offset = 0). 1: the largest training distance maps to the logistic's
+  // midpoint.
   double scale_quantile = 1.0;
-  // Densities: the paper's F-scores, or the chance-corrected ones (see
+  // Densities before scaling: the paper's F-scores (kFScore) or the
+  // features' leave-one-subject-out accuracy (kLoso). The F-scores are
+  // computed and reported in both cases.
+  HandDensityMethod density_method = HandDensityMethod::kFScore;
+  // kFScore only: the chance-corrected F-scores (see
   // DensityLearner::Summary::ChanceCorrectedDensities).
   bool chance_corrected_densities = false;
   // > 0: the densities are scaled to sum to this before lambda is solved
-  // (ScaleDensitiesToSum); 0 keeps the F-scores as they are (the paper).
+  // (ScaleDensitiesToSum); 0 keeps them as they are (the paper).
   // 22 F-scores of ~0.33 sum to ~7: lambda ~ -1 and g(A) saturates after
   // 3-4 features, so the Sugeno integral is about the 3rd-4th best
-  // similarity. With a sum of 3 about a third of the features take part.
+  // similarity. With a sum of 3 about a third of the features take part
+  // (the LOSO design of docs/hand-behavior.md uses 2 with kLoso).
   // Finite, 0 or in (0, 22].
   double density_sum = 3.0;
   bool IsValid(std::string* why) const;
@@ -93,8 +155,13 @@ struct HandEvaluation {
   std::size_t test_intervals_not_recorded = 0;  // too early / gaps
   std::size_t train_intervals = 0;
   std::size_t train_intervals_not_recorded = 0;
-  std::size_t recordings = 0;  // in the library
-  DensityLearner::Summary densities;
+  std::size_t recordings = 0;              // in the library (with the time-scaled copies)
+  std::size_t recordings_time_scaled = 0;  // of those, from library_speeds copies
+  DensityLearner::Summary densities;       // the F-scores (19), always computed
+  // The leave-one-subject-out accuracies and densities (computed with
+  // HandDensityMethod::kLoso only; else all zero).
+  LosoDensities loso_densities;
+  std::vector<LmaFeature> scales_kept_at_one;  // kWithinClass: features without a spread
   std::array<double, kNumLmaFeatures> feature_fscore{};
   // The densities the library used (after chance correction and scaling).
   std::array<double, kNumLmaFeatures> densities_used{};
@@ -105,10 +172,23 @@ struct HandEvaluation {
 
 // MSR Action3D sequences as labelled 2D sequences: each projected by a
 // KinectProjector with `projection` (default: the recorded viewpoint,
-// 640x480, 5 fps), labelled "aNN" by action and named "aNN_sSS_eEE".
+// 640x480, 5 fps), labelled "aNN" by action, named "aNN_sSS_eEE" and
+// grouped by subject "sSS".
 // Throws InputError (naming the sequence) for invalid sequences.
 std::vector<LabelledSkeletonSequence> LabelMsrAction3d(
     const MsrAction3dDataset& data, const KinectProjector::Options& projection = {});
+
+// The sequence played `speed` times as fast: frame k at t_0 + k dt (dt =
+// the mean frame step of `sequence`) shows the person as at t_0 + speed k dt,
+// for as long as that stays within the sequence. A keypoint is linearly
+// interpolated between the two frames around that time (confidence: the
+// smaller of the two; a frame within 1e-9 s is used as is) and missing if
+// either lacks it or they are more than max_gap_s apart. Throws InputError
+// if speed or max_gap_s is not finite and > 0, or the sequence has fewer
+// than 2 frames or times that are not finite and strictly increasing.
+LabelledSkeletonSequence TimeScaledSequence(const LabelledSkeletonSequence& sequence,
+                                            double speed,
+                                            double max_gap_s = 0.5);
 
 // Densities scaled by a common factor to sum to `sum`; one that would
 // exceed 1 is held at 1 (counted in *capped) and the others rescaled to

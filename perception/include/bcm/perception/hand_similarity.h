@@ -12,6 +12,8 @@
 //   learner.AddPair(h, /*same=*/true);  ...
 //   bcm::perception::DensityLearner::Summary s = learner.Learn();
 //   // s.density[f] = F1 of feature f as a same/different classifier.
+//   // Learnt alternatives (docs/hand-behavior.md): LearnWithinClassScales,
+//   // LearnLosoDensities (leave-one-subject-out accuracy of each feature).
 //
 // For feature f with series V_f (observed) and V_f^r (recorded):
 //   (12) distance = ||V_f - V_f^r||_2
@@ -118,6 +120,66 @@ class DensityLearner {
   std::vector<FeatureSimilarities> h_;
   std::vector<bool> same_;
 };
+
+// Per-feature distance scales learnt from the within-class spread of
+// labelled training intervals (not in the paper, whose (13) uses one fixed
+// offset for features of very different ranges): for feature f,
+//     scale_f = multiplier * median_f / offset,
+// with median_f the median distance (12) of feature f over all pairs of
+// intervals that have the same label and come from different sequences
+// (intervals of one sequence overlap). Then (13) of distance / scale_f is
+// 0.5 at multiplier times the typical distance between two executions of
+// one behavior, whatever the feature's unit.
+struct WithinClassScales {
+  FeatureScales scales = UnitFeatureScales();
+  // Same-label pairs from different sequences in which the feature was
+  // present in both intervals.
+  std::array<std::size_t, kNumLmaFeatures> pairs{};
+  // Features left at scale 1 because they had no such pair or a median of 0
+  // (constant over the training data); listed, never silent.
+  std::vector<LmaFeature> kept_at_one;
+  std::string BriefReport() const;
+};
+
+// Throws InputError if the three vectors differ in size, `multiplier` or
+// `offset` is not finite and > 0, or an interval's present series differ in
+// length or hold a non-finite value (HandSimilarity::Distances).
+[[nodiscard]] WithinClassScales LearnWithinClassScales(const std::vector<LmaInterval>& intervals,
+                                                       const std::vector<int>& labels,
+                                                       const std::vector<int>& sequences,
+                                                       double multiplier,
+                                                       double offset);
+
+// Densities from each feature's discriminative power across groups
+// (subjects) of the training data, measured by leave-one-group-out (not in
+// the paper, whose F-score (19) of one threshold over random pairs is about
+// the same for every feature when "same" pairs are rare):
+//   for every interval i of group G with feature f present, the nearest
+//   interval by distance (12) of feature f alone among the intervals of the
+//   other groups gives a predicted label; accuracy_f = share of correct
+//   predictions; with C labels, density_f = (accuracy_f - 1/C) / (1 - 1/C),
+//   or 0 when accuracy_f <= 1/C (no better than guessing).
+// The nearest neighbour on one feature does not depend on the scale or the
+// logistic (13), which are monotone in the distance.
+struct LosoDensities {
+  std::array<double, kNumLmaFeatures> accuracy{};        // leave-one-group-out 1-NN accuracy
+  std::array<double, kNumLmaFeatures> density{};         // chance-corrected, in [0, 1]
+  std::array<std::size_t, kNumLmaFeatures> evaluated{};  // intervals classified per feature
+  std::size_t groups = 0;
+  std::size_t labels = 0;
+  double chance = 0.0;  // 1 / labels
+  // One line per feature: name, accuracy, density, intervals evaluated.
+  std::string BriefReport() const;
+};
+
+// Labels are any ints (their number C counts distinct values); groups any
+// ints. Throws InputError if the vectors differ in size, fewer than two
+// groups or two labels are present, or an interval's series are bad
+// (HandSimilarity::Distances). A feature never comparable across groups
+// gets accuracy 0 and density 0 (evaluated = 0).
+[[nodiscard]] LosoDensities LearnLosoDensities(const std::vector<LmaInterval>& intervals,
+                                               const std::vector<int>& labels,
+                                               const std::vector<int>& groups);
 
 }  // namespace bcm::perception
 
