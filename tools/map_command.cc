@@ -330,6 +330,18 @@ void AddMapCommand(CLI::App& app, CommandAction* action) {
                    args->experiment.map.change_contradiction,
                    "abnormal share of recent evidence that re-learns a block")
       ->capture_default_str();
+  eval->add_option("--change-window",
+                   args->experiment.map.change_window_s,
+                   "window (s) in which a block needs --change-min-visits visits")
+      ->capture_default_str();
+  eval->add_option("--change-min-visits",
+                   args->experiment.map.change_min_visits,
+                   "separate visits a block needs for change detection")
+      ->capture_default_str();
+  eval->add_option("--occupancy-smoothing",
+                   args->experiment.map.occupancy_smoothing_m,
+                   "sd (m) of the place the occupancy test pools over")
+      ->capture_default_str();
   eval->add_flag("--json", args->json, "print the figures as JSON");
   eval->callback([args, action] { *action = [args] { return RunEval(*args); }; });
 }

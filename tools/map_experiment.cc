@@ -189,7 +189,9 @@ class Runner {
           ++windows_[window].first;
           if (d == Decision::kAbnormal) ++windows_[window].second;
         }
-        if (d == Decision::kAbnormal) in.hand_features.reset();  // not learnt
+        // Judged abnormal: provisional (the long-term map takes it only if
+        // change detection re-learns its region; its hands are not learnt).
+        if (d == Decision::kAbnormal) in.provisional = true;
       }
       batch.push_back(std::move(in));
     }

@@ -16,9 +16,11 @@
 // the map's change detection runs every change_period_s, and the normal
 // visitors' false alarms are counted per relearn_window_s window.
 //
-// Policy (as the tour guide's): an interval judged abnormal is recorded
-// (body and position evidence, so a moved exhibit can be re-learnt) but its
-// hand features are not learnt as a prototype.
+// Policy: an interval judged abnormal is recorded provisional (recent
+// evidence only, hands not learnt: PersonInterval::provisional), so a
+// scripted abnormal episode cannot make itself normal while it lasts, and
+// a moved exhibit is learnt when change detection sees repeated visits
+// (change_min_visits within change_window_s).
 //
 //   bcm::tools::MapExperimentOptions o;
 //   o.seed = 1;

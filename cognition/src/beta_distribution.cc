@@ -21,42 +21,52 @@ void CheckShape(const char* where, double a, double b) {
 
 // Continued fraction for I_x(a, b) (modified Lentz), valid and fast for
 // x < (a + 1) / (a + b + 2).
+// The continued fraction of I_x(a, b) (Numerical Recipes 6.4, eq. 6.4.5):
+// 1 / (1 + d1 / (1 + d2 / (1 + ...))), d_n = p_n / q_n. Evaluated by the
+// forward recurrence of the convergents A_n / B_n after the equivalence
+// transformation by q_n (A_n = q_n A_(n-1) + q_(n-1) p_n A_(n-2), the same
+// for B), so a term needs no division; the convergents are rescaled before
+// they overflow and compared once per pair of terms (one division instead
+// of Lentz's six). Checked against closed forms and binomial sums to 1e-13
+// (beta_distribution_test).
 double BetaContinuedFraction(double a, double b, double x) {
-  constexpr double kTiny = 1e-300;
   constexpr double kEps = 1e-16;
+  constexpr double kBig = 1e150, kSmall = 1e-150;
   const double qab = a + b, qap = a + 1.0, qam = a - 1.0;
-  double c = 1.0;
-  double d = 1.0 - qab * x / qap;
-  if (std::fabs(d) < kTiny) d = kTiny;
-  d = 1.0 / d;
-  double h = d;
+  // Convergents of K = 1 + d1 / (1 + d2 / ...): A_(-1) = 1, B_(-1) = 0,
+  // A_0 = B_0 = 1; term 1 (d1 = -qab x / qap) has a' = p_1, b' = q_1.
+  double p = -qab * x, q = qap;
+  double a_prev = 1.0, b_prev = 1.0;  // A_0, B_0
+  double a_cur = q + p, b_cur = q;    // A_1, B_1
+  double q_prev = q;
+  double h_old = b_cur / a_cur;
+  auto step = [&](double p_n, double q_n) {  // a' = q_(n-1) p_n, b' = q_n
+    const double f = q_prev * p_n;
+    const double a_next = q_n * a_cur + f * a_prev;
+    const double b_next = q_n * b_cur + f * b_prev;
+    a_prev = a_cur, b_prev = b_cur;
+    a_cur = a_next, b_cur = b_next;
+    q_prev = q_n;
+  };
   for (int m = 1; m <= 10000; ++m) {
     const double m2 = 2.0 * m;
-    double aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-    d = 1.0 + aa * d;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = 1.0 + aa / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    h *= d * c;
-    aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-    d = 1.0 + aa * d;
-    if (std::fabs(d) < kTiny) d = kTiny;
-    c = 1.0 + aa / c;
-    if (std::fabs(c) < kTiny) c = kTiny;
-    d = 1.0 / d;
-    const double del = d * c;
-    h *= del;
-    if (std::fabs(del - 1.0) <= kEps) return h;
+    step(m * (b - m) * x, (qam + m2) * (a + m2));           // d_2m
+    step(-(a + m) * (qab + m) * x, (a + m2) * (qap + m2));  // d_(2m+1)
+    const double magnitude = std::max(std::fabs(a_cur), std::fabs(b_cur));
+    if (magnitude > kBig) {
+      a_cur *= kSmall, b_cur *= kSmall, a_prev *= kSmall, b_prev *= kSmall;
+    } else if (magnitude < kSmall) {
+      a_cur *= kBig, b_cur *= kBig, a_prev *= kBig, b_prev *= kBig;
+    }
+    const double h = b_cur / a_cur;
+    if (std::fabs(h - h_old) <= kEps * std::fabs(h)) return h;
+    h_old = h;
   }
   BCM_CHECK(false,
             "incomplete beta continued fraction did not converge for a = " << a << ", b = " << b
                                                                            << ", x = " << x);
 }
 
-// lgamma(x) - Stirling's leading terms ((x - 1/2) log x - x + log(2 pi) / 2),
-// by its asymptotic series for x >= 30 (where lgamma's absolute rounding
-// would swamp the small differences of log B for large shapes).
 double StirlingCorrection(double x) {
   if (x >= 30.0) {
     const double x2 = x * x;

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <sstream>
 #include <utility>
+#include <vector>
 
 #include "bcm/cognition/beta_distribution.h"
 #include "bcm/core/error.h"
@@ -17,6 +18,8 @@ using perception::kNumLmaFeatures;
 using perception::LmaInterval;
 
 constexpr int kMaxCellsPerSide = 4096;
+// A cell gets a visit bin from an interval with at least this share there.
+constexpr double kVisitMinShare = 0.05;
 // Rebase the stored units once they grow past 2^kMaxExponent.
 constexpr double kMaxExponent = 60.0;
 
@@ -38,7 +41,90 @@ constexpr std::array<double, 8> kGlWeights = {0.1012285362903763,
                                               0.2223810344533745,
                                               0.1012285362903763};
 
+// 6-point Gauss-Legendre nodes and weights on [-1, 1].
+constexpr std::array<double, 6> kGl6Nodes = {-0.9324695142031521,
+                                             -0.6612093864662645,
+                                             -0.2386191860831969,
+                                             0.2386191860831969,
+                                             0.6612093864662645,
+                                             0.9324695142031521};
+constexpr std::array<double, 6> kGl6Weights = {0.1713244923791704,
+                                               0.3607615730481386,
+                                               0.4679139345726910,
+                                               0.4679139345726910,
+                                               0.3607615730481386,
+                                               0.1713244923791704};
+
+// 7-point Gauss-Legendre nodes and weights on [-1, 1].
+constexpr std::array<double, 7> kGl7Nodes = {-0.9491079123427585,
+                                             -0.7415311855993945,
+                                             -0.4058451513773972,
+                                             0.0,
+                                             0.4058451513773972,
+                                             0.7415311855993945,
+                                             0.9491079123427585};
+constexpr std::array<double, 7> kGl7Weights = {0.12948496616886968,
+                                               0.2797053914892767,
+                                               0.38183005050511903,
+                                               0.4179591836734694,
+                                               0.38183005050511903,
+                                               0.2797053914892767,
+                                               0.12948496616886968};
+
 double NormalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+
+// The standard normal CDF from a table: at z0 = k / 64 on [-9, 9], Phi(z0)
+// and the Taylor coefficients of Phi(z0 + d) = Phi(z0) + phi(z0) sum_k
+// (-1)^(k-1) He_(k-1)(z0) d^k / k!, k = 1..6 (He: Hermite polynomials),
+// one 64-byte entry per z0, evaluated by Estrin's scheme (a short
+// dependency chain). With |d| <= 1/128 the first omitted term is below
+// 1e-16 absolute (|He_6 phi| < 4 on the range); beyond +-9, Phi is 0 or 1
+// to 1e-19. FastSpreadEqualsReferenceIntegration checks the cell masses.
+class NormalCdfTable {
+ public:
+  static constexpr int kPerUnit = 64;
+  static constexpr double kRange = 9.0;
+  static constexpr int kSize = static_cast<int>(2 * kRange * kPerUnit) + 1;
+  NormalCdfTable() : entries_(kSize) {
+    for (int i = 0; i < kSize; ++i) {
+      const double z0 = -kRange + static_cast<double>(i) / kPerUnit;
+      const double pdf = std::exp(-0.5 * z0 * z0) / std::sqrt(2.0 * M_PI);
+      std::array<double, 6> he;  // He_0 .. He_5 at z0
+      he[0] = 1.0;
+      he[1] = z0;
+      for (int k = 2; k < 6; ++k) he[k] = z0 * he[k - 1] - (k - 1) * he[k - 2];
+      Entry& e = entries_[i];
+      e.c[0] = NormalCdf(z0);
+      double factorial = 1.0;
+      for (int k = 1; k <= 6; ++k) {
+        factorial *= k;
+        e.c[k] = (k % 2 == 1 ? 1.0 : -1.0) * pdf * he[k - 1] / factorial;
+      }
+      e.c[7] = 0.0;
+    }
+  }
+  double operator()(double z) const {
+    if (!(z > -kRange)) return 0.0;
+    if (!(z < kRange)) return 1.0;
+    const int i = static_cast<int>((z + kRange) * kPerUnit + 0.5);  // round, z + kRange > 0
+    const double d = z - (-kRange + i * (1.0 / kPerUnit));
+    const double* c = entries_[i].c;
+    const double d2 = d * d;
+    const double d4 = d2 * d2;
+    return c[0] + d * ((c[1] + c[2] * d) + d2 * (c[3] + c[4] * d) + d4 * (c[5] + c[6] * d));
+  }
+
+ private:
+  struct alignas(64) Entry {
+    double c[8];
+  };
+  std::vector<Entry> entries_;
+};
+
+const NormalCdfTable& FastNormalCdf() {
+  static const NormalCdfTable table;
+  return table;
+}
 
 template <typename T>
 std::string Str(const T& v) {
@@ -146,6 +232,12 @@ bool CognitiveMap::Options::IsValid(std::string* why) const {
     return fail("change_min_recent_s", change_min_recent_s, "must be finite and > 0");
   if (!(change_contradiction > 0.0 && change_contradiction <= 1.0))
     return fail("change_contradiction", change_contradiction, "must be in (0, 1]");
+  if (!(change_window_s >= 64.0 && change_window_s <= 1e6))
+    return fail("change_window_s", change_window_s, "must be in [64, 1e6]");
+  if (change_min_visits < 1 || change_min_visits > 32)
+    return fail("change_min_visits", change_min_visits, "must be in [1, 32]");
+  if (!(change_visit_gap_s >= 0.0 && change_visit_gap_s <= change_window_s / 4))
+    return fail("change_visit_gap_s", change_visit_gap_s, "must be in [0, change_window_s / 4]");
   if (max_prototypes < 1 || max_prototypes > 64)
     return fail("max_prototypes", max_prototypes, "must be in [1, 64]");
   if (num_samples < 2) return fail("num_samples", num_samples, "must be >= 2");
@@ -170,6 +262,8 @@ bool CognitiveMap::Options::IsValid(std::string* why) const {
     return fail("frequency_threshold", frequency_threshold, "must be in (0, 1)");
   if (!(occupancy_threshold > 0.0 && occupancy_threshold < 1.0))
     return fail("occupancy_threshold", occupancy_threshold, "must be in (0, 1)");
+  if (!(occupancy_smoothing_m >= 0.0 && occupancy_smoothing_m <= 2.0))
+    return fail("occupancy_smoothing_m", occupancy_smoothing_m, "must be in [0, 2]");
   if (hand_search_radius_cells < 0 || hand_search_radius_cells > 10)
     return fail("hand_search_radius_cells", hand_search_radius_cells, "must be in [0, 10]");
   if (!(normality_threshold > 0.0 && normality_threshold < 1.0))
@@ -188,31 +282,34 @@ bool CognitiveMap::Options::operator==(const Options& o) const {
          half_life_s == o.half_life_s && recent_half_life_s == o.recent_half_life_s &&
          change_radius_cells == o.change_radius_cells &&
          change_min_recent_s == o.change_min_recent_s &&
-         change_contradiction == o.change_contradiction && max_prototypes == o.max_prototypes &&
-         num_samples == o.num_samples &&
+         change_contradiction == o.change_contradiction && change_window_s == o.change_window_s &&
+         change_min_visits == o.change_min_visits && change_visit_gap_s == o.change_visit_gap_s &&
+         max_prototypes == o.max_prototypes && num_samples == o.num_samples &&
          prototype_merge_similarity == o.prototype_merge_similarity &&
          prototype_min_probability == o.prototype_min_probability &&
          hand_densities == o.hand_densities && similarity.slope == o.similarity.slope &&
          similarity.offset == o.similarity.offset && frequency_threshold == o.frequency_threshold &&
          occupancy_threshold == o.occupancy_threshold &&
+         occupancy_smoothing_m == o.occupancy_smoothing_m &&
          hand_search_radius_cells == o.hand_search_radius_cells &&
          normality_threshold == o.normality_threshold;
 }
 
 std::string CognitiveMap::RecordSummary::BriefReport() const {
   std::ostringstream os;
-  os << "intervals " << intervals << ", recorded " << recorded << ", pedestrians " << pedestrians
-     << ", outside grid " << outside_grid << ", too uncertain " << too_uncertain << "; weight "
-     << weight << " = in grid " << mass_recorded << " + outside " << mass_outside_grid
-     << "; truncated (renormalised) " << truncated_mass << "; prototypes +" << prototypes_created
-     << " merged " << prototypes_merged;
+  os << "intervals " << intervals << ", recorded " << recorded << " (provisional " << provisional
+     << "), pedestrians " << pedestrians << ", outside grid " << outside_grid << ", too uncertain "
+     << too_uncertain << "; weight " << weight << " = in grid " << mass_recorded << " + outside "
+     << mass_outside_grid << "; truncated (renormalised) " << truncated_mass << "; prototypes +"
+     << prototypes_created << " merged " << prototypes_merged;
   return os.str();
 }
 
 bool CognitiveMap::Cell::operator==(const Cell& o) const {
   return mass == o.mass && empty == o.empty && recent_mass == o.recent_mass &&
          recent_empty == o.recent_empty && first_observed_s == o.first_observed_s &&
-         last_observed_s == o.last_observed_s && observations == o.observations;
+         last_observed_s == o.last_observed_s && observations == o.observations &&
+         visit_bins == o.visit_bins && visit_bin == o.visit_bin;
 }
 
 bool CognitiveMap::Prototype::operator==(const Prototype& o) const {
@@ -417,6 +514,7 @@ void CognitiveMap::SpreadOf(const PersonInterval& in, Spread* spread_out) const 
   }
   mass.assign(static_cast<std::size_t>(ncols) * nrows, 0.0);
   cdf.resize(nrows + 1);
+  double z_box = -1.0;  // the correlated path's mass over the box
   if (S(0, 1) == 0.0) {
     // Axis-aligned: the Gaussian factorises, each cell's mass is the product
     // of the exact marginal masses (differences of erf) of its column and row.
@@ -451,31 +549,68 @@ void CognitiveMap::SpreadOf(const PersonInterval& in, Spread* spread_out) const 
     // whichever is smaller; 8 nodes per piece then agree with a fine 2D
     // reference to 1e-13 per cell (FastSpreadEqualsReferenceIntegration;
     // 4 x is off by 1e-11).
-    double piece = 2.0 * std::min(sx, s / std::fabs(beta));
+    const double scale = std::min(sx, s / std::fabs(beta));
+    double piece = 2.0 * scale;
     piece = std::max(piece, (X1 - X0) / 512.0);
     const double norm_x = 1.0 / (std::sqrt(2.0 * M_PI) * sx);
+    const NormalCdfTable& cdf_of = FastNormalCdf();
+    const double inv_s = 1.0 / s;
+    z_box = 0.0;
     for (int col = 0; col < ncols; ++col) {
       const double xa = std::max(options_.origin_x_m + (ix0 + col) * c, X0);
       const double xb = std::min(options_.origin_x_m + (ix0 + col + 1) * c, X1);
       if (!(xb > xa)) continue;
       const int pieces = std::max(1, static_cast<int>(std::ceil((xb - xa) / piece)));
       const double h = (xb - xa) / pieces;
+      // The fewest nodes for the piece's width against the scale: 6 up to
+      // 0.8 x, 7 up to 1.15 x (each off by < 5e-14 for a Gaussian factor of
+      // that scale), else 8 (the bound above).
+      const double* nodes = kGlNodes.data();
+      const double* weights = kGlWeights.data();
+      int num_nodes = 8;
+      if (h <= 0.8 * scale) {
+        nodes = kGl6Nodes.data(), weights = kGl6Weights.data(), num_nodes = 6;
+      } else if (h <= 1.15 * scale) {
+        nodes = kGl7Nodes.data(), weights = kGl7Weights.data(), num_nodes = 7;
+      }
       double* column = mass.data() + static_cast<std::size_t>(col) * nrows;
+      // Cells outside the grid need only their column's total (for Z): the
+      // in-grid rows [r_lo, r_hi) of an in-grid column get their masses.
+      const long long ix = ix0 + col;
+      const int r_lo = static_cast<int>(std::clamp<long long>(-iy0, 0, nrows));
+      const int r_hi = static_cast<int>(std::clamp<long long>(cells_y_ - iy0, 0, nrows));
+      const bool rows = ix >= 0 && ix < cells_x_ && r_lo < r_hi;
       for (int q = 0; q < pieces; ++q) {
         const double mid = xa + (q + 0.5) * h;
-        for (int j = 0; j < 8; ++j) {
-          const double x = mid + 0.5 * h * kGlNodes[j];
+        for (int j = 0; j < num_nodes; ++j) {
+          const double x = mid + 0.5 * h * nodes[j];
           const double dx = (x - mx) / sx;
-          const double wx = 0.5 * h * kGlWeights[j] * norm_x * std::exp(-0.5 * dx * dx);
+          const double wx = 0.5 * h * weights[j] * norm_x * std::exp(-0.5 * dx * dx);
           const double m = my + beta * (x - mx);
-          for (int r = 0; r <= nrows; ++r) cdf[r] = NormalCdf((row_bounds[r] - m) / s);
-          for (int r = 0; r < nrows; ++r) column[r] += wx * (cdf[r + 1] - cdf[r]);
+          double bottom, top;
+          if (rows) {
+            double below = cdf_of((row_bounds[r_lo] - m) * inv_s);
+            bottom = r_lo == 0 ? below : cdf_of((row_bounds[0] - m) * inv_s);
+            for (int r = r_lo; r < r_hi; ++r) {
+              const double up_to = cdf_of((row_bounds[r + 1] - m) * inv_s);
+              column[r] += wx * (up_to - below);
+              below = up_to;
+            }
+            top = r_hi == nrows ? below : cdf_of((row_bounds[nrows] - m) * inv_s);
+          } else {
+            bottom = cdf_of((row_bounds[0] - m) * inv_s);
+            top = cdf_of((row_bounds[nrows] - m) * inv_s);
+          }
+          z_box += wx * (top - bottom);
         }
       }
     }
   }
-  double z = 0.0;
-  for (double m : mass) z += m;
+  double z = z_box;
+  if (z_box < 0) {  // the separable path: the sum of all candidate cells
+    z = 0.0;
+    for (double m : mass) z += m;
+  }
   BCM_CHECK(z > 0.0 && std::isfinite(z), "Gaussian mass over the truncation box is " << z);
   spread.truncated = std::max(0.0, 1.0 - z);
   double inside = 0.0;
@@ -504,6 +639,31 @@ void CognitiveMap::Observe(Cell& cell, double t_s) {
     cell.last_observed_s = std::max(cell.last_observed_s, t_s);
   }
   ++cell.observations;
+}
+
+double CognitiveMap::PlaceCells(const Eigen::Matrix2d& covariance_m2) const {
+  const double det =
+      covariance_m2(0, 0) * covariance_m2(1, 1) - covariance_m2(0, 1) * covariance_m2(1, 0);
+  return std::max(1.0, 2.0 * M_PI * std::sqrt(det) / (options_.cell_size_m * options_.cell_size_m));
+}
+
+std::int64_t CognitiveMap::VisitBin(double t_s) const {
+  return static_cast<std::int64_t>(std::floor(t_s * 64.0 / options_.change_window_s));
+}
+
+void CognitiveMap::MarkVisit(Cell& cell, std::int64_t bin) {
+  if (cell.visit_bins == 0 || bin >= cell.visit_bin) {
+    cell.visit_bins = VisitBinsAt(cell, bin) | 1u;
+    cell.visit_bin = bin;
+  } else if (cell.visit_bin - bin < 64) {
+    cell.visit_bins |= std::uint64_t{1} << (cell.visit_bin - bin);
+  }
+}
+
+std::uint64_t CognitiveMap::VisitBinsAt(const Cell& cell, std::int64_t bin) {
+  if (bin <= cell.visit_bin) return cell.visit_bins;
+  const std::int64_t shift = bin - cell.visit_bin;
+  return shift >= 64 ? 0 : cell.visit_bins << shift;
 }
 
 // ---------------------------------------------------------------- prototypes
@@ -574,7 +734,7 @@ CognitiveMap::RecordSummary CognitiveMap::Record(const std::vector<PersonInterva
   // The key: the fixed fields below, then (only on a tie, which needs equal
   // fields and hand features on both) the hand series, lexicographically.
   auto fixed_key = [](const PersonInterval& in) {
-    return std::array<double, 13>{in.t_s,
+    return std::array<double, 14>{in.t_s,
                                   in.p_map_person.x(),
                                   in.p_map_person.y(),
                                   in.covariance_m2(0, 0),
@@ -586,7 +746,8 @@ CognitiveMap::RecordSummary CognitiveMap::Record(const std::vector<PersonInterva
                                   in.body_probabilities[2],
                                   in.speed_mps,
                                   in.weight,
-                                  in.hand_features ? 1.0 : 0.0};
+                                  in.hand_features ? 1.0 : 0.0,
+                                  in.provisional ? 1.0 : 0.0};
   };
   auto hand_key = [](const PersonInterval& in, std::vector<double>* key) {
     key->clear();
@@ -597,7 +758,7 @@ CognitiveMap::RecordSummary CognitiveMap::Record(const std::vector<PersonInterva
       if (v) key->insert(key->end(), v->data(), v->data() + v->size());
     }
   };
-  thread_local std::vector<std::array<double, 13>> keys;
+  thread_local std::vector<std::array<double, 14>> keys;
   keys.resize(batch.size());
   for (std::size_t i = 0; i < batch.size(); ++i) keys[i] = fixed_key(batch[i]);
   thread_local std::vector<std::size_t> order;
@@ -638,10 +799,13 @@ CognitiveMap::RecordSummary CognitiveMap::Record(const std::vector<PersonInterva
       continue;
     }
     ++summary.recorded;
+    if (in.provisional) ++summary.provisional;
     const double psum =
         in.body_probabilities[0] + in.body_probabilities[1] + in.body_probabilities[2];
-    const double long_units = LongUnitsAt(in.t_s);
+    // Provisional evidence: recent copy only (long-term units 0).
+    const double long_units = in.provisional ? 0.0 : LongUnitsAt(in.t_s);
     const double recent_units = RecentUnitsAt(in.t_s);
+    const std::int64_t bin = VisitBin(in.t_s);
     double inside = 0.0;
     for (const auto& [index, share] : spread.inside) {
       Cell& cell = cells_[index];
@@ -650,12 +814,13 @@ CognitiveMap::RecordSummary CognitiveMap::Record(const std::vector<PersonInterva
         cell.mass[b] += m * long_units;
         cell.recent_mass[b] += m * recent_units;
       }
+      if (share >= kVisitMinShare) MarkVisit(cell, bin);
       Observe(cell, in.t_s);
       inside += in.weight * share;
     }
     summary.mass_recorded += inside;
     summary.mass_outside_grid += in.weight - inside;
-    if (in.hand_features) {
+    if (in.hand_features && !in.provisional) {
       const std::optional<CellIndex> at = CellAt(in.p_map_person);
       if (at) {
         Layers& layers = prototypes_[Index(*at)];
@@ -768,6 +933,24 @@ double CognitiveMap::OccupancyScore(const Cell& cell) const {
   return 1.0 - RegularizedIncompleteBeta(a, b, options_.occupancy_threshold);
 }
 
+double CognitiveMap::PooledOccupancyScore(const Spread& spread, double place_cells) const {
+  // The place is the Gaussian's effective area (place_cells cells): its
+  // person evidence is the share-weighted mean of the cells' times that
+  // area, its seen-empty evidence the share-weighted mean of the cells'.
+  double person = 0.0, empty = 0.0, inside = 0.0;
+  for (const auto& [index, share] : spread.inside) {
+    const Cell& cell = cells_[index];
+    person += share * (cell.mass[0] + cell.mass[1] + cell.mass[2]);
+    empty += share * cell.empty;
+    inside += share;
+  }
+  if (!(inside > 0)) return 1.0;
+  const double ls = LongScale() / inside;
+  const double a = options_.occupancy_prior + person * ls * place_cells;
+  const double b = options_.occupancy_prior + empty * ls;
+  return std::clamp(1.0 - RegularizedIncompleteBeta(a, b, options_.occupancy_threshold), 0.0, 1.0);
+}
+
 CognitiveMap::CellQuery CognitiveMap::Query(const CellIndex& c) const {
   if (!Contains(c)) {
     throw InputError("CognitiveMap::Query: cell (" + std::to_string(c.ix) + ", " +
@@ -842,18 +1025,29 @@ CognitiveMap::Normality CognitiveMap::Judge(const PersonInterval& observed) cons
                       observed.body_probabilities[2];
   BodyProbabilities q;
   for (int b = 0; b < kNumBodyBehaviors; ++b) q[b] = observed.body_probabilities[b] / psum;
-  double inside = 0.0, seen = 0.0, body = 0.0, occupancy = 0.0;
+  double inside = 0.0, seen = 0.0, body = 0.0;
   for (const auto& [index, share] : spread.inside) {
     const Cell& cell = cells_[index];
     inside += share;
     if (cell.observations > 0) seen += share;
     body += share * BodyScore(cell, q);
-    occupancy += share * OccupancyScore(cell);
   }
   n.inside_fraction = inside;
   n.seen_fraction = seen / inside;
   n.body = std::clamp(body / inside, 0.0, 1.0);
-  n.occupancy = std::clamp(occupancy / inside, 0.0, 1.0);
+  if (options_.occupancy_smoothing_m > 0) {
+    thread_local Spread wide;
+    PersonInterval widened = observed;
+    const double s2 = options_.occupancy_smoothing_m * options_.occupancy_smoothing_m;
+    widened.covariance_m2(0, 0) += s2;
+    widened.covariance_m2(1, 1) += s2;
+    SpreadOf(widened, &wide);
+    n.occupancy = wide.too_uncertain || wide.inside.empty()
+                      ? PooledOccupancyScore(spread, 1.0)
+                      : PooledOccupancyScore(wide, PlaceCells(widened.covariance_m2));
+  } else {
+    n.occupancy = PooledOccupancyScore(spread, 1.0);
+  }
   n.score = std::min(n.body, n.occupancy);
   if (observed.hand_features) {
     const std::optional<CellIndex> at = CellAt(observed.p_map_person);
@@ -940,14 +1134,32 @@ CognitiveMap::ChangeSummary CognitiveMap::DetectChanges(double t_s) {
   // Per cell: recent person evidence per behavior and the long-term map's
   // abnormality of each behavior there.
   const std::size_t n = cells_.size();
+  const std::int64_t bin = VisitBin(t_s);
+  const int gap_bins = std::min(
+      63,
+      static_cast<int>(std::ceil(options_.change_visit_gap_s * 64.0 / options_.change_window_s)));
   std::vector<double> recent(n, 0.0), contradiction(n, 0.0);
+  std::vector<std::uint64_t> visits(n, 0);
+  Spread around;
+  PersonInterval place;
+  const double s2 = options_.occupancy_smoothing_m * options_.occupancy_smoothing_m;
+  place.covariance_m2 = s2 * Eigen::Matrix2d::Identity();
   for (std::size_t i = 0; i < n; ++i) {
     const Cell& cell = cells_[i];
+    visits[i] = VisitBinsAt(cell, bin);
     double r = 0.0;
     for (double m : cell.recent_mass) r += m * rs;
     if (!(r > 0)) continue;
     recent[i] = r;
-    const double occ = OccupancyScore(cell);
+    // The occupancy as Judge sees it at the cell's centre.
+    double occ = OccupancyScore(cell);
+    if (s2 > 0) {
+      place.p_map_person =
+          CellCenter({static_cast<int>(i % cells_x_), static_cast<int>(i / cells_x_)});
+      SpreadOf(place, &around);
+      if (!around.too_uncertain && !around.inside.empty())
+        occ = PooledOccupancyScore(around, PlaceCells(place.covariance_m2));
+    }
     for (int b = 0; b < kNumBodyBehaviors; ++b) {
       const double rb = cell.recent_mass[b] * rs;
       if (!(rb > 0)) continue;
@@ -961,13 +1173,22 @@ CognitiveMap::ChangeSummary CognitiveMap::DetectChanges(double t_s) {
   for (int cy = 0; cy < cells_y_; ++cy) {
     for (int cx = 0; cx < cells_x_; ++cx) {
       double total = 0.0, against = 0.0;
+      std::uint64_t bins = 0;
       for (int iy = std::max(0, cy - rad); iy <= std::min(cells_y_ - 1, cy + rad); ++iy) {
         for (int ix = std::max(0, cx - rad); ix <= std::min(cells_x_ - 1, cx + rad); ++ix) {
           total += recent[Index({ix, iy})];
           against += contradiction[Index({ix, iy})];
+          bins |= visits[Index({ix, iy})];
         }
       }
       if (total < options_.change_min_recent_s) continue;
+      // Separate visits: runs of bins with evidence, gaps of up to
+      // gap_bins bins closed (a person at the edge of the block comes and
+      // goes); a bin whose older neighbour is empty starts one.
+      std::uint64_t closed = bins;
+      for (int k = 1; k <= gap_bins; ++k) closed |= bins >> k;
+      const int num_visits = __builtin_popcountll(closed & ~(closed >> 1));
+      if (num_visits < options_.change_min_visits) continue;
       ++summary.blocks_tested;
       if (against / total <= options_.change_contradiction) continue;
       ++summary.blocks_changed;
@@ -1027,6 +1248,12 @@ void CognitiveMap::Merge(const CognitiveMap& other) {
       a.last_observed_s = std::max(a.last_observed_s, b.last_observed_s);
     }
     a.observations += b.observations;
+    if (b.visit_bins != 0) {
+      const std::int64_t bin = std::max(a.visit_bin, b.visit_bin);
+      const std::uint64_t bits = VisitBinsAt(a, bin) | VisitBinsAt(b, bin);
+      a.visit_bins = bits;
+      a.visit_bin = bin;
+    }
   }
   for (const auto& [index, layers] : other.prototypes_) {
     Layers& mine = merged.prototypes_[index];

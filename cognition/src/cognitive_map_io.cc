@@ -15,7 +15,7 @@ namespace bcm::cognition {
 namespace {
 
 constexpr char kMagic[8] = {'B', 'C', 'M', 'C', 'M', 'A', 'P', '1'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: visit bins, smoothing and visit options
 constexpr std::size_t kHeaderSize = 8 + 4 + 8;
 
 class Writer {
@@ -123,6 +123,9 @@ class CognitiveMapCodec {
     w.I32(o.change_radius_cells);
     w.F64(o.change_min_recent_s);
     w.F64(o.change_contradiction);
+    w.F64(o.change_window_s);
+    w.I32(o.change_min_visits);
+    w.F64(o.change_visit_gap_s);
     w.I32(o.max_prototypes);
     w.I32(o.num_samples);
     w.F64(o.prototype_merge_similarity);
@@ -132,6 +135,7 @@ class CognitiveMapCodec {
     w.F64(o.similarity.offset);
     w.F64(o.frequency_threshold);
     w.F64(o.occupancy_threshold);
+    w.F64(o.occupancy_smoothing_m);
     w.I32(o.hand_search_radius_cells);
     w.F64(o.normality_threshold);
   }
@@ -155,6 +159,9 @@ class CognitiveMapCodec {
     o.change_radius_cells = r.I32("change_radius_cells");
     o.change_min_recent_s = r.F64("change_min_recent_s");
     o.change_contradiction = r.F64("change_contradiction");
+    o.change_window_s = r.F64("change_window_s");
+    o.change_min_visits = r.I32("change_min_visits");
+    o.change_visit_gap_s = r.F64("change_visit_gap_s");
     o.max_prototypes = r.I32("max_prototypes");
     o.num_samples = r.I32("num_samples");
     o.prototype_merge_similarity = r.F64("prototype_merge_similarity");
@@ -164,6 +171,7 @@ class CognitiveMapCodec {
     o.similarity.offset = r.F64("similarity_offset");
     o.frequency_threshold = r.F64("frequency_threshold");
     o.occupancy_threshold = r.F64("occupancy_threshold");
+    o.occupancy_smoothing_m = r.F64("occupancy_smoothing_m");
     o.hand_search_radius_cells = r.I32("hand_search_radius_cells");
     o.normality_threshold = r.F64("normality_threshold");
     std::string why;
@@ -187,6 +195,8 @@ class CognitiveMapCodec {
       w.F64(c.first_observed_s);
       w.F64(c.last_observed_s);
       w.U64(c.observations);
+      w.U64(c.visit_bins);
+      w.U64(static_cast<std::uint64_t>(c.visit_bin));
     }
     w.U64(m.prototypes_.size());
     for (const auto& [index, layers] : m.prototypes_) {
@@ -231,6 +241,8 @@ class CognitiveMapCodec {
       c.first_observed_s = r.Finite("cell.first_observed_s");
       c.last_observed_s = r.Finite("cell.last_observed_s");
       c.observations = r.U64("cell.observations");
+      c.visit_bins = r.U64("cell.visit_bins");
+      c.visit_bin = static_cast<std::int64_t>(r.U64("cell.visit_bin"));
     }
     const std::uint64_t num = r.U64("prototype_cells");
     if (num > m.cells_.size()) r.Fail("prototype_cells", "more than the grid's cells");

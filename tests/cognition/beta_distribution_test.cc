@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -32,6 +34,18 @@ TEST(BetaDistribution, KnownValues) {
            std::pow(0.8, 14 - j);
   }
   EXPECT_NEAR(RegularizedIncompleteBeta(5.0, 10.0, 0.2), sum, 1e-13);
+  // Larger shapes (long continued fractions): I_x(k, n - k + 1) =
+  // P(Binomial(n, x) >= k), summed in logs.
+  for (const auto& [n, k, x] : std::vector<std::tuple<int, int, double>>{
+           {60, 20, 0.3}, {200, 150, 0.7}, {400, 5, 0.02}, {1000, 30, 0.025}}) {
+    double tail = 0.0;
+    for (int j = k; j <= n; ++j) {
+      tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(j + 1.0) - std::lgamma(n - j + 1.0) +
+                       j * std::log(x) + (n - j) * std::log1p(-x));
+    }
+    EXPECT_NEAR(RegularizedIncompleteBeta(k, n - k + 1.0, x), tail, 1e-10 * std::max(tail, 1e-3))
+        << n << " " << k << " " << x;
+  }
   EXPECT_EQ(RegularizedIncompleteBeta(2.0, 3.0, 0.0), 0.0);
   EXPECT_EQ(RegularizedIncompleteBeta(2.0, 3.0, 1.0), 1.0);
 }

@@ -94,6 +94,18 @@ TEST(CognitiveMap, OptionsDefaultsValidAndBadFieldsRejected) {
   o = {};
   o.max_prototypes = 0;
   rejects(o, "max_prototypes");
+  o = {};
+  o.change_window_s = 10;
+  rejects(o, "change_window_s");
+  o = {};
+  o.change_min_visits = 0;
+  rejects(o, "change_min_visits");
+  o = {};
+  o.change_visit_gap_s = 200;  // > change_window_s / 4
+  rejects(o, "change_visit_gap_s");
+  o = {};
+  o.occupancy_smoothing_m = -0.1;
+  rejects(o, "occupancy_smoothing_m");
   CognitiveMap map;
   EXPECT_EQ(map.cells_x(), 24);  // ceil(7 / 0.3)
   EXPECT_EQ(map.cells_y(), 24);
@@ -222,8 +234,9 @@ TEST(CognitiveMap, FastSpreadEqualsReferenceIntegration) {
   // Random means (some across the border), sizes and correlations (zero for
   // half of them: the separable path; the others: the conditional path).
   std::mt19937 rng(21);
-  std::uniform_real_distribution<double> pos(-0.2, 7.2), sig(0.04, 0.35), rho(-0.8, 0.8);
-  for (int i = 0; i < 12; ++i) {
+  // Sizes up to 50 cm (the benchmark's 40 cm correlated case included).
+  std::uniform_real_distribution<double> pos(-0.2, 7.2), sig(0.04, 0.5), rho(-0.8, 0.8);
+  for (int i = 0; i < 16; ++i) {
     PersonInterval in = At(1.0, pos(rng), pos(rng), 0.1, kStand);
     const double sx = sig(rng), sy = sig(rng), r = i % 2 == 0 ? 0.0 : rho(rng);
     in.covariance_m2 << sx * sx, r * sx * sy, r * sx * sy, sy * sy;
@@ -504,7 +517,10 @@ TEST(CognitiveMap, MostLikelyBehaviorsNearAPoint) {
   EXPECT_THROW(map.MostLikelyNear({0, 0}, -1), InputError);
 }
 
-// The bench moves from A to B after a long history; B was seen empty all along.
+// The bench moves from A to B after two hours; B was seen empty all along.
+// Sitters come for 40 s every 90 s (A, then B); each interval is judged
+// before it is recorded and, if judged abnormal, recorded provisional (the
+// tour guide's and the experiment's policy).
 TEST(CognitiveMap, ChangeDetectionRelearnsAMovedExhibit) {
   const Eigen::Vector2d a(1.5, 1.5), b(5.5, 5.5);
   auto run = [&](bool detect, int* relearn_s, std::size_t* false_changes) {
@@ -513,17 +529,24 @@ TEST(CognitiveMap, ChangeDetectionRelearnsAMovedExhibit) {
     *relearn_s = -1;
     *false_changes = 0;
     const int move_t = 7200;
-    for (int t = 0; t < move_t + 600; ++t) {
+    for (int t = 0; t < move_t + 900; ++t) {
       const bool moved = t >= move_t;
-      (void)map.Record({At(t, (moved ? b : a).x(), (moved ? b : a).y(), 0.05, kSit)});
-      (void)map.RecordEmpty({moved ? cell_a : cell_b}, t);
+      const bool sitting = t % 90 < 40;
+      const Eigen::Vector2d at = moved ? b : a;
+      std::vector<CellIndex> empty = {moved ? cell_a : cell_b};
+      if (sitting) {
+        PersonInterval in = At(t, at.x(), at.y(), 0.05, kSit);
+        const Decision d = map.Judge(in).decision;
+        in.provisional = d == Decision::kAbnormal;
+        if (moved && *relearn_s < 0 && d == Decision::kNormal) *relearn_s = t - move_t;
+        (void)map.Record({in});
+      } else {
+        empty.push_back(moved ? cell_b : cell_a);
+      }
+      (void)map.RecordEmpty(empty, t);
       if (detect && t % 10 == 0) {
         const auto s = map.DetectChanges(t);
         if (!moved) *false_changes += s.blocks_changed;
-      }
-      if (moved && *relearn_s < 0 &&
-          map.Judge(At(t, b.x(), b.y(), 0.05, kSit)).decision == Decision::kNormal) {
-        *relearn_s = t - move_t;
       }
     }
     return map;
@@ -533,12 +556,94 @@ TEST(CognitiveMap, ChangeDetectionRelearnsAMovedExhibit) {
   run(true, &with, &false_with);
   run(false, &without, &false_without);
   std::cout << "re-learnt the moved bench after " << with << " s with change detection, " << without
-            << " s by plain counting (-1: not within 600 s)\n";
+            << " s without (-1: not within 900 s)\n";
   EXPECT_EQ(false_with, 0u);  // no re-learning while nothing changed
-  ASSERT_GE(with, 0);
-  EXPECT_LT(with, 200);  // change_min_recent_s = 120 s of contradicting evidence
-  // Plain counting needs far longer to outweigh two hours of "empty" at B.
-  EXPECT_TRUE(without < 0 || without > 2 * with) << with << " vs " << without;
+  // Three visits (the third starts at 180 s) and 120 s of recent evidence
+  // (change_min_recent_s) are needed; within the 600 s window.
+  EXPECT_GE(with, 180);
+  EXPECT_LT(with, 600);
+  // Without change detection provisional evidence is never learnt.
+  EXPECT_EQ(without, -1);
+}
+
+// One long abnormal episode (a person sitting 10 minutes on a path seen
+// empty for an hour) is one visit: change detection does not learn it, so
+// it stays abnormal to the end; its evidence is provisional, the long-term
+// map unchanged. Three separate sittings of the same length are learnt.
+TEST(CognitiveMap, OneLongEpisodeIsNotRelearntRepeatedVisitsAre) {
+  auto run = [](int visits, int sit_s, int gap_s) {
+    CognitiveMap map;
+    const Eigen::Vector2d p(3.45, 3.45);
+    const CellIndex cell = *map.CellAt(p);
+    int t = 0;
+    for (; t < 3600; ++t) (void)map.RecordEmpty({cell}, t);
+    std::size_t abnormal_last_visit = 0, changed = 0;
+    for (int v = 0; v < visits; ++v) {
+      for (int k = 0; k < sit_s; ++k, ++t) {
+        PersonInterval in = At(t, p.x(), p.y(), 0.05, kSit);
+        const Decision d = map.Judge(in).decision;
+        in.provisional = d == Decision::kAbnormal;
+        if (v == visits - 1 && d == Decision::kAbnormal) ++abnormal_last_visit;
+        const auto s = map.Record({in});
+        EXPECT_EQ(s.provisional, in.provisional ? 1u : 0u);
+        if (t % 10 == 0) changed += map.DetectChanges(t).cells_relearnt;
+      }
+      for (int k = 0; k < gap_s; ++k, ++t) {
+        (void)map.RecordEmpty({cell}, t);
+        if (t % 10 == 0) changed += map.DetectChanges(t).cells_relearnt;
+      }
+    }
+    return std::make_pair(abnormal_last_visit, changed);
+  };
+  const auto [long_abnormal, long_changed] = run(1, 600, 0);
+  EXPECT_EQ(long_abnormal, 600u);
+  EXPECT_EQ(long_changed, 0u);
+  const auto [repeated_abnormal, repeated_changed] = run(3, 60, 60);
+  EXPECT_GT(repeated_changed, 0u);
+  EXPECT_LT(repeated_abnormal, 60u);
+}
+
+TEST(CognitiveMap, ProvisionalEvidenceIsRecentOnly) {
+  CognitiveMap map;
+  PersonInterval in = At(10, 2.0, 2.0, 0.1, kStand);
+  in.hand_features = Hands(0.5);
+  in.provisional = true;
+  const auto s = map.Record({in});
+  EXPECT_EQ(s.recorded, 1u);
+  EXPECT_EQ(s.provisional, 1u);
+  EXPECT_EQ(s.prototypes_created, 0u);  // hands of a provisional interval are not learnt
+  EXPECT_DOUBLE_EQ(s.mass_recorded, 1.0);
+  EXPECT_EQ(TotalMass(map), 0.0);  // the long-term map has nothing
+  const auto q = map.Query(*map.CellAt({2.0, 2.0}));
+  EXPECT_TRUE(q.seen);
+  EXPECT_EQ(q.prototypes[0], 0);
+}
+
+// A visitor standing at the edge of a used spot: the spot's evidence sits
+// in the neighbouring cells. Pooled over the place (occupancy_smoothing_m)
+// the occupancy is that of the spot; per cell (0) the sparse edge cell,
+// seen empty an hour, looks unused.
+TEST(CognitiveMap, OccupancyPoolsThePlaceAroundThePerson) {
+  auto judge_edge = [](double smoothing_m) {
+    CognitiveMap::Options o;
+    o.occupancy_smoothing_m = smoothing_m;
+    o.occupancy_threshold = 0.01;
+    CognitiveMap map(o);
+    const Eigen::Vector2d spot(3.15, 3.15), edge(3.55, 3.15);
+    std::vector<CellIndex> around;
+    for (int ix = 6; ix <= 15; ++ix) {
+      for (int iy = 6; iy <= 15; ++iy) around.push_back({ix, iy});
+    }
+    for (int t = 0; t < 3600; ++t) {
+      if (t % 60 < 3) (void)map.Record({At(t, spot.x(), spot.y(), 0.05, kStand)});
+      (void)map.RecordEmpty(around, t);  // seen empty every second, as in a busy room
+    }
+    return map.Judge(At(3600, edge.x(), edge.y(), 0.05, kStand));
+  };
+  const auto pooled = judge_edge(0.3), per_cell = judge_edge(0.0);
+  EXPECT_EQ(pooled.decision, Decision::kNormal) << pooled.occupancy;
+  EXPECT_EQ(per_cell.decision, Decision::kAbnormal) << per_cell.occupancy;
+  EXPECT_GT(pooled.occupancy, per_cell.occupancy);
 }
 
 TEST(CognitiveMap, MergeOfTwoHalvesEqualsTheWhole) {

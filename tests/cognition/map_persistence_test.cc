@@ -105,8 +105,8 @@ TEST(CognitiveMapFile, CorruptTruncatedAndOtherVersionFilesAreRefused) {
   flipped[bytes.size() / 3] ^= 0x10;
   expect_refused(flipped, "crc32", "checksum mismatch");
   std::string version = bytes;
-  version[8] = 2;
-  expect_refused(version, "version", "version 2, this build reads version 1");
+  version[8] = 3;
+  expect_refused(version, "version", "version 3, this build reads version 2");
   std::string magic = bytes;
   magic[0] = 'X';
   expect_refused(magic, "magic", "not a bcm cognitive map");

@@ -55,21 +55,24 @@ TEST(MapCli, EvalQueryAndRenderTheExhibitionMap) {
   EXPECT_EQ(j["most_likely"]["table"], "pick_up");
   EXPECT_EQ(j["most_likely"]["posters"], "stand");
   EXPECT_EQ(j["most_likely"]["bench"], "sit");
-  // Seed 1 measured 0.952 and 0.900 (docs/cognitive-map.md); the bounds
-  // leave room for floating-point differences between builds only.
-  EXPECT_GE(j["normal_judged_normal"].get<double>(), 0.93);
+  // The bounds (seed 1 measured 1.000 and 1.000, docs/cognitive-map.md).
+  EXPECT_GE(j["normal_judged_normal"].get<double>(), 0.95);
   EXPECT_LE(j["normal_judged_normal"].get<double>(), 1.0);
-  EXPECT_GE(j["abnormal_judged_abnormal"].get<double>(), 0.85);
+  EXPECT_GE(j["abnormal_judged_abnormal"].get<double>(), 0.90);
   EXPECT_LE(j["abnormal_judged_abnormal"].get<double>(), 1.0);
   EXPECT_GT(j["normal_intervals"].get<int>(), 300);
   EXPECT_EQ(j["abnormal_intervals"].get<int>(), 80);  // 30 + 20 + 30 s of scripted acts
-  // Every scripted act (punching included: through the hand features) is caught mostly.
+  // Every scripted act (punching included: through the hand features) is
+  // caught to its end: it is recorded provisional, so it cannot make
+  // itself normal while it lasts.
   for (const auto& [label, counts] : j["abnormal_by_visitor"].items()) {
-    EXPECT_GE(counts["judged_abnormal"].get<double>(), 0.8 * counts["intervals"].get<double>())
+    EXPECT_GE(counts["judged_abnormal"].get<double>(), 0.9 * counts["intervals"].get<double>())
         << label;
   }
   EXPECT_GE(j["relearn_s"].get<double>(), 0.0);
-  EXPECT_LE(j["relearn_s"].get<double>(), 1800.0);
+  // Re-learnt within the change window (600 s) plus one 300 s window of
+  // the measurement (seed 1 measured 600 s).
+  EXPECT_LE(j["relearn_s"].get<double>(), 900.0);
   EXPECT_LT(j["false_alarms_after_relearn"].get<double>(), 0.05);
 
   // The bench zone (6.45, 5.0) in the first world: the saved map (after the

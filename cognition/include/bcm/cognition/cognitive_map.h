@@ -29,8 +29,9 @@
 // the candidate cells are those meeting the box mu +- k sqrt(diag S) (k =
 // truncation_sigma); each gets the Gaussian's exact mass over its square
 // (axis-aligned S: the product of the erf differences of its column and
-// row; otherwise x by 8-point Gauss-Legendre, y|x by erf: the conditional
-// of a 2D Gaussian is Gaussian), and the masses are divided by their sum Z
+// row; otherwise x by 6- to 8-point Gauss-Legendre per piece of a column,
+// y|x by the normal CDF (a 64-per-unit Taylor table, 1e-16): the
+// conditional of a 2D Gaussian is Gaussian), and the masses are divided by their sum Z
 // over the candidate cells, so each interval spreads exactly w (renormalisation over the
 // truncation: the mass 1 - Z beyond the box is counted in
 // RecordSummary::truncated_mass, in units of w). Candidate cells outside the
@@ -54,12 +55,24 @@
 // Change detection (DetectChanges): a second, fast-decaying copy of the
 // person evidence (recent_half_life_s) is compared with the long-term map
 // over each (2 r + 1)^2 block of cells. When the block holds at least
-// change_min_recent_s of recent person evidence and the share of it that the
-// long-term map calls abnormal exceeds change_contradiction, the block's
-// long-term evidence is replaced by its recent evidence and its hand
-// prototypes dropped: a moved exhibit is learnt again. Requiring minutes of
-// person evidence keeps a single scripted abnormal episode from being
-// learnt as normal. A place that merely falls quiet is left to forgetting.
+// change_min_recent_s of recent person evidence, that evidence came in at
+// least change_min_visits separate visits within change_window_s (each
+// cell keeps a 64-bit mask of the time bins, window / 64 wide, in which it
+// got at least 5 % of an interval's person evidence; gaps up to
+// change_visit_gap_s join one visit), and
+// the share of it that the long-term map calls abnormal exceeds
+// change_contradiction, the block's long-term evidence is replaced by its
+// recent evidence and its hand prototypes dropped: a moved exhibit is
+// learnt again. By the amount of evidence alone a new, briefly used place
+// and a long abnormal episode look alike; by the visits they do not (one
+// episode is one visit however long). A place that merely falls quiet is
+// left to forgetting.
+//
+// Provisional evidence (PersonInterval::provisional, for intervals the
+// caller judged abnormal): recorded in the recent copy and the visit bins
+// only, hands not learnt; the long-term map takes it when its block is
+// re-learnt. So an abnormal visitor cannot make their own place normal
+// while they stay, and a moved exhibit still is learnt.
 //
 // Hand prototypes (bounded, online clustering, not reservoir sampling): per
 // cell and body behavior at most max_prototypes weighted means of LMA
@@ -77,9 +90,17 @@
 //   body      = sum_b q_b P(ratio_b >= frequency_threshold), ratio_b ~ the
 //               Dirichlet marginal Beta(alpha_b, alpha_0 - alpha_b): the
 //               paper's frequency-ratio test, made probabilistic;
-//   occupancy = P(occupancy >= occupancy_threshold), occupancy ~
-//               Beta(prior + person mass, prior + seen-empty evidence):
-//               "seen, nobody does anything here" (a tour path) is abnormal;
+//   occupancy = P(occupancy >= occupancy_threshold) of the place around the
+//               person: the observed Gaussian widened by
+//               occupancy_smoothing_m (isotropic sd), its effective area A =
+//               2 pi sqrt(det) (>= one cell); occupancy ~ Beta(prior + P,
+//               prior + E), P = the share-weighted mean person evidence of
+//               the cells times A / cell area (someone anywhere in the
+//               place), E = their share-weighted mean seen-empty evidence.
+//               "Seen, nobody does anything here" (a tour path) is
+//               abnormal; a visitor at the edge of a used spot is not
+//               judged by one sparse 30 cm cell. occupancy_smoothing_m = 0:
+//               over the observed spread, with the counts of one cell;
 //   hand      = best fused similarity of the observed LMA interval to the
 //               prototypes of its most likely behavior's layer within
 //               hand_search_radius_cells (absent without features or
@@ -93,18 +114,18 @@
 // observed, or entirely outside the grid, or with more candidate cells than
 // max_cells_per_interval, is kUnseen (score 1: nothing to judge against).
 //
-// Memory: 10 doubles + 1 counter (88 bytes) per cell, plus per hand
+// Memory: 10 doubles + 3 64-bit words (104 bytes) per cell, plus per hand
 // prototype 22 series of num_samples doubles, 22 weights and a weight (about
 // 2 kB with the heap overhead), stored only in cells where hands were recorded.
 // Cost (one core, Release, tests/benchmarks/cognitive_map_benchmark,
 // docs/cognitive-map.md): recording without hand features, sigma 10 cm,
-// about 2.6 million intervals/s for axis-aligned covariances (cell masses
-// as products of erf differences) and 250 000 - 340 000/s for correlated
-// ones (x by Gauss-Legendre, y | x by erf); no allocation per call once the
+// about 2.3 million intervals/s for axis-aligned covariances (cell masses
+// as products of erf differences) and about 800 000/s for correlated ones
+// (about 250 000/s at sigma 40 cm); no allocation per call once the
 // per-thread scratch buffers have grown. Probability about 6 ns; Query
-// (4 credible intervals) about 5.6 us; Judge about 9 us.
+// (4 credible intervals) about 3.7 us; Judge about 7.7 us.
 //
-// File format (version 1, binary, little-endian): "BCMCMAP1" magic, u32
+// File format (version 2, binary, little-endian): "BCMCMAP1" magic, u32
 // version, u64 payload size, payload, u32 CRC32 (zlib) of the payload.
 // Written with bcm::WriteFileAtomically (temporary file, fsync, rename).
 #ifndef BCM_COGNITION_COGNITIVE_MAP_H_
@@ -149,6 +170,12 @@ struct PersonInterval {
   double speed_mps = 0.0;  // tracked speed; finite, >= 0
   double weight = 1.0;     // evidence weight (interval duration, s); finite, > 0
   std::optional<perception::LmaInterval> hand_features;  // series of num_samples each
+  // The caller judged this interval abnormal (Judge): its person evidence
+  // goes to the recent copy only (and counts as a visit for change
+  // detection), its hand features are not learnt. The long-term map takes it
+  // only when DetectChanges re-learns its region, so a scripted abnormal
+  // episode cannot make itself normal while it lasts.
+  bool provisional = false;
 };
 
 enum class Decision : int { kNormal = 0, kAbnormal = 1, kUnseen = 2 };
@@ -180,6 +207,15 @@ class CognitiveMap {
     int change_radius_cells = 1;         // block half-size r; in [0, 20]
     double change_min_recent_s = 120.0;  // recent person evidence needed in a block; > 0
     double change_contradiction = 0.8;   // abnormal share that triggers; in (0, 1]
+    // Visits: a block is re-learnt only if its person evidence came in at
+    // least change_min_visits separate visits (runs of recorded time bins,
+    // bins of change_window_s / 64) within the last change_window_s: a moved
+    // exhibit is used again and again, a single abnormal episode is one
+    // visit however long it lasts. The window bounds the re-learning time of
+    // a place used change_min_visits times in it.
+    double change_window_s = 600.0;    // in [64, 1e6]
+    int change_min_visits = 3;         // in [1, 32]
+    double change_visit_gap_s = 30.0;  // shorter gaps join one visit; in [0, window / 4]
     // Hand prototypes.
     int max_prototypes = 4;                   // per cell and behavior; in [1, 64]
     int num_samples = 5;                      // samples per LMA series; >= 2
@@ -190,8 +226,13 @@ class CognitiveMap {
     // Normality (see the header comment; the paper prints no values).
     double frequency_threshold = 0.1;   // paper's frequency-ratio threshold; in (0, 1)
     double occupancy_threshold = 0.05;  // in (0, 1)
-    int hand_search_radius_cells = 1;   // in [0, 10]
-    double normality_threshold = 0.5;   // in (0, 1)
+    // The occupancy test pools the person and seen-empty evidence over the
+    // observed spread widened by this isotropic sd (m): the place a visitor
+    // uses is the exhibit's spot (tens of cm), not one 30 cm cell. 0 pools
+    // over the observed spread alone. In [0, 2].
+    double occupancy_smoothing_m = 0.3;
+    int hand_search_radius_cells = 1;  // in [0, 10]
+    double normality_threshold = 0.5;  // in (0, 1)
 
     // Densities used when none were learnt: 0.3 for every feature (sum 6.6,
     // lambda in (-1, 0)); set the DensityLearner's F-scores in practice.
@@ -205,6 +246,7 @@ class CognitiveMap {
     std::size_t intervals = 0;       // given
     std::size_t recorded = 0;        // with some mass inside the grid
     std::size_t pedestrians = 0;     // faster than pedestrian_speed_mps: not recorded
+    std::size_t provisional = 0;     // of the recorded, provisional (recent evidence only)
     std::size_t outside_grid = 0;    // all their mass outside the grid
     std::size_t too_uncertain = 0;   // more than max_cells_per_interval candidates
     double weight = 0.0;             // sum of the weights of the intervals spread
@@ -265,7 +307,7 @@ class CognitiveMap {
   };
 
   struct ChangeSummary {
-    std::size_t blocks_tested = 0;   // blocks with enough recent evidence
+    std::size_t blocks_tested = 0;   // blocks with enough recent evidence and visits
     std::size_t blocks_changed = 0;  // over the contradiction bound
     std::size_t cells_relearnt = 0;
     std::size_t prototypes_dropped = 0;
@@ -355,6 +397,10 @@ class CognitiveMap {
     double first_observed_s = 0.0;
     double last_observed_s = 0.0;
     std::uint64_t observations = 0;
+    // Time bins (change_window_s / 64 wide) with person evidence here: bit k
+    // is bin visit_bin - k.
+    std::uint64_t visit_bins = 0;
+    std::int64_t visit_bin = 0;
     bool operator==(const Cell& o) const;
   };
   struct Prototype {
@@ -384,6 +430,11 @@ class CognitiveMap {
   };
   // Fills *spread (its list reused, so no allocation once it has grown).
   void SpreadOf(const PersonInterval& in, Spread* spread) const;
+  // P(occupancy >= threshold) of the place `spread` covers, place_cells
+  // cells large (see Judge in the header comment).
+  double PooledOccupancyScore(const Spread& spread, double place_cells) const;
+  // The effective area of a Gaussian, 2 pi sqrt(det), in cells (>= 1).
+  double PlaceCells(const Eigen::Matrix2d& covariance_m2) const;
   void Observe(Cell& cell, double t_s);
   double PrototypeSimilarity(const Prototype& p, const perception::LmaInterval& x) const;
   // Adds a prototype-weighted observation; returns true if merged.
@@ -393,6 +444,10 @@ class CognitiveMap {
                        double weight);
   double BodyScore(const Cell& cell, const BodyProbabilities& q) const;
   double OccupancyScore(const Cell& cell) const;
+  // The visit bins of a cell as of bin `bin` (shifted, older bins dropped).
+  static std::uint64_t VisitBinsAt(const Cell& cell, std::int64_t bin);
+  static void MarkVisit(Cell& cell, std::int64_t bin);
+  std::int64_t VisitBin(double t_s) const;
   int Index(const CellIndex& c) const { return c.iy * cells_x_ + c.ix; }
 
   Options options_;
