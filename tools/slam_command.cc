@@ -165,18 +165,24 @@ int RunSlam(const std::string& log_path,
   const SlamInput in = IsProjectLog(log_path) ? ReadProject(log_path) : ReadCarmen(log_path);
   const auto t_read = Clock::now();
 
-  // Per-scan update times (the front end and any solve a loop triggers).
+  // The online API, scan by scan; the per-scan update time is the front
+  // end plus any solve a closing loop triggers. The final full solve
+  // (Finish) is the batch result (LaserSlam::Run is the same loop).
+  est::OnlineLaserSlam slam;
   std::vector<double> update_s;
+  double online_solve_s = 0.0;  // Ceres time of the online solves
   update_s.reserve(in.scans.size());
-  auto last = Clock::now();
   ProgressLine progress_line;
-  const est::LaserSlam slam;
-  const est::LaserSlamResult result = slam.Run(in.scans, [&](std::size_t done, std::size_t total) {
-    const auto now = Clock::now();
-    if (done > 1) update_s.push_back(Seconds(last, now));
-    last = now;
-    progress_line(done, total);
-  });
+  for (std::size_t i = 0; i < in.scans.size(); ++i) {
+    const auto before = Clock::now();
+    const est::KeyframeUpdate u = slam.AddScan(in.scans[i]);
+    update_s.push_back(Seconds(before, Clock::now()));
+    if (u.solved) online_solve_s += u.solve.solve_time_s;
+    progress_line(i + 1, in.scans.size());
+  }
+  const auto t_finish = Clock::now();
+  const est::LaserSlamResult result = slam.Finish();
+  const double finish_s = Seconds(t_finish, Clock::now());
   const auto t_slam = Clock::now();
 
   std::vector<double> t_s;
@@ -217,6 +223,8 @@ int RunSlam(const std::string& log_path,
     j["solves"] = s.solves;
     j["update_ms_median"] = median_ms;
     j["update_ms_max"] = max_ms;
+    j["final_solve_ms"] = 1e3 * finish_s;
+    j["online_solves_s"] = online_solve_s;
     j["map"] = {{"width", map.width},
                 {"height", map.height},
                 {"resolution_m", resolution_m},
@@ -238,7 +246,10 @@ int RunSlam(const std::string& log_path,
                 s.loops_rejected,
                 s.loop_candidates,
                 s.solves);
-    std::printf("update per scan: median %.2f ms, max %.1f ms\n", median_ms, max_ms);
+    std::printf("update per scan: median %.2f ms, max %.1f ms; final solve %.1f ms\n",
+                median_ms,
+                max_ms,
+                1e3 * finish_s);
     std::printf("map: %s\n", map.BriefReport().c_str());
     std::printf("wall time: %.2f s (read %.2f s, slam %.2f s, outputs %.2f s)\n",
                 Seconds(t0, t_end),

@@ -7,16 +7,28 @@
 #include <stdexcept>
 #include <utility>
 
+#include <Eigen/Eigenvalues>
+
 #include "bcm/core/error.h"
 
 namespace bcm::estimation {
 
 std::string LaserSlamSummary::BriefReport() const {
   std::ostringstream out;
-  out << scans << " scans; matches " << matches_accepted << " accepted, " << matches_rejected
-      << " rejected; loop closures " << loops_accepted << " accepted, " << loops_rejected
-      << " rejected of " << loop_candidates << " candidates; " << solves << " solves; final "
-      << final_solve.BriefReport();
+  out << scans << " scans; matches " << matches_accepted << " accepted (" << matches_recovered
+      << " by the recovery search), " << matches_rejected << " rejected; loop closures "
+      << loops_accepted << " accepted, " << loops_rejected << " rejected of " << loop_candidates
+      << " candidates; " << solves << " solves; final " << final_solve.BriefReport();
+  return out.str();
+}
+
+std::string KeyframeUpdate::BriefReport() const {
+  std::ostringstream out;
+  out << "scan " << index << ": " << (matched ? "matched" : "odometry only") << " (score "
+      << match_score << (recovered ? ", recovered" : "") << "), loops " << loops_accepted << " of "
+      << loop_candidates << " candidates";
+  for (const auto& [j, score] : loop_scores) out << " [" << j << ": " << score << "]";
+  if (solved) out << ", solved: " << solve.BriefReport();
   return out.str();
 }
 
@@ -24,13 +36,15 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
   std::string inner;
   std::ostringstream out;
   auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
+  auto non_negative = [](double v) { return v >= 0.0 && std::isfinite(v); };
+  auto unit = [](double v) { return v >= 0.0 && v <= 1.0; };
   if (!filter.IsValid(&inner)) {
     out << "filter." << inner;
   } else if (!matcher.IsValid(&inner)) {
     out << "matcher." << inner;
   } else if (!graph.IsValid(&inner)) {
     out << "graph." << inner;
-  } else if (!(loop_search_window_m >= 0.0) || !std::isfinite(loop_search_window_m)) {
+  } else if (!non_negative(loop_search_window_m)) {
     out << "loop_search_window_m " << loop_search_window_m << " must be finite and >= 0";
   } else if (!(loop_search_window_rad >= 0.0) || !(loop_search_window_rad <= M_PI)) {
     out << "loop_search_window_rad " << loop_search_window_rad << " must be in [0, pi]";
@@ -39,15 +53,33 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
   } else if (!positive(odometry_sigma_m) || !positive(odometry_sigma_rad)) {
     out << "odometry_sigma_m " << odometry_sigma_m << " and odometry_sigma_rad "
         << odometry_sigma_rad << " must be finite and > 0";
+  } else if (!non_negative(odometry_sigma_m_per_m)) {
+    out << "odometry_sigma_m_per_m " << odometry_sigma_m_per_m << " must be finite and >= 0";
+  } else if (!non_negative(odometry_sigma_rad_per_rad)) {
+    out << "odometry_sigma_rad_per_rad " << odometry_sigma_rad_per_rad
+        << " must be finite and >= 0";
+  } else if (!(match_covariance_scale >= 1.0) || !std::isfinite(match_covariance_scale)) {
+    out << "match_covariance_scale " << match_covariance_scale << " must be finite and >= 1";
+  } else if (!positive(min_match_sigma_m) || !positive(min_match_sigma_rad)) {
+    out << "min_match_sigma_m " << min_match_sigma_m << " and min_match_sigma_rad "
+        << min_match_sigma_rad << " must be finite and > 0";
   } else if (!positive(match_sigma_m) || !positive(match_sigma_rad)) {
     out << "match_sigma_m " << match_sigma_m << " and match_sigma_rad " << match_sigma_rad
         << " must be finite and > 0";
   } else if (!positive(loop_sigma_m) || !positive(loop_sigma_rad)) {
     out << "loop_sigma_m " << loop_sigma_m << " and loop_sigma_rad " << loop_sigma_rad
         << " must be finite and > 0";
-  } else if (!(min_match_score >= 0.0 && min_match_score <= 1.0)) {
+  } else if (!unit(min_match_score)) {
     out << "min_match_score " << min_match_score << " must be in [0, 1]";
-  } else if (!(min_loop_score >= 0.0 && min_loop_score <= 1.0)) {
+  } else if (!unit(recovery_below_score)) {
+    out << "recovery_below_score " << recovery_below_score << " must be in [0, 1]";
+  } else if (!unit(recovery_min_score)) {
+    out << "recovery_min_score " << recovery_min_score << " must be in [0, 1]";
+  } else if (!non_negative(recovery_window_m)) {
+    out << "recovery_window_m " << recovery_window_m << " must be finite and >= 0";
+  } else if (!(recovery_window_rad >= 0.0) || !(recovery_window_rad <= M_PI)) {
+    out << "recovery_window_rad " << recovery_window_rad << " must be in [0, pi]";
+  } else if (!unit(min_loop_score)) {
     out << "min_loop_score " << min_loop_score << " must be in [0, 1]";
   } else if (!positive(loop_search_radius_m)) {
     out << "loop_search_radius_m " << loop_search_radius_m << " must be finite and > 0";
@@ -59,6 +91,12 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
     out << "max_loop_candidates " << max_loop_candidates << " must be >= 1";
   } else if (solve_every_loops < 1) {
     out << "solve_every_loops " << solve_every_loops << " must be >= 1";
+  } else if (!positive(online_solve_budget_s)) {
+    out << "online_solve_budget_s " << online_solve_budget_s << " must be finite and > 0";
+  } else if (online_max_iterations < 1) {
+    out << "online_max_iterations " << online_max_iterations << " must be >= 1";
+  } else if (!positive(online_function_tolerance)) {
+    out << "online_function_tolerance " << online_function_tolerance << " must be finite and > 0";
   } else {
     return true;
   }
@@ -96,68 +134,154 @@ std::vector<Eigen::Vector2d> Submap(const std::vector<std::vector<Eigen::Vector2
   return out;
 }
 
+void CheckScan(const SlamScan& scan, const std::string& where) {
+  ValidateScan(scan.scan, where);
+  if (!scan.T_odom_base.IsFinite()) throw InputError(where + ": odometry is not finite");
+}
+
 }  // namespace
 
-LaserSlamResult LaserSlam::Run(const std::vector<SlamScan>& scans, const Progress& progress) const {
-  if (scans.empty()) throw InputError("LaserSlam::Run: no scans");
-  for (std::size_t i = 0; i < scans.size(); ++i) {
-    ValidateScan(scans[i].scan, "LaserSlam::Run: scan " + std::to_string(i));
-    if (!scans[i].T_odom_base.IsFinite()) {
-      throw InputError("LaserSlam::Run: scan " + std::to_string(i) + ": odometry is not finite");
+struct OnlineLaserSlam::Impl {
+  LaserSlam::Options options;
+  ScanMatcher matcher;
+  ScanMatcher loop_matcher;
+  ScanMatcher recovery_matcher;
+  PoseGraph graph;
+  std::vector<LaserScan> scans;
+  std::vector<Pose2> odometry;  // T_odom_base per scan
+  std::vector<std::vector<Eigen::Vector2d>> points;
+  std::vector<Pose2> T_world_scan;
+  LaserSlamSummary summary;
+  int loops_since_solve = 0;
+
+  static ScanMatcher::Options Widened(ScanMatcher::Options o, double window_m, double window_rad) {
+    o.search_window_m = window_m;
+    o.search_window_rad = window_rad;
+    // The guess of a loop closure or a recovery is not to be trusted.
+    o.translation_delta_cost = 0.0;
+    o.rotation_delta_cost = 0.0;
+    return o;
+  }
+
+  explicit Impl(LaserSlam::Options o)
+      : options(std::move(o)),
+        matcher(options.matcher),
+        loop_matcher(
+            Widened(options.matcher, options.loop_search_window_m, options.loop_search_window_rad)),
+        recovery_matcher(
+            Widened(options.matcher, options.recovery_window_m, options.recovery_window_rad)),
+        graph(options.graph) {}
+
+  Eigen::Matrix3d OdometryInformation(const Pose2& odometry) const {
+    const LaserSlam::Options& o = options;
+    return Information(
+        o.odometry_sigma_m + o.odometry_sigma_m_per_m * odometry.translation().norm(),
+        o.odometry_sigma_rad + o.odometry_sigma_rad_per_rad * std::abs(odometry.theta()));
+  }
+
+  // The information of a relative-pose constraint from a match of T_ref_scan:
+  // the matcher's covariance (of T_ref_scan's x, y, theta in the reference
+  // frame) moved into the chart of the between residual, whose translation
+  // error is in the frame of the measured scan pose (se2_ceres.h): with
+  // A = diag(R_z^T, 1), Cov_e = A Cov A^T.
+  Eigen::Matrix3d MatchInformation(const ScanMatchSummary& m,
+                                   double fixed_sigma_m,
+                                   double fixed_sigma_rad) const {
+    const LaserSlam::Options& o = options;
+    if (!o.match_information_from_matcher || !m.covariance_from_hessian) {
+      return Information(fixed_sigma_m, fixed_sigma_rad);
+    }
+    Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
+    A.topLeftCorner<2, 2>() = m.T_ref_scan.rotation().transpose();
+    // In whitened units of the floor, so that the floor is isotropic.
+    const Eigen::Vector3d floor(o.min_match_sigma_m, o.min_match_sigma_m, o.min_match_sigma_rad);
+    const Eigen::Matrix3d W = floor.cwiseInverse().asDiagonal();
+    const Eigen::Matrix3d c = W * (o.match_covariance_scale * A * m.covariance * A.transpose()) * W;
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (c + c.transpose()));
+    const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(1.0);
+    const Eigen::Matrix3d V = eig.eigenvectors();
+    const Eigen::Matrix3d info_w = V * lambda.cwiseInverse().asDiagonal() * V.transpose();
+    const Eigen::Matrix3d info = W * info_w * W;
+    return 0.5 * (info + info.transpose());
+  }
+
+  void Solve(const PoseGraph::SolveBudget& budget, LaserSlamSummary* s, PoseGraph::Summary* out) {
+    *out = graph.Solve(budget);
+    s->final_solve = *out;
+    ++s->solves;
+    for (std::size_t k = 0; k < T_world_scan.size(); ++k) T_world_scan[k] = graph.pose(k);
+  }
+};
+
+OnlineLaserSlam::OnlineLaserSlam() : OnlineLaserSlam(LaserSlam::Options()) {}
+
+OnlineLaserSlam::OnlineLaserSlam(LaserSlam::Options options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("LaserSlam::Options: " + why);
+  impl_ = std::make_unique<Impl>(std::move(options));
+}
+
+OnlineLaserSlam::~OnlineLaserSlam() = default;
+OnlineLaserSlam::OnlineLaserSlam(OnlineLaserSlam&&) noexcept = default;
+OnlineLaserSlam& OnlineLaserSlam::operator=(OnlineLaserSlam&&) noexcept = default;
+
+KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
+  Impl& s = *impl_;
+  const LaserSlam::Options& o = s.options;
+  const std::size_t i = s.scans.size();
+  CheckScan(scan, "OnlineLaserSlam::AddScan: scan " + std::to_string(i));
+  PreprocessedScan pre = PreprocessScan(scan.scan, o.filter);
+
+  KeyframeUpdate u;
+  u.index = i;
+  s.scans.push_back(scan.scan);
+  s.odometry.push_back(scan.T_odom_base);
+  s.points.push_back(std::move(pre.points));
+  ++s.summary.scans;
+  if (i == 0) {
+    s.T_world_scan.push_back(Pose2());
+    s.graph.AddPose(0, Pose2());
+    s.graph.AddPrior(0, Pose2(), Information(1e-3, 1e-3));
+    u.T_world_scan = Pose2();
+    return u;
+  }
+  const Pose2 odometry = s.odometry[i - 1].between(s.odometry[i]);
+  const std::size_t first = i > static_cast<std::size_t>(o.submap_scans) ? i - o.submap_scans : 0;
+  const std::vector<Eigen::Vector2d> submap = Submap(s.points, s.T_world_scan, i - 1, first, i - 1);
+  ScanMatchSummary m = s.matcher.Match(submap, s.points[i], odometry);
+  if (o.recovery_below_score > 0.0 && (!m.ok || m.score < o.recovery_below_score)) {
+    const ScanMatchSummary wide = s.recovery_matcher.Match(submap, s.points[i], odometry);
+    if (wide.ok && wide.score >= o.recovery_min_score && (!m.ok || wide.score > m.score)) {
+      m = wide;
+      u.recovered = true;
     }
   }
-  const Options& o = options_;
-  const std::size_t n = scans.size();
-  std::vector<std::vector<Eigen::Vector2d>> points(n);
-  for (std::size_t i = 0; i < n; ++i) points[i] = PreprocessScan(scans[i].scan, o.filter).points;
+  u.matched = m.ok && m.score >= o.min_match_score;
+  u.match_score = m.ok ? m.score : 0.0;
+  s.T_world_scan.push_back(s.T_world_scan[i - 1] * (u.matched ? m.T_ref_scan : odometry));
+  s.graph.AddPose(i, s.T_world_scan[i]);
+  // A step the recovery search placed has odometry known to be wrong beyond
+  // the normal window (a slip or a heading jump): it gets no odometry factor.
+  if (!(u.matched && u.recovered)) {
+    s.graph.AddBetween(
+        i - 1, i, odometry, s.OdometryInformation(odometry), ConstraintKind::kOdometry);
+  }
+  if (u.matched) {
+    u.match_information = s.MatchInformation(m, o.match_sigma_m, o.match_sigma_rad);
+    s.graph.AddBetween(i - 1, i, m.T_ref_scan, u.match_information, ConstraintKind::kScanMatch);
+    ++s.summary.matches_accepted;
+    if (u.recovered) ++s.summary.matches_recovered;
+  } else {
+    u.recovered = false;
+    ++s.summary.matches_rejected;
+  }
 
-  const ScanMatcher matcher(o.matcher);
-  ScanMatcher::Options loop_options = o.matcher;
-  loop_options.search_window_m = o.loop_search_window_m;
-  loop_options.search_window_rad = o.loop_search_window_rad;
-  const ScanMatcher loop_matcher(loop_options);
-  const Eigen::Matrix3d odometry_information =
-      Information(o.odometry_sigma_m, o.odometry_sigma_rad);
-  const Eigen::Matrix3d match_information = Information(o.match_sigma_m, o.match_sigma_rad);
-  const Eigen::Matrix3d loop_information = Information(o.loop_sigma_m, o.loop_sigma_rad);
-
-  LaserSlamResult result;
-  LaserSlamSummary& summary = result.summary;
-  summary.scans = n;
-  std::vector<Pose2>& T_world_scan = result.T_world_scan;
-  T_world_scan.assign(n, Pose2());
-  PoseGraph graph(o.graph);
-  graph.AddPose(0, Pose2());
-  graph.AddPrior(0, Pose2(), Information(1e-3, 1e-3));
-  auto solve = [&] {
-    summary.final_solve = graph.Solve();
-    ++summary.solves;
-    for (std::size_t k = 0; k < n && graph.HasPose(k); ++k) T_world_scan[k] = graph.pose(k);
-  };
-  int loops_since_solve = 0;
   const auto gap = static_cast<std::size_t>(o.loop_min_index_gap);
-  for (std::size_t i = 1; i < n; ++i) {
-    if (progress) progress(i, n);
-    const Pose2 odometry = scans[i - 1].T_odom_base.between(scans[i].T_odom_base);
-    const std::size_t first = i > static_cast<std::size_t>(o.submap_scans) ? i - o.submap_scans : 0;
-    const ScanMatchSummary m =
-        matcher.Match(Submap(points, T_world_scan, i - 1, first, i - 1), points[i], odometry);
-    const bool matched = m.ok && m.score >= o.min_match_score;
-    T_world_scan[i] = T_world_scan[i - 1] * (matched ? m.T_ref_scan : odometry);
-    graph.AddPose(i, T_world_scan[i]);
-    graph.AddBetween(i - 1, i, odometry, odometry_information, ConstraintKind::kOdometry);
-    if (matched) {
-      graph.AddBetween(i - 1, i, m.T_ref_scan, match_information, ConstraintKind::kScanMatch);
-      ++summary.matches_accepted;
-    } else {
-      ++summary.matches_rejected;
-    }
-
-    if (i % o.loop_search_every != 0 || i < gap) continue;
+  if (i % o.loop_search_every == 0 && i >= gap) {
     // Candidates: nearest first, at most one per stretch of `gap` scans.
     std::vector<std::pair<double, std::size_t>> near;
     for (std::size_t j = 0; j + gap <= i; ++j) {
-      const double d = (T_world_scan[j].translation() - T_world_scan[i].translation()).norm();
+      const double d = (s.T_world_scan[j].translation() - s.T_world_scan[i].translation()).norm();
       if (d <= o.loop_search_radius_m) near.emplace_back(d, j);
     }
     std::sort(near.begin(), near.end());
@@ -170,28 +294,90 @@ LaserSlamResult LaserSlam::Run(const std::vector<SlamScan>& scans, const Progres
       if (separate) chosen.push_back(j);
     }
     for (std::size_t j : chosen) {
-      ++summary.loop_candidates;
+      ++u.loop_candidates;
+      ++s.summary.loop_candidates;
       const std::size_t lo = j >= 2 ? j - 2 : 0;
       const std::size_t hi = std::min(j + 2, i - gap);
-      const ScanMatchSummary lm = loop_matcher.Match(Submap(points, T_world_scan, j, lo, hi),
-                                                     points[i],
-                                                     T_world_scan[j].between(T_world_scan[i]));
+      const ScanMatchSummary lm =
+          s.loop_matcher.Match(Submap(s.points, s.T_world_scan, j, lo, hi),
+                               s.points[i],
+                               s.T_world_scan[j].between(s.T_world_scan[i]));
+      u.loop_scores.emplace_back(j, lm.ok ? lm.score : 0.0);
       if (lm.ok && lm.score >= o.min_loop_score) {
-        graph.AddBetween(j, i, lm.T_ref_scan, loop_information, ConstraintKind::kLoopClosure);
-        ++summary.loops_accepted;
-        ++loops_since_solve;
+        s.graph.AddBetween(j,
+                           i,
+                           lm.T_ref_scan,
+                           s.MatchInformation(lm, o.loop_sigma_m, o.loop_sigma_rad),
+                           ConstraintKind::kLoopClosure);
+        ++u.loops_accepted;
+        ++s.summary.loops_accepted;
+        ++s.loops_since_solve;
       } else {
-        ++summary.loops_rejected;
+        ++s.summary.loops_rejected;
       }
     }
-    if (loops_since_solve >= o.solve_every_loops) {
-      solve();
-      loops_since_solve = 0;
-    }
   }
-  solve();
-  if (progress) progress(n, n);
-  return result;
+  if (s.loops_since_solve >= o.solve_every_loops) {
+    PoseGraph::SolveBudget budget;
+    budget.max_solver_time_s = o.online_solve_budget_s;
+    budget.max_iterations = o.online_max_iterations;
+    budget.function_tolerance = o.online_function_tolerance;
+    s.Solve(budget, &s.summary, &u.solve);
+    u.solved = true;
+    s.loops_since_solve = 0;
+  }
+  u.T_world_scan = s.T_world_scan[i];
+  return u;
+}
+
+LaserSlamResult OnlineLaserSlam::Finish() {
+  Impl& s = *impl_;
+  if (s.scans.empty()) throw InputError("OnlineLaserSlam::Finish: no scan was added");
+  PoseGraph::Summary solve;
+  PoseGraph::SolveBudget budget;
+  budget.max_solver_time_s = s.options.graph.max_solver_time_s;
+  budget.max_iterations = s.options.graph.max_iterations;
+  budget.function_tolerance = s.options.graph.function_tolerance;
+  s.Solve(budget, &s.summary, &solve);
+  s.loops_since_solve = 0;
+  LaserSlamResult r;
+  r.T_world_scan = s.T_world_scan;
+  r.summary = s.summary;
+  return r;
+}
+
+std::size_t OnlineLaserSlam::num_scans() const { return impl_->scans.size(); }
+
+Pose2 OnlineLaserSlam::CurrentPose() const {
+  if (impl_->T_world_scan.empty()) {
+    throw InputError("OnlineLaserSlam::CurrentPose: no scan was added");
+  }
+  return impl_->T_world_scan.back();
+}
+
+const std::vector<Pose2>& OnlineLaserSlam::poses() const { return impl_->T_world_scan; }
+const LaserSlamSummary& OnlineLaserSlam::summary() const { return impl_->summary; }
+const LaserSlam::Options& OnlineLaserSlam::options() const { return impl_->options; }
+
+OccupancyGridSummary OnlineLaserSlam::BuildMap(OccupancyGrid* grid) const {
+  if (impl_->scans.empty()) throw InputError("OnlineLaserSlam::BuildMap: no scan was added");
+  if (grid == nullptr) throw InputError("OnlineLaserSlam::BuildMap: grid is null");
+  return grid->Build(impl_->scans, impl_->T_world_scan);
+}
+
+LaserSlamResult LaserSlam::Run(const std::vector<SlamScan>& scans, const Progress& progress) const {
+  if (scans.empty()) throw InputError("LaserSlam::Run: no scans");
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    CheckScan(scans[i], "LaserSlam::Run: scan " + std::to_string(i));
+  }
+  OnlineLaserSlam slam(options_);
+  for (std::size_t i = 0; i < scans.size(); ++i) {
+    if (progress && i > 0) progress(i, scans.size());
+    (void)slam.AddScan(scans[i]);
+  }
+  LaserSlamResult r = slam.Finish();
+  if (progress) progress(scans.size(), scans.size());
+  return r;
 }
 
 }  // namespace bcm::estimation

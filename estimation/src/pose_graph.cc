@@ -227,6 +227,25 @@ void PoseGraph::SetPoseConstant(std::int64_t id, bool constant) {
 }
 
 PoseGraph::Summary PoseGraph::Solve() {
+  SolveBudget budget;
+  budget.max_solver_time_s = impl_->options.max_solver_time_s;
+  budget.max_iterations = impl_->options.max_iterations;
+  budget.function_tolerance = impl_->options.function_tolerance;
+  return Solve(budget);
+}
+
+PoseGraph::Summary PoseGraph::Solve(const SolveBudget& budget) {
+  {
+    std::ostringstream out;
+    if (!(budget.max_solver_time_s > 0.0)) {
+      out << "max_solver_time_s " << budget.max_solver_time_s << " must be > 0";
+    } else if (budget.max_iterations < 1) {
+      out << "max_iterations " << budget.max_iterations << " must be >= 1";
+    } else if (!(budget.function_tolerance > 0.0) || !std::isfinite(budget.function_tolerance)) {
+      out << "function_tolerance " << budget.function_tolerance << " must be finite and > 0";
+    }
+    if (!out.str().empty()) throw std::invalid_argument("PoseGraph::Solve: budget " + out.str());
+  }
   Summary summary;
   summary.poses = impl_->poses.size();
   summary.constraints = impl_->problem->NumResidualBlocks();
@@ -238,9 +257,9 @@ PoseGraph::Summary PoseGraph::Solve() {
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-  so.max_num_iterations = impl_->options.max_iterations;
-  so.max_solver_time_in_seconds = impl_->options.max_solver_time_s;
-  so.function_tolerance = impl_->options.function_tolerance;
+  so.max_num_iterations = budget.max_iterations;
+  so.max_solver_time_in_seconds = budget.max_solver_time_s;
+  so.function_tolerance = budget.function_tolerance;
   so.num_threads = impl_->options.num_threads;
   so.logging_type = ceres::SILENT;
   so.minimizer_progress_to_stdout = false;

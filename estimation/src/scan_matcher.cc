@@ -111,6 +111,10 @@ bool ScanMatcher::Options::IsValid(std::string* why) const {
     out << "max_refine_iterations " << max_refine_iterations << " must be >= 1";
   } else if (min_points < 3) {
     out << "min_points " << min_points << " must be >= 3";
+  } else if (!(translation_delta_cost >= 0.0) || !std::isfinite(translation_delta_cost)) {
+    out << "translation_delta_cost " << translation_delta_cost << " must be finite and >= 0";
+  } else if (!(rotation_delta_cost >= 0.0) || !std::isfinite(rotation_delta_cost)) {
+    out << "rotation_delta_cost " << rotation_delta_cost << " must be finite and >= 0";
   } else {
     return true;
   }
@@ -157,14 +161,22 @@ Field BuildLikelihoodField(const std::vector<Eigen::Vector2d>& reference,
   f.values.assign(static_cast<std::size_t>(f.width) * f.height, 0.0);
   const int radius = static_cast<int>(std::ceil(3.0 * sigma / resolution));
   const double inv_two_sigma2 = 1.0 / (2.0 * sigma * sigma);
+  // The Gaussian is separable: exp(-(dx^2 + dy^2) / 2 sigma^2) = gx(dx) gy(dy),
+  // 2 (2 radius + 1) exponentials per point instead of (2 radius + 1)^2.
+  std::vector<double> gx(2 * radius + 1), gy(2 * radius + 1);
   for (const auto& p : reference) {
     const double cx = (p.x() - f.origin_x) / resolution, cy = (p.y() - f.origin_y) / resolution;
     const int ix0 = static_cast<int>(std::lround(cx)), iy0 = static_cast<int>(std::lround(cy));
+    for (int d = -radius; d <= radius; ++d) {
+      const double dx = (ix0 + d - cx) * resolution, dy = (iy0 + d - cy) * resolution;
+      gx[d + radius] = std::exp(-dx * dx * inv_two_sigma2);
+      gy[d + radius] = std::exp(-dy * dy * inv_two_sigma2);
+    }
     for (int iy = std::max(0, iy0 - radius); iy <= std::min(f.height - 1, iy0 + radius); ++iy) {
+      const double wy = gy[iy - iy0 + radius];
+      double* row = &f.values[static_cast<std::size_t>(iy) * f.width];
       for (int ix = std::max(0, ix0 - radius); ix <= std::min(f.width - 1, ix0 + radius); ++ix) {
-        const double dx = (ix - cx) * resolution, dy = (iy - cy) * resolution;
-        double& v = f.values[static_cast<std::size_t>(iy) * f.width + ix];
-        v = std::max(v, std::exp(-(dx * dx + dy * dy) * inv_two_sigma2));
+        row[ix] = std::max(row[ix], wy * gx[ix - ix0 + radius]);
       }
     }
   }
@@ -174,7 +186,18 @@ Field BuildLikelihoodField(const std::vector<Eigen::Vector2d>& reference,
 // P(ix, iy) = max over a, b in [0, k) of F(ix + a, iy + b): an upper bound of
 // the field over a k x k block of translations.
 Field SlidingMax(const Field& f, int k) {
-  Field rows = f;
+  // Same geometry as f; values filled below (no copy of f's values).
+  auto like = [&f] {
+    Field g;
+    g.origin_x = f.origin_x;
+    g.origin_y = f.origin_y;
+    g.resolution = f.resolution;
+    g.width = f.width;
+    g.height = f.height;
+    g.values.resize(f.values.size());
+    return g;
+  };
+  Field rows = like();
   for (int iy = 0; iy < f.height; ++iy) {
     for (int ix = 0; ix < f.width; ++ix) {
       double m = 0.0;
@@ -182,7 +205,7 @@ Field SlidingMax(const Field& f, int k) {
       rows.values[static_cast<std::size_t>(iy) * f.width + ix] = m;
     }
   }
-  Field out = rows;
+  Field out = like();
   for (int iy = 0; iy < f.height; ++iy) {
     for (int ix = 0; ix < f.width; ++ix) {
       double m = 0.0;
@@ -195,20 +218,26 @@ Field SlidingMax(const Field& f, int k) {
 
 using Interpolator = ceres::BiCubicInterpolator<ceres::Grid2D<double, 1>>;
 
-// r = 1 - F(T_ref_scan * p): zero where the scan point lies on the reference.
+// r_i = 1 - F(T_ref_scan * p_i) for every scan point: zero where the point
+// lies on the reference. One block for all points, so that the rotation is
+// evaluated once per evaluation, not once per point.
 struct FieldResidual {
   const Interpolator* field;
-  double px, py, origin_x, origin_y, inv_resolution;
+  const std::vector<Eigen::Vector2d>* points;
+  double origin_x, origin_y, inv_resolution;
   template <typename T>
   bool operator()(const T* pose, T* residual) const {
     using std::cos;
     using std::sin;
     const T c = cos(pose[2]), s = sin(pose[2]);
-    const T x = c * px - s * py + pose[0];
-    const T y = s * px + c * py + pose[1];
-    T value;
-    field->Evaluate((y - origin_y) * inv_resolution, (x - origin_x) * inv_resolution, &value);
-    residual[0] = 1.0 - value;
+    for (std::size_t i = 0; i < points->size(); ++i) {
+      const double px = (*points)[i].x(), py = (*points)[i].y();
+      const T x = c * px - s * py + pose[0];
+      const T y = s * px + c * py + pose[1];
+      T value;
+      field->Evaluate((y - origin_y) * inv_resolution, (x - origin_x) * inv_resolution, &value);
+      residual[i] = 1.0 - value;
+    }
     return true;
   }
 };
@@ -305,6 +334,20 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
   const int blocks = (span + k - 1) / k;
   const std::size_t n = points.size();
   std::vector<std::vector<std::pair<int, int>>> cells(2 * n_theta + 1);
+  // The prior toward the guess, in units of the summed field (n points):
+  // penalty(ix, iy, j) = n (w_t |dt|^2 + w_r dtheta^2).
+  const double w_t = options_.translation_delta_cost * n * res * res;
+  const double w_r =
+      options_.rotation_delta_cost * n * options_.angular_step_rad * options_.angular_step_rad;
+  auto penalty = [&](int j, int ix, int iy) {
+    const double dx = ix - n_xy, dy = iy - n_xy;
+    return w_t * (dx * dx + dy * dy) + w_r * j * j;
+  };
+  // The smallest |d| over cells [b k, b k + k) of one axis, d = cell - n_xy.
+  auto nearest = [&](int b) {
+    const int lo = b * k - n_xy, hi = std::min(b * k + k, span) - 1 - n_xy;
+    return lo > 0 ? lo : (hi < 0 ? -hi : 0);
+  };
   struct Candidate {
     double bound;
     int angle, bx, by;
@@ -325,17 +368,23 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
       for (int bx = 0; bx < blocks; ++bx) {
         double sum = 0.0;
         for (const auto& [cx, cy] : c) sum += bound.At(cx + bx * k, cy + by * k);
+        // An upper bound of the penalised score of every pose in the block.
+        const double nx = nearest(bx), ny = nearest(by);
+        sum -= w_t * (nx * nx + ny * ny) + w_r * j * j;
         candidates.push_back({sum, j, bx, by});
       }
     }
   }
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
-    return a.bound > b.bound;
-  });
-  double best = -1.0;
+  // Blocks in decreasing bound, from a heap: the search usually stops after
+  // a few, so sorting them all would be wasted.
+  const auto lower = [](const Candidate& a, const Candidate& b) { return a.bound < b.bound; };
+  std::make_heap(candidates.begin(), candidates.end(), lower);
+  double best = -std::numeric_limits<double>::infinity();
+  double best_sum = 0.0;
   int best_j = 0, best_ix = n_xy, best_iy = n_xy;
   for (std::size_t ci = 0; ci < candidates.size(); ++ci) {
-    const Candidate& cand = candidates[ci];
+    std::pop_heap(candidates.begin(), candidates.end() - ci, lower);
+    const Candidate cand = candidates[candidates.size() - 1 - ci];
     if (cand.bound <= best) {
       s.blocks_pruned = candidates.size() - ci;
       break;
@@ -350,14 +399,16 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
         double sum = 0.0;
         for (const auto& [cx, cy] : c) sum += field.At(cx + ix, cy + iy);
         ++s.candidates_scored;
+        const double value = sum - penalty(cand.angle, ix, iy);
         // Ties go to the smaller motion from the guess.
         const bool better =
-            sum > best ||
-            (sum == best &&
+            value > best ||
+            (value == best &&
              std::abs(cand.angle) + std::abs(ix - n_xy) + std::abs(iy - n_xy) <
                  std::abs(best_j) + std::abs(best_ix - n_xy) + std::abs(best_iy - n_xy));
         if (better) {
-          best = sum;
+          best = value;
+          best_sum = sum;
           best_j = cand.angle;
           best_ix = ix;
           best_iy = iy;
@@ -368,7 +419,7 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
   const Pose2 correlative(
       T_ref_scan_guess.translation() + Eigen::Vector2d(best_ix - n_xy, best_iy - n_xy) * res,
       T_ref_scan_guess.theta() + best_j * options_.angular_step_rad);
-  s.correlative_score = best / n;
+  s.correlative_score = best_sum / n;
   s.T_ref_scan = correlative;
   s.score = s.correlative_score;
   s.ok = true;
@@ -382,13 +433,12 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
   const Interpolator interpolator(grid);
   double pose[3] = {correlative.x(), correlative.y(), correlative.theta()};
   ceres::Problem problem;
-  for (const auto& p : points) {
-    problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<FieldResidual, 1, 3>(new FieldResidual{
-            &interpolator, p.x(), p.y(), field.origin_x, field.origin_y, 1.0 / res}),
-        nullptr,
-        pose);
-  }
+  problem.AddResidualBlock(
+      new ceres::AutoDiffCostFunction<FieldResidual, ceres::DYNAMIC, 3>(
+          new FieldResidual{&interpolator, &points, field.origin_x, field.origin_y, 1.0 / res},
+          static_cast<int>(points.size())),
+      nullptr,
+      pose);
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = options_.max_refine_iterations;
@@ -459,7 +509,10 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
     const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(sigma2 / kMaxVariance);
     const Eigen::Matrix3d V = eig.eigenvectors();
     const Eigen::Matrix3d c = sigma2 * V * lambda.cwiseInverse().asDiagonal() * V.transpose();
-    if (c.allFinite()) s.covariance = 0.5 * (c + c.transpose());
+    if (c.allFinite()) {
+      s.covariance = 0.5 * (c + c.transpose());
+      s.covariance_from_hessian = (eig.eigenvalues().array() >= sigma2 / kMaxVariance).all();
+    }
   }
   return s;
 }

@@ -1,15 +1,18 @@
 #include "bcm/estimation/laser_slam.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <iostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "bcm/core/error.h"
 #include "bcm/estimation/carmen_reader.h"
+#include "bcm/estimation/occupancy_grid.h"
 #include "bcm/estimation/relations_reader.h"
 #include "bcm/estimation/slam_evaluation.h"
 
@@ -58,6 +61,172 @@ TEST(LaserSlam, CorrectsTheStartOfTheIntelLogFarBeyondOdometry) {
   EXPECT_LT(slam.rot_mean_deg, 0.6);
   EXPECT_LT(slam.trans_mean_m, odo.trans_mean_m / 5);
   EXPECT_LT(slam.rot_mean_deg, odo.rot_mean_deg / 5);
+}
+
+// LaserSlam::Run is OnlineLaserSlam run to the end: the same poses, exactly.
+TEST(OnlineLaserSlam, RunToTheEndGivesTheBatchResult) {
+  const CarmenLog log =
+      CarmenReader().Read(bcm::testing::SharedData("slam/intel/intel_910_flaser_abs_time.log"));
+  const std::size_t n = 120;
+  ASSERT_GE(log.scans.size(), n);
+  std::vector<SlamScan> input;
+  for (std::size_t i = 0; i < n; ++i)
+    input.push_back({log.scans[i].scan, log.scans[i].T_odom_base});
+  const LaserSlamResult batch = LaserSlam().Run(input);
+
+  OnlineLaserSlam online;
+  std::size_t solves = 0, loops = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const KeyframeUpdate u = online.AddScan(input[i]);
+    EXPECT_EQ(u.index, i);
+    EXPECT_EQ(online.num_scans(), i + 1);
+    EXPECT_EQ(online.poses().size(), i + 1);
+    EXPECT_EQ(online.CurrentPose(), u.T_world_scan);
+    EXPECT_EQ(u.loop_scores.size(), u.loop_candidates);
+    solves += u.solved ? 1 : 0;
+    loops += u.loops_accepted;
+  }
+  EXPECT_GT(solves, 0u);  // loops closed and were solved online
+  EXPECT_EQ(online.summary().solves, solves);
+  EXPECT_EQ(online.summary().loops_accepted, loops);
+  const LaserSlamResult r = online.Finish();
+  ASSERT_EQ(r.T_world_scan.size(), n);
+  for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(r.T_world_scan[i], batch.T_world_scan[i]) << i;
+  EXPECT_EQ(r.summary.loops_accepted, batch.summary.loops_accepted);
+  EXPECT_EQ(r.summary.solves, batch.summary.solves);
+  EXPECT_EQ(r.summary.solves, solves + 1);  // + the final solve
+
+  // The map of the current poses.
+  OccupancyGrid grid;
+  const OccupancyGridSummary map = online.BuildMap(&grid);
+  EXPECT_EQ(map.scans, n);
+  EXPECT_GT(map.free_cells, 10 * map.occupied_cells);
+}
+
+TEST(OnlineLaserSlam, BadScanThrowsAndChangesNothing) {
+  OnlineLaserSlam slam;
+  EXPECT_THROW((void)slam.Finish(), InputError);
+  EXPECT_THROW((void)slam.CurrentPose(), InputError);
+  OccupancyGrid grid;
+  EXPECT_THROW((void)slam.BuildMap(&grid), InputError);
+  const LaserScan good = [] {
+    LaserScan s;
+    s.angle_min_rad = -M_PI / 2;
+    s.angle_increment_rad = M_PI / 180;
+    s.range_min_m = 0.01;
+    s.range_max_m = 50.0;
+    s.ranges_m.assign(181, 3.0);
+    return s;
+  }();
+  (void)slam.AddScan({good, Pose2()});
+  (void)slam.AddScan({good, Pose2(0.1, 0.0, 0.0)});
+  const std::vector<Pose2> before = slam.poses();
+  const LaserSlamSummary summary_before = slam.summary();
+  LaserScan bad = good;
+  bad.ranges_m[3] = NAN;
+  try {
+    (void)slam.AddScan({bad, Pose2(0.2, 0.0, 0.0)});
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("scan 2"), std::string::npos) << e.what();
+  }
+  try {
+    (void)slam.AddScan({good, Pose2(0.2, INFINITY, 0.0)});
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("odometry is not finite"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(slam.num_scans(), 2u);
+  EXPECT_EQ(slam.poses(), before);
+  EXPECT_EQ(slam.summary().scans, summary_before.scans);
+  EXPECT_EQ(slam.summary().matches_accepted, summary_before.matches_accepted);
+  // And it goes on.
+  const KeyframeUpdate u = slam.AddScan({good, Pose2(0.2, 0.0, 0.0)});
+  EXPECT_EQ(u.index, 2u);
+  EXPECT_EQ(slam.Finish().T_world_scan.size(), 3u);
+}
+
+struct Segment {
+  Eigen::Vector2d a, b;
+};
+
+// A 10 m x 7 m room with two boxes: no symmetry.
+std::vector<Segment> Room() {
+  auto box = [](double x0, double y0, double x1, double y1) {
+    return std::vector<Segment>{
+        {{x0, y0}, {x1, y0}}, {{x1, y0}, {x1, y1}}, {{x1, y1}, {x0, y1}}, {{x0, y1}, {x0, y0}}};
+  };
+  std::vector<Segment> room = box(-5.0, -3.5, 5.0, 3.5);
+  for (const Segment& s : box(1.0, 0.8, 2.0, 1.4)) room.push_back(s);
+  for (const Segment& s : box(-3.0, -2.5, -2.6, -1.0)) room.push_back(s);
+  return room;
+}
+
+// A 181-beam scan over 180 degrees from T_world_laser, by ray casting.
+LaserScan Simulate(const std::vector<Segment>& world, const Pose2& T_world_laser, double t) {
+  LaserScan scan;
+  scan.t = t;
+  scan.angle_min_rad = -M_PI / 2;
+  scan.angle_increment_rad = M_PI / 180;
+  scan.range_min_m = 0.01;
+  scan.range_max_m = 50.0;
+  for (int i = 0; i < 181; ++i) {
+    const double a = T_world_laser.theta() + scan.BeamAngle(i);
+    const Eigen::Vector2d o = T_world_laser.translation(), d(std::cos(a), std::sin(a));
+    double best = scan.range_max_m;
+    for (const Segment& s : world) {
+      const Eigen::Vector2d e = s.b - s.a;
+      const double den = d.x() * (-e.y()) - d.y() * (-e.x());
+      if (std::abs(den) < 1e-12) continue;
+      const Eigen::Vector2d w = s.a - o;
+      const double tt = (w.x() * (-e.y()) - w.y() * (-e.x())) / den;
+      const double u = (d.x() * w.y() - d.y() * w.x()) / den;
+      if (tt > 0 && u >= 0 && u <= 1) best = std::min(best, tt);
+    }
+    scan.ranges_m.push_back(best);
+  }
+  return scan;
+}
+
+// Odometry that jumps 80 degrees in heading between two scans (as in the
+// Radish seattle log): beyond the normal search window, found by the wide
+// recovery search, whose step then gets no odometry factor.
+TEST(LaserSlam, RecoverySearchFindsAnOdometryHeadingJump) {
+  const std::vector<Segment> room = Room();
+  std::vector<Pose2> truth;
+  std::vector<SlamScan> input;
+  Pose2 T_world_base(-3.0, 0.5, 0.0), T_odom_base;
+  for (int i = 0; i < 14; ++i) {
+    truth.push_back(T_world_base);
+    input.push_back({Simulate(room, T_world_base, 0.1 * i), T_odom_base});
+    const Pose2 step(0.3, 0.0, 0.08);
+    T_world_base = T_world_base * step;
+    // The odometry of step 7 -> 8 turns 80 degrees more than the robot did.
+    T_odom_base = T_odom_base * (i == 7 ? Pose2(0.3, 0.0, 0.08 + 80.0 * M_PI / 180) : step);
+  }
+  auto max_errors = [&](const std::vector<Pose2>& est) {
+    double dt = 0.0, dr = 0.0;
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      const Pose2 e = (truth[0].between(truth[i])).between(est[i]);
+      dt = std::max(dt, e.translation().norm());
+      dr = std::max(dr, std::abs(e.theta()));
+    }
+    return std::make_pair(dt, dr);
+  };
+  const LaserSlamResult r = LaserSlam().Run(input);
+  EXPECT_EQ(r.summary.matches_recovered, 1u) << r.summary.BriefReport();
+  EXPECT_EQ(r.summary.matches_accepted, 13u) << r.summary.BriefReport();
+  const auto [dt, dr] = max_errors(r.T_world_scan);
+  std::cout << r.summary.BriefReport() << "\nmax error " << dt << " m, " << dr << " rad\n";
+  EXPECT_LT(dt, 0.05);
+  EXPECT_LT(dr, 0.02);
+
+  // Without the recovery search the jump stays in the trajectory.
+  LaserSlam::Options o;
+  o.recovery_below_score = 0.0;
+  const LaserSlamResult no = LaserSlam(o).Run(input);
+  EXPECT_EQ(no.summary.matches_recovered, 0u);
+  EXPECT_GT(max_errors(no.T_world_scan).second, 0.5);
 }
 
 LaserScan SmallScan() {
@@ -114,6 +283,17 @@ TEST(LaserSlamOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
       {[](O* o) { o->loop_search_every = 0; }, "loop_search_every"},
       {[](O* o) { o->max_loop_candidates = 0; }, "max_loop_candidates"},
       {[](O* o) { o->solve_every_loops = 0; }, "solve_every_loops"},
+      {[](O* o) { o->odometry_sigma_m_per_m = -0.1; }, "odometry_sigma_m_per_m"},
+      {[](O* o) { o->odometry_sigma_rad_per_rad = NAN; }, "odometry_sigma_rad_per_rad"},
+      {[](O* o) { o->match_covariance_scale = 0.5; }, "match_covariance_scale"},
+      {[](O* o) { o->min_match_sigma_rad = 0.0; }, "min_match_sigma"},
+      {[](O* o) { o->recovery_below_score = 1.5; }, "recovery_below_score"},
+      {[](O* o) { o->recovery_min_score = -1.0; }, "recovery_min_score"},
+      {[](O* o) { o->recovery_window_m = -1.0; }, "recovery_window_m"},
+      {[](O* o) { o->recovery_window_rad = 4.0; }, "recovery_window_rad"},
+      {[](O* o) { o->online_solve_budget_s = 0.0; }, "online_solve_budget_s"},
+      {[](O* o) { o->online_max_iterations = 0; }, "online_max_iterations"},
+      {[](O* o) { o->online_function_tolerance = -1.0; }, "online_function_tolerance"},
   };
   for (const auto& [change, field] : cases) {
     O o;
@@ -121,6 +301,7 @@ TEST(LaserSlamOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
     EXPECT_FALSE(o.IsValid(&why)) << field;
     EXPECT_NE(why.find(field), std::string::npos) << why;
     EXPECT_THROW(LaserSlam{o}, std::invalid_argument);
+    EXPECT_THROW(OnlineLaserSlam{o}, std::invalid_argument);
   }
 }
 

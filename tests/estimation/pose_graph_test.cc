@@ -107,6 +107,47 @@ TEST(PoseGraph, SquareLoopIsCorrectedByOneLoopClosure) {
   }
 }
 
+TEST(PoseGraph, SolveWithinABudgetStopsEarlyAndRejectsABadBudget) {
+  const SquareProblem p = MakeSquareProblem(42);
+  PoseGraph graph;
+  BuildSquareGraph(p, &graph, /*with_prior=*/true);
+  graph.AddBetween(0, 16, Pose2(), Information(0.01, 0.005), ConstraintKind::kLoopClosure);
+  const std::map<std::int64_t, Pose2> before = graph.poses();
+  PoseGraph::SolveBudget bad;
+  bad.max_iterations = 0;
+  try {
+    (void)graph.Solve(bad);
+    ADD_FAILURE() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_iterations 0"), std::string::npos) << e.what();
+  }
+  bad = PoseGraph::SolveBudget();
+  bad.max_solver_time_s = 0.0;
+  EXPECT_THROW((void)graph.Solve(bad), std::invalid_argument);
+  bad = PoseGraph::SolveBudget();
+  bad.function_tolerance = NAN;
+  EXPECT_THROW((void)graph.Solve(bad), std::invalid_argument);
+  EXPECT_EQ(graph.poses(), before);  // a rejected budget changes nothing
+
+  PoseGraph::SolveBudget one;
+  one.max_iterations = 1;
+  const PoseGraph::Summary s1 = graph.Solve(one);
+  EXPECT_EQ(s1.termination, SolveTermination::kNoConvergence) << s1.BriefReport();
+  EXPECT_LE(s1.iterations, 1);
+  EXPECT_LT(s1.final_cost, s1.initial_cost);
+  // Warm-started from there, the full solve converges to the same optimum
+  // as a solve from scratch.
+  const PoseGraph::Summary s2 = graph.Solve();
+  EXPECT_EQ(s2.termination, SolveTermination::kConverged) << s2.BriefReport();
+  PoseGraph fresh;
+  BuildSquareGraph(p, &fresh, /*with_prior=*/true);
+  fresh.AddBetween(0, 16, Pose2(), Information(0.01, 0.005), ConstraintKind::kLoopClosure);
+  (void)fresh.Solve();
+  for (std::size_t i = 0; i < p.truth.size(); ++i) {
+    EXPECT_NEAR((graph.pose(i).translation() - fresh.pose(i).translation()).norm(), 0.0, 1e-4);
+  }
+}
+
 TEST(PoseGraph, CovarianceIsRankDeficientWithoutPriorAndGrowsAlongTheChain) {
   // ceres::Covariance (libceres.a, linked into bcm_estimation) trips
   // AddressSanitizer's "free on an address not malloc()-ed" in

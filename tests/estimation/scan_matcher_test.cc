@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
@@ -149,6 +150,96 @@ TEST(ScanMatcher, CovarianceIsLargestAlongACorridor) {
   EXPECT_GT(std::abs(eig.eigenvectors().col(1).x()), std::cos(10.0 * M_PI / 180));
 }
 
+TEST(ScanMatcher, BranchAndBoundIsExactWithThePriorTowardTheGuess) {
+  // The penalised bound (block bound minus the block's smallest penalty)
+  // must still find the exhaustive optimum of the penalised score.
+  const std::vector<Segment> room = Room();
+  const Pose2 T_world_a(0.5, 1.0, -2.0), T_a_b(-0.3, 0.12, -0.2);
+  const PreprocessedScan a = PreprocessScan(Simulate(room, T_world_a), ScanFilterOptions());
+  const PreprocessedScan b = PreprocessScan(Simulate(room, T_world_a * T_a_b), ScanFilterOptions());
+  ScanMatcher::Options o;
+  o.refine = false;
+  o.translation_delta_cost = 0.3;
+  o.rotation_delta_cost = 1.0;
+  o.coarse_factor = 1;
+  const ScanMatchSummary one = ScanMatcher(o).Match(a.points, b.points, Pose2());
+  ASSERT_TRUE(one.ok);
+  for (int k : {2, 4, 8}) {
+    o.coarse_factor = k;
+    const ScanMatchSummary m = ScanMatcher(o).Match(a.points, b.points, Pose2());
+    ASSERT_TRUE(m.ok);
+    EXPECT_EQ(m.T_ref_scan, one.T_ref_scan) << k;
+    EXPECT_DOUBLE_EQ(m.correlative_score, one.correlative_score) << k;
+    EXPECT_GT(m.blocks_pruned, 0u) << k;
+  }
+  // A mild prior does not pull a well-constrained match off the truth by
+  // more than a grid step (measured: x, y on the truth's cell, theta one
+  // 0.01 rad step toward the guess).
+  EXPECT_NEAR(one.T_ref_scan.x(), T_a_b.x(), 0.05);
+  EXPECT_NEAR(one.T_ref_scan.y(), T_a_b.y(), 0.05);
+  EXPECT_NEAR(one.T_ref_scan.theta(), T_a_b.theta(), 0.015);
+  // A strong one does: the guess (identity) wins over the fit.
+  o.translation_delta_cost = 100.0;
+  const ScanMatchSummary pulled = ScanMatcher(o).Match(a.points, b.points, Pose2());
+  ASSERT_TRUE(pulled.ok);
+  EXPECT_LT(pulled.T_ref_scan.translation().norm(), 0.1);
+}
+
+TEST(ScanMatcher, PriorTowardTheGuessDecidesAlongACorridor) {
+  // Two parallel walls 80 m long seen from x = 0.3: x is not observable, the
+  // scan fits equally well anywhere along the corridor; the prior keeps the
+  // guess (the odometry) there.
+  const std::vector<Segment> corridor = {{{-40.0, -1.0}, {40.0, -1.0}},
+                                         {{-40.0, 1.0}, {40.0, 1.0}}};
+  const PreprocessedScan a = PreprocessScan(Simulate(corridor, Pose2()), ScanFilterOptions());
+  const PreprocessedScan b =
+      PreprocessScan(Simulate(corridor, Pose2(0.3, 0.1, 0.02)), ScanFilterOptions());
+  ScanMatcher::Options o;
+  o.translation_delta_cost = 0.3;
+  const Pose2 guess(0.3, 0.0, 0.0);
+  const ScanMatchSummary m = ScanMatcher(o).Match(a.points, b.points, guess);
+  ASSERT_TRUE(m.ok) << m.message;
+  std::cout << m.BriefReport() << "\n";
+  EXPECT_NEAR(m.T_ref_scan.x(), 0.3, 0.1);  // the guess, within the refinement's 2 cells
+  EXPECT_NEAR(m.T_ref_scan.y(), 0.1, 0.01);
+  EXPECT_NEAR(m.T_ref_scan.theta(), 0.02, 0.005);
+}
+
+TEST(ScanMatcher, InformationIsPositiveDefiniteAndGrowsWithStructure) {
+  // The room (walls in every direction) constrains the pose in every
+  // direction; the corridor leaves x loose. The information (inverse
+  // covariance) is positive definite in both, and larger in the room along
+  // the corridor's loose direction.
+  const std::vector<Segment> room = Room();
+  const std::vector<Segment> corridor = {{{-40.0, -1.0}, {40.0, -1.0}},
+                                         {{-40.0, 1.0}, {40.0, 1.0}}};
+  const Pose2 T_a_b(0.1, 0.05, 0.02);
+  const PreprocessedScan ra = PreprocessScan(Simulate(room, Pose2()), ScanFilterOptions());
+  const PreprocessedScan rb = PreprocessScan(Simulate(room, T_a_b), ScanFilterOptions());
+  const PreprocessedScan ca = PreprocessScan(Simulate(corridor, Pose2()), ScanFilterOptions());
+  const PreprocessedScan cb = PreprocessScan(Simulate(corridor, T_a_b), ScanFilterOptions());
+  const ScanMatchSummary mr = ScanMatcher().Match(ra.points, rb.points, Pose2());
+  const ScanMatchSummary mc = ScanMatcher().Match(ca.points, cb.points, Pose2());
+  ASSERT_TRUE(mr.ok && mc.ok);
+  EXPECT_TRUE(mr.covariance_from_hessian) << mr.BriefReport();
+  const Eigen::Matrix3d info_room = mr.covariance.inverse();
+  const Eigen::Matrix3d info_corridor = mc.covariance.inverse();
+  std::cout << "room information\n"
+            << info_room << "\ncorridor information\n"
+            << info_corridor << "\n";
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(info_room).eigenvalues().minCoeff(),
+            0.0);
+  EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(info_corridor).eigenvalues().minCoeff(),
+            0.0);
+  EXPECT_GT(info_room(0, 0), 3.0 * info_corridor(0, 0));
+  // Fewer points of the same room: less information.
+  std::vector<Eigen::Vector2d> half;
+  for (std::size_t i = 0; i < rb.points.size(); i += 2) half.push_back(rb.points[i]);
+  const ScanMatchSummary mh = ScanMatcher().Match(ra.points, half, Pose2());
+  ASSERT_TRUE(mh.ok);
+  EXPECT_GT(info_room.trace(), mh.covariance.inverse().trace());
+}
+
 TEST(ScanMatcher, TooFewPointsIsANormalNoMatch) {
   const std::vector<Eigen::Vector2d> few = {{1.0, 0.0}, {0.0, 1.0}};
   const ScanMatchSummary m = ScanMatcher().Match(few, few, Pose2());
@@ -223,6 +314,8 @@ TEST(ScanMatcherOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
       {[](O* o) { o->coarse_factor = 0; }, "coarse_factor"},
       {[](O* o) { o->max_refine_iterations = 0; }, "max_refine_iterations"},
       {[](O* o) { o->min_points = 2; }, "min_points"},
+      {[](O* o) { o->translation_delta_cost = -1.0; }, "translation_delta_cost"},
+      {[](O* o) { o->rotation_delta_cost = NAN; }, "rotation_delta_cost"},
   };
   for (const auto& [change, field] : cases) {
     O o;

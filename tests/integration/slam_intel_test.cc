@@ -1,7 +1,7 @@
 // LaserSlam on the full Intel 910-scan log, scored on the 97 Kuemmerle
 // relations with both ends present (docs/slam.md), and the occupancy map
 // rebuilt from its poses. A looser bound than the figure docs/slam.md
-// reports (0.029 m / 0.44 deg), so that small numeric differences pass but
+// reports (0.023 m / 0.45 deg), so that small numeric differences pass but
 // a broken front end, loop closure or back end does not (raw odometry
 // scores 3.25 m / 17.1 deg).
 #include <string>
@@ -46,7 +46,7 @@ TEST(SlamIntel, FullLogMeetsTheRelationsBoundAndGivesACleanMap) {
   EXPECT_LT(score.rot_mean_deg, 1.0);
 
   // The map: walls are thin, so free cells far outnumber occupied ones
-  // (14198 occupied, 188779 free at 5 cm when measured, docs/slam.md); a
+  // (14158 occupied, 189718 free at 5 cm when measured, docs/slam.md); a
   // doubled (misaligned) map smears walls over the free space.
   OccupancyGrid grid;
   const OccupancyGridSummary map = grid.Build(scans, r.T_world_scan);

@@ -144,6 +144,15 @@ class PoseGraph {
   // Optimises all poses; the poses hold the result even when it did not
   // converge (see Summary::termination).
   [[nodiscard]] Summary Solve();
+  // The same within a budget instead of the Options' (an online solve,
+  // warm-started from the previous one). Throws std::invalid_argument for a
+  // budget that is not valid (each field > 0), naming the field.
+  struct SolveBudget {
+    double max_solver_time_s = 1e6;    // wall time (s)
+    int max_iterations = 100;          // Levenberg-Marquardt iterations
+    double function_tolerance = 1e-9;  // relative cost decrease to stop
+  };
+  [[nodiscard]] Summary Solve(const SolveBudget& budget);
 
   // The marginal covariance of a pose at the current estimate; a clear
   // !ok result, never a crash, when the problem is rank-deficient. Throws

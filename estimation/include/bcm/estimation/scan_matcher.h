@@ -81,6 +81,10 @@ struct ScanMatchSummary {
   // at 1e6 (an unconstrained direction, e.g. along a corridor, gets the cap);
   // Identity * 1e6 if not computable.
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 1e6;
+  // True when every direction of `covariance` came from a positive
+  // curvature of the cost (none capped, none defaulted): the Hessian at the
+  // final pose was positive definite.
+  bool covariance_from_hessian = false;
   double correlative_score = 0.0;  // mean field value at the grid optimum, in [0, 1]
   // Mean field value at the final pose, in [0, 1] (bicubic when refined).
   double score = 0.0;
@@ -118,6 +122,15 @@ class ScanMatcher {
     int max_refine_iterations = 25;
     // Fewer points than this: no match (ok false). >= 3.
     int min_points = 20;
+    // A prior toward the guess in the correlative search (as Cartographer's
+    // real-time correlative matcher): a pose is ranked by its mean field
+    // value minus translation_delta_cost * |t - t_guess|^2 (1/m^2) minus
+    // rotation_delta_cost * (theta - theta_guess)^2 (1/rad^2). Decides the
+    // directions the scan leaves flat (along a corridor) for the guess
+    // (odometry) and costs little elsewhere. >= 0; 0 = no prior.
+    // ScanMatchSummary::score stays the plain mean field value.
+    double translation_delta_cost = 0.0;
+    double rotation_delta_cost = 0.0;
 
     bool IsValid(std::string* why) const;
   };
