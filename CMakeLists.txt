@@ -42,6 +42,23 @@ find_package(ZLIB REQUIRED)
 find_package(PNG REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Ceres 2.1 REQUIRED)
+# Debian's CeresConfig imports the static libceres.a, which then sits inside
+# libbcm_estimation.so; under AddressSanitizer, ceres::Covariance freed memory
+# it had not allocated through the sanitizer's malloc in that set-up. The
+# shared libceres.so of the same package is used instead when it is there.
+option(BCM_CERES_SHARED "link the shared libceres.so when Debian's config imports the static one" ON)
+if(BCM_CERES_SHARED AND TARGET Ceres::ceres)
+  get_target_property(_bcm_ceres_location Ceres::ceres IMPORTED_LOCATION_RELEASE)
+  if(_bcm_ceres_location MATCHES "\\.a$")
+    string(REGEX REPLACE "\\.a$" ".so" _bcm_ceres_shared "${_bcm_ceres_location}")
+    if(EXISTS "${_bcm_ceres_shared}")
+      foreach(_config "" _RELEASE _DEBUG _RELWITHDEBINFO _MINSIZEREL)
+        set_property(TARGET Ceres::ceres PROPERTY IMPORTED_LOCATION${_config} "${_bcm_ceres_shared}")
+      endforeach()
+      message(STATUS "Ceres: linking the shared ${_bcm_ceres_shared}")
+    endif()
+  endif()
+endif()
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn videoio)
 find_package(fcl 0.7 REQUIRED)
 

@@ -17,12 +17,6 @@
 namespace bcm::estimation {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kUnderAddressSanitizer = true;
-#else
-constexpr bool kUnderAddressSanitizer = false;
-#endif
-
 // A 4 m x 4 m square driven in 1 m steps: 17 poses, pose 16 back at pose 0.
 std::vector<Pose2> SquareTruth() {
   std::vector<Pose2> truth = {Pose2()};
@@ -149,13 +143,6 @@ TEST(PoseGraph, SolveWithinABudgetStopsEarlyAndRejectsABadBudget) {
 }
 
 TEST(PoseGraph, CovarianceIsRankDeficientWithoutPriorAndGrowsAlongTheChain) {
-  // ceres::Covariance (libceres.a, linked into bcm_estimation) trips
-  // AddressSanitizer's "free on an address not malloc()-ed" in
-  // CovarianceImpl::GetCovarianceBlockInTangentOrAmbientSpace since this
-  // library also holds the SLAMMOT smoother; the Release run checks this
-  // test (see the session notes: under investigation).
-  if (kUnderAddressSanitizer) GTEST_SKIP() << "ceres::Covariance under AddressSanitizer";
-
   const SquareProblem p = MakeSquareProblem(1);
   PoseGraph free_graph;
   BuildSquareGraph(p, &free_graph, /*with_prior=*/false);
@@ -200,13 +187,6 @@ TEST(PoseGraph, RobustLossLimitsAWrongLoopClosure) {
 }
 
 TEST(PoseGraph, ConstantPoseStaysAndEmptyGraphSaysSo) {
-  // ceres::Covariance (libceres.a, linked into bcm_estimation) trips
-  // AddressSanitizer's "free on an address not malloc()-ed" in
-  // CovarianceImpl::GetCovarianceBlockInTangentOrAmbientSpace since this
-  // library also holds the SLAMMOT smoother; the Release run checks this
-  // test (see the session notes: under investigation).
-  if (kUnderAddressSanitizer) GTEST_SKIP() << "ceres::Covariance under AddressSanitizer";
-
   PoseGraph empty;
   EXPECT_EQ(empty.Solve().termination, SolveTermination::kEmpty);
   PoseGraph graph;
