@@ -37,6 +37,8 @@ struct SimulateArgs {
   std::string trajectories;  // --builtin crowd: the obsmat.txt
   int loops = 1;             // --builtin crowd: copies of the file, one after the other
   bool loops_given = false;
+  int density = 1;  // --builtin crowd: time-shifted copies replayed at once
+  bool density_given = false;
   unsigned long long seed = 1;
   double duration_s = 0.0;
   bool duration_given = false;
@@ -79,11 +81,19 @@ int RunSimulate(const SimulateArgs& args) {
   if (crowd && (args.loops < 1 || args.loops > 100)) {
     throw InputError("simulate: --loops " + std::to_string(args.loops) + " must be in [1, 100]");
   }
+  if (!crowd && args.density_given) {
+    throw InputError("simulate: --density is only for --builtin crowd");
+  }
+  if (crowd && (args.density < 1 || args.density > 20)) {
+    throw InputError("simulate: --density " + std::to_string(args.density) + " must be in [1, 20]");
+  }
   if (crowd) {
     simulation::CrowdOptions options;
     options.loops = args.loops;
+    options.density = args.density;
     scenario = simulation::BuiltinCrowdScenario(args.trajectories, options, &layout);
     source += " --trajectories " + args.trajectories + " --loops " + std::to_string(args.loops);
+    if (args.density != 1) source += " --density " + std::to_string(args.density);
   } else if (!args.builtin.empty()) {
     scenario = simulation::BuiltinExhibitionScenario();
   } else {
@@ -215,6 +225,10 @@ void AddSimulateCommand(CLI::App& app, CommandAction* action) {
                   "--builtin crowd: the ETH/UCY obsmat.txt whose people are replayed");
   cmd->add_option(
       "--loops", args->loops, "--builtin crowd: replay the file this many times in a row");
+  cmd->add_option("--density",
+                  args->density,
+                  "--builtin crowd: replay each copy this many times at once, time-shifted "
+                  "by span / density (a denser crowd on the same paths)");
   cmd->add_option("--seed", args->seed, "random seed (same seed, same log)")->capture_default_str();
   cmd->add_option("--duration", args->duration_s, "simulated seconds (default: the scenario's)");
   cmd->add_option("--out", args->out, "output folder (created if missing)")->required();
@@ -222,6 +236,7 @@ void AddSimulateCommand(CLI::App& app, CommandAction* action) {
   cmd->callback([args, action, cmd] {
     args->duration_given = cmd->count("--duration") > 0;
     args->loops_given = cmd->count("--loops") > 0;
+    args->density_given = cmd->count("--density") > 0;
     *action = [args] { return RunSimulate(*args); };
   });
 }

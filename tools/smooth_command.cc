@@ -1,13 +1,21 @@
 // `bcm smooth`: SLAMMOT over a project log (docs/slammot.md): the robot
 // trajectory, the people tracks and the static map, online (fixed-lag) or
-// batch, with the factor-graph smoother or the Kalman baseline.
+// batch, with the factor-graph smoother or the Kalman baseline. With
+// --profile FILE, the cost of every scan step over the log (wall and CPU
+// time of its Slammot::Add, the process's resident memory after it) is
+// written as CSV, and summarised per bin in summary.json.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <string>
 #include <variant>
 #include <vector>
@@ -36,7 +44,101 @@ struct SmoothArgs {
   bool no_people = false;
   bool json = false;
   double window_s = 3.0;
+  std::string profile;          // --profile: per-step CSV path ("" = none)
+  double profile_bin_s = 60.0;  // --profile-bin: summary.json bin width (s)
 };
+
+// One scan step of the profile.
+struct ProfileRow {
+  double t = 0.0;
+  double wall_ms = 0.0;
+  double cpu_ms = 0.0;
+  double rss_mb = 0.0;
+  std::size_t static_voxels = 0;
+  std::size_t voxels = 0;
+  std::size_t track_rows = 0;
+  double outputs_mb = 0.0;  // what Slammot keeps for the outputs (see OutputsMb)
+};
+
+// The memory Slammot holds for the files written at the end, which grows
+// with the log by design: the track rows (tracks.csv), the robot poses
+// (trajectory.tum) and the static returns of every scan (the map). Their
+// vectors' contents, not the allocator's overhead; the rest of the
+// resident memory is the estimator's (map, window, tracks).
+double OutputsMb(const est::Slammot& slammot) {
+  const auto& scans = slammot.static_scans();
+  const double per_scan =
+      scans.empty() ? 0.0
+                    : static_cast<double>(sizeof(est::LaserScan) +
+                                          scans.back().ranges_m.capacity() * sizeof(double));
+  const double bytes = static_cast<double>(slammot.tracks().capacity() * sizeof(est::TrackState)) +
+                       static_cast<double>(slammot.robot_poses().capacity() * sizeof(est::Pose2) +
+                                           slammot.robot_times().capacity() * sizeof(double)) +
+                       per_scan * static_cast<double>(scans.capacity());
+  return bytes / (1024.0 * 1024.0);
+}
+
+// The process's CPU time (s): the steps run on this one thread, the
+// process clock also counts any Ceres or library thread.
+double ProcessCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// Resident set size (MB) from /proc/self/statm (its second field, in
+// pages); 0 where /proc is not there.
+double ResidentMb() {
+  std::ifstream statm("/proc/self/statm");
+  long size_pages = 0, resident_pages = 0;
+  if (!(statm >> size_pages >> resident_pages)) return 0.0;
+  return static_cast<double>(resident_pages) * static_cast<double>(sysconf(_SC_PAGESIZE)) /
+         (1024.0 * 1024.0);
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// The profile per bin of bin_s seconds of log time (from the first scan):
+// steps, step wall and CPU time (median, max), resident memory (min, max).
+nlohmann::json ProfileBins(const std::vector<ProfileRow>& rows, double bin_s) {
+  nlohmann::json bins = nlohmann::json::array();
+  if (rows.empty()) return bins;
+  const double t0 = rows.front().t;
+  std::size_t i = 0;
+  while (i < rows.size()) {
+    const auto bin = static_cast<long>(std::floor((rows[i].t - t0) / bin_s));
+    std::vector<double> wall, cpu;
+    double rss_min = rows[i].rss_mb, rss_max = rows[i].rss_mb;
+    double rest_max = rows[i].rss_mb - rows[i].outputs_mb;
+    std::size_t last = i;
+    for (; i < rows.size() && static_cast<long>(std::floor((rows[i].t - t0) / bin_s)) == bin; ++i) {
+      wall.push_back(rows[i].wall_ms);
+      cpu.push_back(rows[i].cpu_ms);
+      rss_min = std::min(rss_min, rows[i].rss_mb);
+      rss_max = std::max(rss_max, rows[i].rss_mb);
+      rest_max = std::max(rest_max, rows[i].rss_mb - rows[i].outputs_mb);
+      last = i;
+    }
+    nlohmann::json b;
+    b["t_start_s"] = t0 + static_cast<double>(bin) * bin_s;
+    b["steps"] = wall.size();
+    b["step_ms_median"] = Median(wall);
+    b["step_ms_max"] = *std::max_element(wall.begin(), wall.end());
+    b["cpu_ms_median"] = Median(cpu);
+    b["cpu_ms_max"] = *std::max_element(cpu.begin(), cpu.end());
+    b["rss_mb_min"] = rss_min;
+    b["rss_mb_max"] = rss_max;
+    b["outputs_mb"] = rows[last].outputs_mb;
+    b["rss_less_outputs_mb_max"] = rest_max;
+    b["static_voxels"] = rows[last].static_voxels;
+    bins.push_back(b);
+  }
+  return bins;
+}
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
@@ -63,6 +165,11 @@ int RunSmooth(const SmoothArgs& a) {
   if (!(a.window_s > 0.0)) {
     throw InputError("--window " + std::to_string(a.window_s) + ": must be > 0 (s)");
   }
+  if (!(a.profile_bin_s > 0.0) || !std::isfinite(a.profile_bin_s)) {
+    std::ostringstream why;
+    why << "--profile-bin " << a.profile_bin_s << ": must be finite and > 0 (s)";
+    throw InputError(why.str());
+  }
   options.smoother.window_s = a.window_s;
   options.track_people = !a.no_people;
   std::error_code ec;
@@ -70,6 +177,14 @@ int RunSmooth(const SmoothArgs& a) {
   if (!std::filesystem::is_directory(a.out)) {
     throw InputError("--out '" + a.out + "' is not a directory and cannot be created" +
                      (ec ? ": " + ec.message() : std::string()));
+  }
+  // The profile may go into --out (just created).
+  if (!a.profile.empty()) {
+    const std::filesystem::path parent = std::filesystem::path(a.profile).parent_path();
+    if (!parent.empty() && !std::filesystem::is_directory(parent)) {
+      throw InputError("--profile '" + a.profile + "': the folder '" + parent.string() +
+                       "' does not exist");
+    }
   }
 
   // The map frame: the first ground-truth pose, if the log has one (a
@@ -89,12 +204,45 @@ int RunSmooth(const SmoothArgs& a) {
   est::Slammot slammot(reader.header(), options);
   // Ground truth, if the log has it: the robot's true pose per time.
   std::map<double, est::Pose2> truth;
+  const bool profiling = !a.profile.empty();
+  std::vector<ProfileRow> profile;
   while (auto record = reader.Next()) {
     if (const auto* g = std::get_if<est::GroundTruthRecord>(&*record)) truth[g->t] = g->T_map_base;
+    const auto* scan = std::get_if<est::ScanRecord>(&*record);
+    if (!profiling || scan == nullptr) {
+      slammot.Add(*record);
+      continue;
+    }
+    const auto w0 = Clock::now();
+    const double c0 = ProcessCpuSeconds();
     slammot.Add(*record);
+    const double c1 = ProcessCpuSeconds();
+    const auto w1 = Clock::now();
+    ProfileRow row;
+    row.t = scan->scan.t;
+    row.wall_ms = 1e3 * Seconds(w0, w1);
+    row.cpu_ms = 1e3 * (c1 - c0);
+    row.rss_mb = ResidentMb();
+    row.static_voxels = slammot.mapper().summary().static_voxels;
+    row.voxels = slammot.mapper().summary().voxels;
+    row.track_rows = slammot.tracks().size();
+    row.outputs_mb = OutputsMb(slammot);
+    profile.push_back(row);
   }
+  const auto t_finish = Clock::now();
+  const double cpu_finish = ProcessCpuSeconds();
   slammot.Finish();
+  const double finish_cpu_s = ProcessCpuSeconds() - cpu_finish;
   const auto t_run = Clock::now();
+  if (profiling) {
+    std::ostringstream csv;
+    csv << "t,step_ms,step_cpu_ms,rss_mb,outputs_mb,static_voxels,voxels,track_rows\n";
+    for (const ProfileRow& r : profile) {
+      csv << r.t << ',' << r.wall_ms << ',' << r.cpu_ms << ',' << r.rss_mb << ',' << r.outputs_mb
+          << ',' << r.static_voxels << ',' << r.voxels << ',' << r.track_rows << '\n';
+    }
+    WriteFileAtomically(a.profile, csv.str());
+  }
 
   const std::string dir = a.out + "/";
   const auto& times = slammot.robot_times();
@@ -158,7 +306,28 @@ int RunSmooth(const SmoothArgs& a) {
   j["step_ms_median"] = median_ms;
   j["step_ms_max"] = max_ms;
   j["run_s"] = Seconds(t0, t_run);
+  j["finish_s"] = Seconds(t_finish, t_run);  // the batch solve (batch mode), else the flush
+  j["finish_cpu_s"] = finish_cpu_s;
   j["wall_s"] = Seconds(t0, t_end);
+  j["cpu_s"] = ProcessCpuSeconds();
+  j["rss_mb_end"] = ResidentMb();
+  if (profiling) {
+    std::vector<double> wall, cpu;
+    for (const ProfileRow& r : profile) {
+      wall.push_back(r.wall_ms);
+      cpu.push_back(r.cpu_ms);
+    }
+    nlohmann::json p;
+    p["csv"] = a.profile;
+    p["steps"] = profile.size();
+    p["step_ms_median"] = Median(wall);
+    p["step_ms_max"] = wall.empty() ? 0.0 : *std::max_element(wall.begin(), wall.end());
+    p["cpu_ms_median"] = Median(cpu);
+    p["cpu_ms_max"] = cpu.empty() ? 0.0 : *std::max_element(cpu.begin(), cpu.end());
+    p["bin_s"] = a.profile_bin_s;
+    p["bins"] = ProfileBins(profile, a.profile_bin_s);
+    j["profile"] = p;
+  }
   if (ate) {
     j["robot_ate_m"] = ate->rmse_m;
     j["robot_ate_max_m"] = ate->max_m;
@@ -169,6 +338,7 @@ int RunSmooth(const SmoothArgs& a) {
                   dir + "map.yaml",
                   dir + "map.png",
                   dir + "summary.json"};
+  if (profiling) j["outputs"].push_back(a.profile);
   WriteFileAtomically(dir + "summary.json", j.dump(2) + "\n");
   if (a.json) {
     std::cout << j.dump() << "\n";
@@ -203,6 +373,12 @@ void AddSmoothCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--window", args->window_s, "fixed-lag window (s)")->capture_default_str();
   cmd->add_flag("--no-people", args->no_people, "SLAM only: no people in the graph");
   cmd->add_flag("--json", args->json, "print the summary as JSON");
+  cmd->add_option("--profile",
+                  args->profile,
+                  "write per scan step t,step_ms,step_cpu_ms,rss_mb,outputs_mb,static_voxels,"
+                  "voxels,track_rows to this CSV (and per-bin figures to summary.json)");
+  cmd->add_option("--profile-bin", args->profile_bin_s, "profile bin in summary.json (s)")
+      ->capture_default_str();
   cmd->callback([args, action] { *action = [args] { return RunSmooth(*args); }; });
 }
 

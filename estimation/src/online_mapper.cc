@@ -47,7 +47,7 @@ std::string OnlineMapper::Summary::BriefReport() const {
   out << "OnlineMapper: " << scans_localized << " scans localised (" << matched << " matched, "
       << match_failed << " not), " << scans_inserted << " inserted, " << beams_excluded
       << " beams excluded as people, " << static_voxels << " static of " << voxels << " voxels, "
-      << voxels_cleared << " cleared by free space";
+      << voxels_cleared << " cleared by free space, " << tiles << " tiles";
   if (voxels_refused > 0) out << ", " << voxels_refused << " voxels refused (max_voxels)";
   return out.str();
 }
@@ -57,12 +57,44 @@ OnlineMapper::OnlineMapper() : OnlineMapper(Options()) {}
 OnlineMapper::OnlineMapper(const Options& options) : options_(options) {
   std::string why;
   if (!options_.IsValid(&why)) throw std::invalid_argument("OnlineMapper::Options: " + why);
-  tile_m_ = std::max(2.0, 8.0 * options_.voxel_m);
 }
 
-std::int64_t OnlineMapper::KeyOf(const Eigen::Vector2d& p) const {
-  return Key(static_cast<std::int64_t>(std::floor(p.x() / options_.voxel_m)),
-             static_cast<std::int64_t>(std::floor(p.y() / options_.voxel_m)));
+std::int64_t OnlineMapper::Cell(double x) const {
+  return static_cast<std::int64_t>(std::floor(x / options_.voxel_m));
+}
+
+const OnlineMapper::Voxel* OnlineMapper::Find(std::int64_t ix,
+                                              std::int64_t iy,
+                                              TileCache* cache) const {
+  const std::int64_t key = Key(TileOf(ix), TileOf(iy));
+  if (!cache->valid || cache->key != key) {
+    const auto it = tiles_.find(key);
+    cache->key = key;
+    cache->tile = it == tiles_.end() ? nullptr : it->second.get();
+    cache->valid = true;
+  }
+  if (cache->tile == nullptr) return nullptr;
+  const Voxel& v = cache->tile->cells[InTile(ix, iy)];
+  return v.points > 0 ? &v : nullptr;
+}
+
+void OnlineMapper::RemoveVoxel(std::int64_t tile_key, Tile* tile, int cell) {
+  Voxel& v = tile->cells[cell];
+  if (v.is_static) {
+    auto& list = tile->static_cells;
+    const auto t = std::find(list.begin(), list.end(), static_cast<std::uint16_t>(cell));
+    if (t != list.end()) {
+      *t = list.back();
+      list.pop_back();
+    }
+    --summary_.static_voxels;
+  }
+  v = Voxel{};
+  --summary_.voxels;
+  if (--tile->used == 0) {
+    tiles_.erase(tile_key);
+    --summary_.tiles;
+  }
 }
 
 double OnlineMapper::DistanceToStatic(const Eigen::Vector2d& p_map, double max_distance_m) const {
@@ -72,12 +104,12 @@ double OnlineMapper::DistanceToStatic(const Eigen::Vector2d& p_map, double max_d
   const auto reach = static_cast<std::int64_t>(std::ceil(max_distance_m / v));
   double best2 = max_distance_m * max_distance_m;
   bool found = false;
+  TileCache cache;
   for (std::int64_t iy = cy - reach; iy <= cy + reach; ++iy) {
     for (std::int64_t ix = cx - reach; ix <= cx + reach; ++ix) {
-      const auto it = voxels_.find(Key(ix, iy));
-      if (it == voxels_.end() || !it->second.is_static) continue;
-      const Eigen::Vector2d c = it->second.sum / it->second.points;
-      const double d2 = (c - p_map).squaredNorm();
+      const Voxel* voxel = Find(ix, iy, &cache);
+      if (voxel == nullptr || !voxel->is_static) continue;
+      const double d2 = (Centre(*voxel) - p_map).squaredNorm();
       if (d2 <= best2) {
         best2 = d2;
         found = true;
@@ -87,24 +119,27 @@ double OnlineMapper::DistanceToStatic(const Eigen::Vector2d& p_map, double max_d
   return found ? std::sqrt(best2) : std::numeric_limits<double>::infinity();
 }
 
-std::vector<Eigen::Vector2d> OnlineMapper::StaticPointsNear(const Eigen::Vector2d& center,
-                                                            double radius) const {
-  std::vector<Eigen::Vector2d> out;
-  const auto tx0 = static_cast<std::int64_t>(std::floor((center.x() - radius) / tile_m_));
-  const auto tx1 = static_cast<std::int64_t>(std::floor((center.x() + radius) / tile_m_));
-  const auto ty0 = static_cast<std::int64_t>(std::floor((center.y() - radius) / tile_m_));
-  const auto ty1 = static_cast<std::int64_t>(std::floor((center.y() + radius) / tile_m_));
-  const double r2 = radius * radius;
-  for (std::int64_t ty = ty0; ty <= ty1; ++ty) {
-    for (std::int64_t tx = tx0; tx <= tx1; ++tx) {
-      const auto tile = tiles_.find(Key(tx, ty));
-      if (tile == tiles_.end()) continue;
-      for (const std::int64_t key : tile->second) {
-        const Voxel& voxel = voxels_.at(key);
-        const Eigen::Vector2d c = voxel.sum / voxel.points;
-        if ((c - center).squaredNorm() <= r2) out.push_back(c);
-      }
+std::vector<Eigen::Vector2d> OnlineMapper::StaticPointsNearPoints(
+    const std::vector<Eigen::Vector2d>& points, double reach_m) const {
+  const double tile_m = kTileCells * options_.voxel_m;
+  std::vector<std::int64_t> keys;
+  for (const Eigen::Vector2d& p : points) {
+    const auto tx0 = static_cast<std::int64_t>(std::floor((p.x() - reach_m) / tile_m));
+    const auto tx1 = static_cast<std::int64_t>(std::floor((p.x() + reach_m) / tile_m));
+    const auto ty0 = static_cast<std::int64_t>(std::floor((p.y() - reach_m) / tile_m));
+    const auto ty1 = static_cast<std::int64_t>(std::floor((p.y() + reach_m) / tile_m));
+    for (std::int64_t ty = ty0; ty <= ty1; ++ty) {
+      for (std::int64_t tx = tx0; tx <= tx1; ++tx) keys.push_back(Key(tx, ty));
     }
+  }
+  std::sort(keys.begin(), keys.end());
+  keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
+  std::vector<Eigen::Vector2d> out;
+  for (const std::int64_t key : keys) {
+    const auto it = tiles_.find(key);
+    if (it == tiles_.end()) continue;
+    const Tile& tile = *it->second;
+    for (const std::uint16_t c : tile.static_cells) out.push_back(Centre(tile.cells[c]));
   }
   return out;
 }
@@ -113,10 +148,7 @@ std::vector<Eigen::Vector2d> OnlineMapper::StaticPoints() const {
   std::vector<Eigen::Vector2d> out;
   out.reserve(summary_.static_voxels);
   for (const auto& [key, tile] : tiles_) {
-    for (const std::int64_t k : tile) {
-      const Voxel& voxel = voxels_.at(k);
-      out.push_back(voxel.sum / voxel.points);
-    }
+    for (const std::uint16_t c : tile->static_cells) out.push_back(Centre(tile->cells[c]));
   }
   return out;
 }
@@ -131,12 +163,28 @@ OnlineMapper::Localization OnlineMapper::Localize(const LaserScan& scan,
   Localization out;
   out.T_map_base = T_map_base_predicted;
   const PreprocessedScan points = PreprocessScan(scan, options_.filter);
-  double reach = 0.0;
-  for (const auto& p : points.points) reach = std::max(reach, p.norm());
-  reach += options_.matcher.search_window_m + 1.0;
   const Pose2 T_map_laser_guess = T_map_base_predicted * T_base_laser;
-  const std::vector<Eigen::Vector2d> reference =
-      StaticPointsNear(T_map_laser_guess.translation(), reach);
+  // The reference: the static points that can shape a field cell the
+  // matcher reads, i.e. near a scan point at some pose it evaluates. A scan
+  // point at range r moves from its place at the guess by at most the
+  // search window (window_m, window_rad * r), the refinement's allowance
+  // (2 cells, 2 angular steps) and the covariance's difference steps
+  // (sigma, 2 angular steps); the bicubic refinement reads 2 cells around
+  // it; a field cell holds the points within ceil(3 sigma / res) + 0.5
+  // cells. One cell more for rounding. The rest of the map (behind the
+  // laser, beyond walls) only made the matcher's field larger.
+  const ScanMatcher::Options& m = options_.matcher;
+  double max_range = 0.0;
+  for (const auto& p : points.points) max_range = std::max(max_range, p.norm());
+  const double field_cells = std::ceil(3.0 * m.sigma_m / m.resolution_m) + 0.5;
+  const double reach = m.search_window_m + 2.0 * m.resolution_m + m.sigma_m +
+                       (m.search_window_rad + 4.0 * m.angular_step_rad) * max_range +
+                       (2.0 + field_cells + 1.0) * m.resolution_m;
+  std::vector<Eigen::Vector2d> scan_at_guess;
+  scan_at_guess.reserve(points.points.size());
+  for (const auto& p : points.points) scan_at_guess.push_back(T_map_laser_guess * p);
+  const std::vector<Eigen::Vector2d> reference = StaticPointsNearPoints(scan_at_guess, reach);
+  out.reference_points = reference.size();
   if (reference.size() < static_cast<std::size_t>(options_.matcher.min_points)) {
     out.message = "static map has " + std::to_string(reference.size()) +
                   " points within reach, matcher needs " +
@@ -222,32 +270,38 @@ void OnlineMapper::Insert(const LaserScan& scan,
       const double a = scan.BeamAngle(i);
       const Eigen::Vector2d o = T_map_laser.translation();
       const Eigen::Vector2d d = T_map_laser.rotation() * Eigen::Vector2d(std::cos(a), std::sin(a));
-      std::int64_t last_key = std::numeric_limits<std::int64_t>::min();
+      std::int64_t last_ix = std::numeric_limits<std::int64_t>::min(), last_iy = 0;
+      std::int64_t tile_key = 0;
+      Tile* tile = nullptr;
+      bool tile_valid = false;
       for (double s = options_.filter.min_range_m; s < end; s += step) {
-        const std::int64_t key = KeyOf(o + s * d);
-        if (key == last_key) continue;
-        last_key = key;
-        const auto it = voxels_.find(key);
-        if (it == voxels_.end() || it->second.last_miss_scan == index) continue;
-        it->second.last_miss_scan = index;
-        if (--it->second.hits > 0) continue;
-        if (it->second.is_static) {
-          const Eigen::Vector2d c = it->second.sum / it->second.points;
-          auto& tile = tiles_[Key(static_cast<std::int64_t>(std::floor(c.x() / tile_m_)),
-                                  static_cast<std::int64_t>(std::floor(c.y() / tile_m_)))];
-          const auto t = std::find(tile.begin(), tile.end(), key);
-          if (t != tile.end()) {
-            *t = tile.back();
-            tile.pop_back();
-          }
-          --summary_.static_voxels;
+        const Eigen::Vector2d q = o + s * d;
+        const std::int64_t ix = Cell(q.x()), iy = Cell(q.y());
+        if (ix == last_ix && iy == last_iy) continue;
+        last_ix = ix;
+        last_iy = iy;
+        const std::int64_t key = Key(TileOf(ix), TileOf(iy));
+        if (!tile_valid || key != tile_key) {
+          const auto it = tiles_.find(key);
+          tile = it == tiles_.end() ? nullptr : it->second.get();
+          tile_key = key;
+          tile_valid = true;
         }
-        voxels_.erase(it);
-        --summary_.voxels;
+        if (tile == nullptr) continue;
+        const int cell = InTile(ix, iy);
+        Voxel& voxel = tile->cells[cell];
+        if (voxel.points == 0 || voxel.last_miss_scan == index) continue;
+        voxel.last_miss_scan = index;
+        if (--voxel.hits > 0) continue;
+        const bool last_in_tile = tile->used == 1;
+        RemoveVoxel(tile_key, tile, cell);
+        if (last_in_tile) tile = nullptr;  // the tile is gone
         ++summary_.voxels_cleared;
       }
     }
   }
+  std::int64_t tile_key = 0;
+  Tile* tile = nullptr;
   for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
     if (!scan.IsReturn(i)) continue;
     const double r = scan.ranges_m[i];
@@ -258,41 +312,53 @@ void OnlineMapper::Insert(const LaserScan& scan,
     }
     const double a = scan.BeamAngle(i);
     const Eigen::Vector2d p = T_map_laser * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
-    const std::int64_t key = KeyOf(p);
-    auto it = voxels_.find(key);
-    if (it == voxels_.end()) {
-      if (voxels_.size() >= options_.max_voxels) {
+    const std::int64_t ix = Cell(p.x()), iy = Cell(p.y());
+    const std::int64_t key = Key(TileOf(ix), TileOf(iy));
+    if (tile == nullptr || key != tile_key) {
+      const auto it = tiles_.find(key);
+      tile = it == tiles_.end() ? nullptr : it->second.get();
+      tile_key = key;
+    }
+    Voxel* voxel = tile == nullptr ? nullptr : &tile->cells[InTile(ix, iy)];
+    if (voxel == nullptr || voxel->points == 0) {
+      if (summary_.voxels >= options_.max_voxels) {
         ++summary_.voxels_refused;
         continue;
       }
-      it = voxels_.emplace(key, Voxel{}).first;
+      if (tile == nullptr) {
+        tile = tiles_.emplace(key, std::make_unique<Tile>()).first->second.get();
+        ++summary_.tiles;
+      }
+      voxel = &tile->cells[InTile(ix, iy)];
+      ++tile->used;
       ++summary_.voxels;
     }
-    Voxel& voxel = it->second;
-    voxel.sum += p;
-    ++voxel.points;
-    if (voxel.last_scan != index) {
-      if (voxel.hits == 0) voxel.first_t = scan.t;
-      voxel.last_scan = index;
-      ++voxel.hits;
-      if (voxel.hits == options_.min_hits && !voxel.is_static) pending_.emplace(voxel.first_t, key);
+    voxel->sum += p;
+    ++voxel->points;
+    if (voxel->last_scan != index) {
+      if (voxel->hits == 0) voxel->first_t = scan.t;
+      voxel->last_scan = index;
+      ++voxel->hits;
+      if (voxel->hits == options_.min_hits && !voxel->is_static) {
+        pending_.emplace(voxel->first_t, std::make_pair(ix, iy));
+      }
     }
   }
   // Voxels with min_hits hits become static once min_static_span_s has
   // passed since their first hit.
   while (!pending_.empty() && scan.t - pending_.begin()->first >= options_.min_static_span_s) {
-    const std::int64_t key = pending_.begin()->second;
+    const auto [ix, iy] = pending_.begin()->second;
     pending_.erase(pending_.begin());
-    const auto it = voxels_.find(key);
-    if (it == voxels_.end() || it->second.is_static || it->second.hits < options_.min_hits) {
+    const std::int64_t key = Key(TileOf(ix), TileOf(iy));
+    const auto it = tiles_.find(key);
+    if (it == tiles_.end()) continue;  // cleared meanwhile
+    const int cell = InTile(ix, iy);
+    Voxel& voxel = it->second->cells[cell];
+    if (voxel.points == 0 || voxel.is_static || voxel.hits < options_.min_hits) {
       continue;  // cleared meanwhile (it is pending again when hit enough)
     }
-    Voxel& voxel = it->second;
     voxel.is_static = true;
-    const Eigen::Vector2d c = voxel.sum / voxel.points;
-    const auto tx = static_cast<std::int64_t>(std::floor(c.x() / tile_m_));
-    const auto ty = static_cast<std::int64_t>(std::floor(c.y() / tile_m_));
-    tiles_[Key(tx, ty)].push_back(key);
+    it->second->static_cells.push_back(static_cast<std::uint16_t>(cell));
     ++summary_.static_voxels;
   }
 }

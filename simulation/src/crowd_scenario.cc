@@ -126,6 +126,7 @@ bool CrowdOptions::IsValid(std::string* why) const {
     return fail("laser_range_m", laser_range_m, "in (1, 80]");
   }
   if (loops < 1 || loops > 100) return fail("loops", loops, "in [1, 100]");
+  if (density < 1 || density > 20) return fail("density", density, "in [1, 20]");
   return true;
 }
 
@@ -378,12 +379,25 @@ Scenario BuiltinCrowdScenario(const std::string& obsmat_path,
   s.arrivals.rate_per_min = 0.0;
   int max_id = 0;
   for (const Trajectory& person : data.people) max_id = std::max(max_id, person.id);
-  for (int k = 0; k < options.loops; ++k) {
+  // Copy j of loop k starts j x span / density late; its tail, past the
+  // next loop's start, is what the next loop's copy j would have replayed
+  // there, so only the first loop needs its wrapped part (one loop period
+  // earlier, ending before the log's start plus the shift).
+  auto add_replay = [&](double offset_s) {
     ReplaySource replay;
     replay.path = obsmat_path;
-    replay.time_offset_s = k * (span_s + period_s);
-    replay.id_offset = k * (max_id + 1);
+    replay.time_offset_s = offset_s;
+    replay.id_offset = static_cast<int>(s.replays.size()) * (max_id + 1);
     s.replays.push_back(replay);
+  };
+  const double loop_period_s = span_s + period_s;
+  for (int k = 0; k < options.loops; ++k) {
+    for (int j = 0; j < options.density; ++j) {
+      add_replay(k * loop_period_s + j * span_s / options.density);
+    }
+  }
+  for (int j = 1; j < options.density; ++j) {
+    add_replay(j * span_s / options.density - loop_period_s);
   }
   s.duration_s = options.loops * span_s + (options.loops - 1) * period_s;
   s.Validate();

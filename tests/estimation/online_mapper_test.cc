@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "bcm/core/error.h"
+#include "bcm/estimation/scan_matcher.h"
 
 namespace bcm::estimation {
 namespace {
@@ -203,6 +204,107 @@ TEST(OnlineMapperTest, VoxelBoundIsCounted) {
   mapper.Insert(Cast(Pose2(2.2, 2, 0)), kBaseLaser, Pose2(2, 2, 0));
   EXPECT_EQ(mapper.summary().voxels, 50u);
   EXPECT_GT(mapper.summary().voxels_refused, 0u);
+}
+
+// Localize gives the matcher only the static points near the scan: the
+// result equals matching against the whole static map (the field is
+// sampled from another origin, so within a fraction of a cell), and the
+// points behind the laser are left out.
+TEST(OnlineMapperTest, LocalizeEqualsMatchingAgainstTheWholeMap) {
+  OnlineMapper mapper(NoSpan());
+  // Map the whole room from its centre, looking both ways.
+  for (int k = 0; k < 3; ++k) {
+    for (const double theta : {0.0, M_PI / 2, M_PI, -M_PI / 2}) {
+      const Pose2 T(5.0, 4.0, theta + 0.01 * k);
+      mapper.Insert(Cast(T * kBaseLaser), kBaseLaser, T);
+    }
+  }
+  ASSERT_GT(mapper.summary().static_voxels, 500u);
+  const std::vector<Eigen::Vector2d> whole = mapper.StaticPoints();
+  for (const Pose2& truth : {Pose2(3.0, 5.5, 0.1), Pose2(6.5, 2.0, 2.8), Pose2(2.0, 2.0, -0.7)}) {
+    const Pose2 predicted(truth.x() + 0.06, truth.y() - 0.05, truth.theta() + 0.03);
+    const LaserScan scan = Cast(truth * kBaseLaser);
+    const auto loc = mapper.Localize(scan, kBaseLaser, predicted);
+    ASSERT_TRUE(loc.matched) << loc.message;
+    // A 180 deg scan from inside the room leaves part of the map out of reach.
+    EXPECT_LT(loc.reference_points, whole.size());
+    EXPECT_GT(loc.reference_points, 50u);
+    const ScanMatcher matcher(mapper.options().matcher);
+    const ScanMatchSummary full = matcher.Match(
+        whole, PreprocessScan(scan, mapper.options().filter).points, predicted * kBaseLaser);
+    ASSERT_TRUE(full.ok) << full.message;
+    const Pose2 full_base = full.T_ref_scan * kBaseLaser.inverse();
+    EXPECT_NEAR(loc.T_map_base.x(), full_base.x(), 0.01) << full.BriefReport();
+    EXPECT_NEAR(loc.T_map_base.y(), full_base.y(), 0.01) << full.BriefReport();
+    EXPECT_NEAR(loc.T_map_base.theta(), full_base.theta(), 0.005) << full.BriefReport();
+    EXPECT_NEAR(loc.score, full.score, 0.02);
+  }
+}
+
+// The tiled storage across negative coordinates and tile borders: a room
+// shifted to negative coordinates maps and localises as the original, and
+// clearing every voxel frees every tile.
+TEST(OnlineMapperTest, NegativeCoordinatesAndTileBordersBehaveAsPositiveOnes) {
+  // The room is off the voxel grid by a quarter voxel (its axis-aligned
+  // walls would otherwise lie on voxel boundaries), and the shifted copy
+  // by a whole number of voxels (159, 127: not of tiles) more, so that
+  // both see the same voxels and the copy spans negative coordinates and
+  // tile borders in other places.
+  const Pose2 offset(0.013, 0.017, 0.0);
+  const Pose2 shift(-7.95 + 0.013, -6.35 + 0.017, 0.0);
+  OnlineMapper a(NoSpan()), b(NoSpan());
+  for (int k = 0; k < 12; ++k) {
+    const Pose2 T(2.0 + 0.08 * k, 2.0 + 0.04 * k, 0.3 + 0.01 * k);
+    const LaserScan scan = Cast(T * kBaseLaser);
+    a.Insert(scan, kBaseLaser, offset * T);
+    b.Insert(scan, kBaseLaser, shift * T);
+  }
+  const double na = static_cast<double>(a.summary().static_voxels);
+  const double nb = static_cast<double>(b.summary().static_voxels);
+  EXPECT_GT(na, 300.0);
+  EXPECT_NEAR(na, nb, 0.02 * na);
+  EXPECT_GT(b.summary().tiles, 4u);
+  // Every static point of the shifted map is at distance 0 from itself and
+  // near the original's.
+  for (const Eigen::Vector2d& p : b.StaticPoints()) {
+    ASSERT_NEAR(b.DistanceToStatic(p, 0.2), 0.0, 1e-12);
+    const Eigen::Vector2d back = offset * (shift.inverse() * p);
+    ASSERT_LT(a.DistanceToStatic(back, 0.2), 0.1) << back.transpose();
+  }
+  const Pose2 truth(2.6, 2.25, 0.42);
+  const auto loc = b.Localize(Cast(truth * kBaseLaser), kBaseLaser, shift * Pose2(2.68, 2.2, 0.39));
+  ASSERT_TRUE(loc.matched) << loc.message;
+  EXPECT_NEAR(loc.T_map_base.x(), (shift * truth).x(), 0.02);
+  EXPECT_NEAR(loc.T_map_base.y(), (shift * truth).y(), 0.02);
+  EXPECT_NEAR(loc.T_map_base.theta(), truth.theta(), 0.01);
+}
+
+TEST(OnlineMapperTest, ClearingEveryVoxelFreesEveryTile) {
+  OnlineMapper::Options options = NoSpan();
+  options.min_hits = 1;
+  OnlineMapper mapper(options);
+  // A person-like blob of returns 3 m ahead, then the same beams seeing the
+  // far wall through where it stood.
+  const Pose2 T(2, 4, 0);
+  const LaserScan blocked = Cast(T * kBaseLaser, {{Eigen::Vector2d(5.3, 4.0), 0.3}});
+  OnlineMapper only_blob(options);
+  std::vector<char> not_blob(blocked.ranges_m.size(), 0);
+  const LaserScan free = Cast(T * kBaseLaser);
+  for (std::size_t i = 0; i < not_blob.size(); ++i) {
+    not_blob[i] = std::abs(blocked.ranges_m[i] - free.ranges_m[i]) < 1e-9 ? 1 : 0;
+  }
+  only_blob.Insert(blocked, kBaseLaser, T, not_blob);
+  ASSERT_GT(only_blob.summary().voxels, 5u);
+  ASSERT_GE(only_blob.summary().tiles, 1u);
+  // Beams that end at the wall pass through the blob: every voxel goes, and
+  // with it every tile; beams excluded here add nothing.
+  std::vector<char> only_through(free.ranges_m.size(), 1);
+  only_blob.Insert(free, kBaseLaser, T, only_through);
+  EXPECT_EQ(only_blob.summary().voxels, 0u);
+  EXPECT_EQ(only_blob.summary().static_voxels, 0u);
+  EXPECT_EQ(only_blob.summary().tiles, 0u);
+  EXPECT_TRUE(only_blob.StaticPoints().empty());
+  EXPECT_GT(only_blob.summary().voxels_cleared, 5u);
 }
 
 }  // namespace

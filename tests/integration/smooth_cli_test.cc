@@ -2,7 +2,9 @@
 // summary, then bad input (docs/slammot.md).
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -54,6 +56,70 @@ TEST(SmoothCli, BadInputExitsWithUsageErrors) {
   run = testing::RunTool(kTool, "smooth --log '" + log + "' --out '" + dir + "' --tracker magic");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--tracker 'magic'"), std::string::npos) << run.err;
+}
+
+// --profile: one CSV row per scan step with its wall and CPU time and the
+// resident memory, and per-bin figures in summary.json.
+TEST(SmoothCli, ProfileWritesOneRowPerScanAndBinsInTheSummary) {
+  const std::string dir = testing::TempDir() + "/smooth_cli_profile";
+  const auto sim = testing::RunTool(
+      kTool, "simulate --builtin exhibition --seed 3 --duration 12 --out '" + dir + "/sim'");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  const auto run =
+      testing::RunTool(kTool,
+                       "smooth --log '" + dir + "/sim/log.jsonl' --out '" + dir +
+                           "/out' --json --profile '" + dir + "/out/profile.csv' --profile-bin 5");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  const int scans = j["scans"].get<int>();
+  ASSERT_EQ(scans, 121);
+  std::ifstream csv(dir + "/out/profile.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "t,step_ms,step_cpu_ms,rss_mb,outputs_mb,static_voxels,voxels,track_rows");
+  int rows = 0;
+  double last_t = -1.0;
+  while (std::getline(csv, line)) {
+    std::stringstream fields(line);
+    std::vector<double> v;
+    std::string f;
+    while (std::getline(fields, f, ',')) v.push_back(std::stod(f));
+    ASSERT_EQ(v.size(), 8u) << line;
+    EXPECT_GT(v[0], last_t) << line;  // scan times increase
+    last_t = v[0];
+    EXPECT_GE(v[1], 0.0) << line;
+    EXPECT_GE(v[2], 0.0) << line;
+    EXPECT_GT(v[3], 1.0) << line;   // a process holds more than 1 MB
+    EXPECT_LT(v[4], v[3]) << line;  // the outputs are part of it
+    ++rows;
+  }
+  EXPECT_EQ(rows, scans);
+  const nlohmann::json& p = j["profile"];
+  EXPECT_EQ(p["steps"].get<int>(), scans);
+  EXPECT_LE(p["step_ms_median"].get<double>(), p["step_ms_max"].get<double>());
+  // 12 s of scans in 5 s bins: 0-5, 5-10, 10-12.
+  ASSERT_EQ(p["bins"].size(), 3u);
+  int binned = 0;
+  for (const auto& b : p["bins"]) {
+    binned += b["steps"].get<int>();
+    EXPECT_LE(b["rss_mb_min"].get<double>(), b["rss_mb_max"].get<double>());
+  }
+  EXPECT_EQ(binned, scans);
+  EXPECT_EQ(p["bins"][0]["steps"].get<int>(), 50);
+  EXPECT_GT(j["cpu_s"].get<double>(), 0.0);
+}
+
+TEST(SmoothCli, BadProfileArgumentsExitWithUsageErrors) {
+  const std::string dir = testing::TempDir() + "/smooth_cli_profile_bad";
+  const std::string log = testing::WriteTempFile("smooth_profile_bad.jsonl", "not json\n");
+  auto run = testing::RunTool(kTool,
+                              "smooth --log '" + log + "' --out '" + dir + "' --profile '" + dir +
+                                  "/no/such/folder/p.csv'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("no/such/folder"), std::string::npos) << run.err;
+  run = testing::RunTool(kTool, "smooth --log '" + log + "' --out '" + dir + "' --profile-bin 0");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--profile-bin 0"), std::string::npos) << run.err;
 }
 
 }  // namespace

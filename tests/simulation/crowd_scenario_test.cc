@@ -90,6 +90,8 @@ TEST(CrowdOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
   rejected([](CrowdOptions& o) { o.robot_speed_mps = 0.0; }, "robot_speed_mps");
   rejected([](CrowdOptions& o) { o.laser_range_m = 1.0; }, "laser_range_m");
   rejected([](CrowdOptions& o) { o.loops = 0; }, "loops");
+  rejected([](CrowdOptions& o) { o.density = 0; }, "density");
+  rejected([](CrowdOptions& o) { o.density = 21; }, "density");
 }
 
 TEST(BuiltinCrowdScenario, SharedSequencesGiveValidWorldsWithAFreePatrolAndFreeStructures) {
@@ -240,6 +242,62 @@ TEST(BuiltinCrowdScenario, LoopsReplayTheFileAgainWithNewIdsAfterTheFirstCopy) {
       EXPECT_NEAR(present[id].second, copy * 2.4 + 2.0, copy == 0 ? 1e-9 : 0.1 + 1e-9) << id;
     }
   }
+}
+
+TEST(BuiltinCrowdScenario, DensityReplaysTimeShiftedCopiesAtOnceAndWrapsThem) {
+  // Two people standing over 2 s (frames 0..50); density 4: copies shifted
+  // by 0, 0.5, 1.0, 1.5 s, each copy's tail replayed again at the start.
+  const std::string path = StandingPeopleFile("dense.txt", {{0.0, 0.0}, {3.0, 1.0}}, 6);
+  CrowdOptions options;
+  options.density = 4;
+  const Scenario s = BuiltinCrowdScenario(path, options);
+  EXPECT_DOUBLE_EQ(s.duration_s, 2.0);  // unchanged by the density
+  ASSERT_EQ(s.replays.size(), 7u);      // 4 copies + 3 wrapped tails
+  Simulator sim({}, s, 1);
+  std::map<int, std::pair<double, double>> present;  // id -> first, last ground-truth time
+  std::size_t most = 0;
+  sim.Run([&](const LogRecord& r) {
+    if (const auto* g = std::get_if<GroundTruthRecord>(&r)) {
+      most = std::max(most, g->people.size());
+      for (const auto& p : g->people) {
+        auto [it, inserted] = present.try_emplace(p.id, g->t, g->t);
+        it->second.second = g->t;
+      }
+    }
+  });
+  // Every copy's two people (ids + r x 3 for replay r), all of them present
+  // at once somewhere: 4 x 2 people (copy j from j / 2 s on, its wrapped
+  // tail until j / 2 s - 0.4 s).
+  EXPECT_EQ(most, 8u);
+  for (int j = 0; j < 4; ++j) {
+    for (int person = 1; person <= 2; ++person) {
+      const int id = person + j * 3;
+      ASSERT_TRUE(present.count(id)) << id;
+      EXPECT_NEAR(present[id].first, j * 0.5, 0.1 + 1e-9) << id;
+      EXPECT_NEAR(present[id].second, 2.0, 1e-9) << id;  // cut by the duration
+    }
+  }
+  for (int j = 1; j < 4; ++j) {
+    for (int person = 1; person <= 2; ++person) {
+      const int id = person + (3 + j) * 3;
+      ASSERT_TRUE(present.count(id)) << id;
+      EXPECT_NEAR(present[id].first, 0.0, 1e-9) << id;
+      EXPECT_NEAR(present[id].second, j * 0.5 - 0.4, 0.1 + 1e-9) << id;
+    }
+  }
+}
+
+TEST(BuiltinCrowdScenario, DensityOneIsTheFileAsItIs) {
+  const std::string path = StandingPeopleFile("dense_one.txt", {{0.0, 0.0}, {3.0, 1.0}}, 6);
+  CrowdOptions options;
+  options.loops = 2;
+  const Scenario a = BuiltinCrowdScenario(path, options);
+  options.density = 1;
+  const Scenario b = BuiltinCrowdScenario(path, options);
+  ASSERT_EQ(a.replays.size(), 2u);
+  EXPECT_EQ(a.replays, b.replays);
+  EXPECT_DOUBLE_EQ(a.replays[1].time_offset_s, 2.4);
+  EXPECT_EQ(a.replays[1].id_offset, 3);
 }
 
 // Everyone people_gt lists was inside the laser's range and field of view
@@ -420,6 +478,13 @@ TEST(SimulateCrowdCli, BadUsageExitsWithTwoAndSaysWhy) {
                 "' --loops 0 --out '" + out + "'");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--loops 0"), std::string::npos) << run.err;
+  run = RunTool("simulate --builtin crowd --trajectories '" + Obsmat("ETH/seq_eth") +
+                "' --density 21 --out '" + out + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--density 21"), std::string::npos) << run.err;
+  run = RunTool("simulate --builtin exhibition --density 2 --out '" + out + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--density is only for --builtin crowd"), std::string::npos) << run.err;
   EXPECT_FALSE(std::filesystem::exists(out + "/log.jsonl"));
 }
 #endif  // BCM_TOOL_PATH

@@ -6,7 +6,9 @@
 // marks as people. The map is a voxel set in the map frame; a voxel counts as
 // static once min_hits scans have hit it, so people walking through leave no
 // trace, and people standing still stay out because the caller excludes the
-// beams on tracked people. Memory is bounded by the mapped area (max_voxels).
+// beams on tracked people. Memory is bounded by the mapped area (max_voxels):
+// voxels are kept in dense tiles of 32 x 32, a tile allocated when its first
+// voxel is hit and freed when its last is cleared.
 //
 //   OnlineMapper mapper;
 //   auto loc = mapper.Localize(scan, T_base_laser, T_map_base_predicted);
@@ -21,6 +23,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -83,6 +86,7 @@ class OnlineMapper {
     std::size_t static_voxels = 0;   // hit by at least min_hits scans
     std::size_t voxels_refused = 0;  // beyond max_voxels
     std::size_t voxels_cleared = 0;  // removed by free space
+    std::size_t tiles = 0;           // storage tiles allocated (32 x 32 voxels each)
     std::string BriefReport() const;
   };
 
@@ -97,6 +101,9 @@ class OnlineMapper {
     std::vector<char> is_static;
     std::size_t static_beams = 0;
     std::size_t dynamic_beams = 0;
+    // Static points given to the matcher: those near the scan's points at
+    // the prediction (all a searched pose can reach, see Localize).
+    std::size_t reference_points = 0;
   };
 
   OnlineMapper();
@@ -104,8 +111,11 @@ class OnlineMapper {
   explicit OnlineMapper(const Options& options);
 
   // Localises `scan` (laser mounted at T_base_laser) from the prediction.
-  // InputError for an invalid scan or a non-finite pose; the map is not
-  // changed (const).
+  // The matcher gets only the static points near the scan's points at the
+  // prediction (within the reach of every pose it evaluates, so the result
+  // is that of matching against the whole map up to the field's sampling):
+  // the cost follows the scan, not the size of the map. InputError for an
+  // invalid scan or a non-finite pose; the map is not changed (const).
   Localization Localize(const LaserScan& scan,
                         const Pose2& T_base_laser,
                         const Pose2& T_map_base_predicted) const;
@@ -133,28 +143,55 @@ class OnlineMapper {
  private:
   struct Voxel {
     Eigen::Vector2d sum = Eigen::Vector2d::Zero();  // of the points inserted
-    int points = 0;
-    int hits = 0;                      // scans that hit it
-    std::uint32_t last_scan = 0;       // 1-based index of the last scan that hit it
-    double first_t = 0.0;              // time of the first scan that hit it
-    std::uint32_t last_miss_scan = 0;  // the last scan whose beam passed through it
+    int points = 0;                                 // 0: the cell holds no voxel
+    int hits = 0;                                   // scans that hit it
+    std::uint32_t last_scan = 0;                    // 1-based index of the last scan that hit it
+    double first_t = 0.0;                           // time of the first scan that hit it
+    std::uint32_t last_miss_scan = 0;               // the last scan whose beam passed through it
     bool is_static = false;
   };
-  // The two cell indices packed into one key (unsigned shift: defined for
+  // The map is stored in square tiles of kTileCells x kTileCells voxels, a
+  // dense array each, found by a hash of the tile index: a ray or a
+  // neighbourhood visits one tile for many voxels, and memory follows the
+  // area seen (a tile goes when its last voxel is cleared).
+  static constexpr int kTileBits = 5;
+  static constexpr int kTileCells = 1 << kTileBits;  // 32 voxels a side
+  struct Tile {
+    Voxel cells[kTileCells * kTileCells];
+    int used = 0;                             // cells holding a voxel
+    std::vector<std::uint16_t> static_cells;  // indices of the static ones
+  };
+  // The two indices packed into one key (unsigned shift: defined for
   // negative indices).
   static std::int64_t Key(std::int64_t ix, std::int64_t iy) {
     return static_cast<std::int64_t>((static_cast<std::uint64_t>(ix) << 32) ^
                                      (static_cast<std::uint64_t>(iy) & 0xffffffffu));
   }
-  std::int64_t KeyOf(const Eigen::Vector2d& p) const;
-  std::vector<Eigen::Vector2d> StaticPointsNear(const Eigen::Vector2d& center, double radius) const;
+  // Voxel index of a coordinate, and the tile / in-tile index of a voxel.
+  std::int64_t Cell(double x) const;
+  static std::int64_t TileOf(std::int64_t i) { return i >> kTileBits; }  // floor division
+  static int InTile(std::int64_t ix, std::int64_t iy) {
+    return static_cast<int>(((iy & (kTileCells - 1)) << kTileBits) | (ix & (kTileCells - 1)));
+  }
+  // The voxel at cell (ix, iy) if the cell holds one (cache: the last tile
+  // looked up, reused while the cells stay in it).
+  struct TileCache {
+    std::int64_t key = 0;
+    const Tile* tile = nullptr;
+    bool valid = false;
+  };
+  const Voxel* Find(std::int64_t ix, std::int64_t iy, TileCache* cache) const;
+  Eigen::Vector2d Centre(const Voxel& v) const { return v.sum / v.points; }
+  void RemoveVoxel(std::int64_t tile_key, Tile* tile, int cell);
+  // Static voxel centres of the tiles that hold a cell within reach_m of one
+  // of the points (map frame): a superset of the static points within reach_m.
+  std::vector<Eigen::Vector2d> StaticPointsNearPoints(const std::vector<Eigen::Vector2d>& points,
+                                                      double reach_m) const;
 
   Options options_;
-  std::unordered_map<std::int64_t, Voxel> voxels_;
-  // Static voxel centres bucketed in tiles of tile_m_ for range queries.
-  double tile_m_ = 2.0;
-  std::unordered_map<std::int64_t, std::vector<std::int64_t>> tiles_;
-  std::multimap<double, std::int64_t> pending_;  // first_t -> voxel with min_hits, not static yet
+  std::unordered_map<std::int64_t, std::unique_ptr<Tile>> tiles_;
+  std::multimap<double, std::pair<std::int64_t, std::int64_t>> pending_;  // first_t -> (ix, iy)
+                                                                          // with min_hits
   std::uint32_t scans_inserted_ = 0;
   Summary summary_;
 };

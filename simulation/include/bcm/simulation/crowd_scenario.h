@@ -60,6 +60,13 @@ struct CrowdOptions {
   // by k times the sequence's span plus one frame period, person ids by k
   // times (largest id + 1)), for logs longer than one sequence; in [1, 100].
   int loops = 1;
+  // A denser crowd on the same paths: each copy above is replayed this many
+  // times at once, copy j (0 <= j < density) shifted by j x span / density
+  // and wrapped (the part of it that would fall after the copy's end is
+  // replayed shifted by one copy period less, so that it fills the start),
+  // each with its own ids (replay r: ids + r x (largest id + 1)); about
+  // density times as many people at any time. In [1, 20]; 1: the file as it is.
+  int density = 1;
   bool IsValid(std::string* why) const;
 };
 
@@ -99,7 +106,8 @@ struct CrowdLayout {
 //   noise, 10 Hz, 0.2 m ahead and 0.3 m high) with laser_range_m, and its
 //   camera (640 x 480, 5 Hz, 0.8 m high, looking forward);
 // - people: the file as a replay (identity T_map_data: the map frame is the
-//   data's ground plane), `loops` copies; no random or scripted visitors;
+//   data's ground plane), `loops` copies, each `density` times with time
+//   shifts; no random or scripted visitors;
 // - duration: loops x span + (loops - 1) x frame period (the last copy's
 //   last sample).
 // Throws std::invalid_argument for invalid options (nothing is read);
