@@ -183,7 +183,8 @@ bool Policy::Options::IsValid(std::string* why) const {
             positive("arrive_tolerance_m", arrive_tolerance_m) &&
             positive("replan_distance_m", replan_distance_m) &&
             non_negative("still_speed_mps", still_speed_mps) &&
-            non_negative("obstruction_dwell_s", obstruction_dwell_s);
+            non_negative("obstruction_dwell_s", obstruction_dwell_s) &&
+            positive("confirm_timeout_s", confirm_timeout_s);
   if (ok && !(std::isfinite(arrive_tolerance_rad) && arrive_tolerance_rad > 0.0 &&
               arrive_tolerance_rad <= M_PI)) {
     os << "arrive_tolerance_rad " << arrive_tolerance_rad << " must be in (0, pi]";
@@ -419,6 +420,7 @@ void Policy::Transition(double t_s, PolicyState to, const std::string& reason) {
   if (current_) ++current_->transitions;
   state_ = to;
   state_since_s_ = t_s;
+  arrived_unseen_since_.reset();
 }
 
 void Policy::Refuse(double t_s, const Candidate& c, const std::string& reason) {
@@ -570,6 +572,8 @@ TickSummary Policy::Tick(const PolicyInput& in) {
   if (in_base) {
     for (const auto& c : candidates) {
       if (c.kind != ResponseKind::kWarn) continue;
+      const TrackedPerson* warned = Find(in.people, c.person_id);
+      if (warned && !warned->seen_by_camera) continue;  // not spoken to a laser-only track
       Command say;
       say.kind = CommandKind::kSay;
       say.t_s = in.t_s;
@@ -642,6 +646,23 @@ TickSummary Policy::Tick(const PolicyInput& in) {
                      "; no safe approach pose: " + (a.pose ? "pose collides" : a.message));
           retry_after_[p->id] = in.t_s + options_.refusal_retry_s;
           BeginReturn(in, "no safe approach pose after the person moved");
+        }
+      } else if (approach && Arrived(in) && !p->seen_by_camera) {
+        // At the approach pose, facing the track: speak only once the
+        // camera sees someone there.
+        if (!arrived_unseen_since_) arrived_unseen_since_ = in.t_s;
+        if (in.t_s - *arrived_unseen_since_ > options_.confirm_timeout_s) {
+          Candidate c;
+          c.kind = target_->kind;
+          c.person_id = p->id;
+          c.cell = target_->cell;
+          c.normality_score = target_->normality_score;
+          std::ostringstream os;
+          os << "arrived, but the camera has not seen a person at track " << p->id << " within "
+             << options_.confirm_timeout_s << " s (a laser-only track)";
+          Refuse(in.t_s, c, os.str());
+          retry_after_[p->id] = in.t_s + options_.cooldown_s;
+          BeginReturn(in, "nobody seen at track " + std::to_string(p->id));
         }
       } else if (approach && Arrived(in)) {
         Transition(in.t_s,

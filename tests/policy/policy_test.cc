@@ -97,6 +97,7 @@ TEST(Policy, OptionsDefaultsValidAndBadFieldsRejected) {
   rejects([](auto& b) { b.replan_distance_m = INFINITY; }, "replan_distance_m");
   rejects([](auto& b) { b.still_speed_mps = -0.1; }, "still_speed_mps");
   rejects([](auto& b) { b.obstruction_dwell_s = -1.0; }, "obstruction_dwell_s");
+  rejects([](auto& b) { b.confirm_timeout_s = 0.0; }, "confirm_timeout_s");
   rejects([](auto& b) { b.ask_to_move_text.clear(); }, "ask_to_move_text");
   rejects([](auto& b) { b.geometry.clearance_m = -1.0; }, "geometry: PolicyGeometry::Options");
   EXPECT_THROW(Policy(Room(), {{1.0, 1.0}}), InputError);
@@ -379,6 +380,60 @@ TEST(Policy, WarnSaysSomethingWithoutLeavingTheTour) {
   EXPECT_EQ(policy.log().back().kind, LogKind::kWarn);
   c = Step(policy, Input(1.0, kStart, {standing}, {Abnormal(3)}, {Event(3, 1.0)}));
   EXPECT_TRUE(c.empty());  // cool-down
+}
+
+// A laser-only track (no skeleton ever associated): approached, but not
+// spoken to until the camera sees someone there; if nobody is seen within
+// confirm_timeout_s the robot gives up (a refusal) and returns. Warnings,
+// spoken without an approach, go only to people the camera has seen.
+TEST(Policy, ALaserOnlyTrackIsApproachedButNotSpokenTo) {
+  Policy policy(Room(), kPath);  // confirm_timeout_s 5
+  TrackedPerson ghost = Person(7, 4.0, 3.0);
+  ghost.seen_by_camera = false;
+  (void)Step(policy, Input(0.0, kStart, {ghost}, {Abnormal(7)}));
+  auto c = Step(policy, Input(2.0, kStart, {ghost}, {Abnormal(7)}));
+  ASSERT_EQ(policy.state(), PolicyState::kApproach);
+  ASSERT_EQ(Kinds(c), (std::vector<CommandKind>{CommandKind::kStop, CommandKind::kGoTo}));
+  const Pose2 goal = c[1].goal;
+  for (double t = 3.0; t <= 8.0; t += 1.0) {
+    c = Step(policy, Input(t, goal, {ghost}, {Abnormal(7)}));
+    EXPECT_EQ(policy.state(), PolicyState::kApproach) << t;
+    EXPECT_TRUE(c.empty()) << t;  // no Say
+  }
+  c = Step(policy, Input(8.5, goal, {ghost}, {Abnormal(7)}));
+  EXPECT_EQ(policy.state(), PolicyState::kReturn);
+  ASSERT_EQ(Kinds(c), (std::vector<CommandKind>{CommandKind::kGoTo}));
+  bool refused = false;
+  for (const auto& e : policy.log()) {
+    refused |= e.kind == LogKind::kRefusal &&
+               e.reason.find("camera has not seen a person at track 7") != std::string::npos;
+  }
+  EXPECT_TRUE(refused);
+
+  // Seen while waiting at the approach pose: spoken to then.
+  Policy second(Room(), kPath);
+  (void)Step(second, Input(0.0, kStart, {ghost}, {Abnormal(7)}));
+  c = Step(second, Input(2.0, kStart, {ghost}, {Abnormal(7)}));
+  const Pose2 goal2 = c[1].goal;
+  c = Step(second, Input(3.0, goal2, {ghost}, {Abnormal(7)}));
+  EXPECT_TRUE(c.empty());
+  TrackedPerson seen = ghost;
+  seen.seen_by_camera = true;
+  c = Step(second, Input(4.0, goal2, {seen}, {Abnormal(7)}));
+  EXPECT_EQ(second.state(), PolicyState::kRespond);
+  ASSERT_EQ(Kinds(c), (std::vector<CommandKind>{CommandKind::kSay}));
+  EXPECT_EQ(c[0].person_id, 7);
+
+  // No warning to a laser-only track; the same track seen: warned.
+  Policy third(Room(), kPath);
+  TrackedPerson standing = Person(3, 4.0, 5.0);
+  standing.seen_by_camera = false;
+  c = Step(third, Input(0.0, kStart, {standing}, {Abnormal(3)}, {Event(3, 0.0)}));
+  EXPECT_TRUE(c.empty());
+  standing.seen_by_camera = true;
+  c = Step(third, Input(1.0, kStart, {standing}, {Abnormal(3)}, {Event(3, 1.0)}));
+  ASSERT_EQ(Kinds(c), (std::vector<CommandKind>{CommandKind::kSay}));
+  EXPECT_EQ(c[0].response, ResponseKind::kWarn);
 }
 
 TEST(Policy, CallbackSeesTheQueuedCommands) {

@@ -178,6 +178,12 @@ class Policy {
     double replan_distance_m = 0.5;      // target moved this far: new approach pose; finite, > 0
     double still_speed_mps = 0.3;        // standing, for an obstruction; finite, >= 0
     double obstruction_dwell_s = 2.0;    // judged abnormal in the corridor this long; finite, >= 0
+    // Arrived at a person the camera has not seen (TrackedPerson::
+    // seen_by_camera false): wait this long, facing it, for the camera to
+    // see someone, then give up and return (a refusal: nobody to speak
+    // to). Warnings, spoken without an approach, go only to people the
+    // camera has seen. Finite, > 0.
+    double confirm_timeout_s = 5.0;
     std::string ask_to_move_text =
         "Excuse me, you are standing on the tour path. Could you please "
         "step aside?";
@@ -262,7 +268,8 @@ class Policy {
   double state_since_s_ = 0.0;
   std::map<int, double> cooldown_until_;
   std::map<int, double> retry_after_;
-  std::map<int, double> obstruct_since_;  // judged abnormal, standing in the corridor since
+  std::optional<double> arrived_unseen_since_;  // at the approach pose, nobody seen yet
+  std::map<int, double> obstruct_since_;        // judged abnormal, standing in the corridor since
   std::vector<Command> queue_;
   std::function<void(const Command&)> callback_;
   std::vector<LogEntry> log_;

@@ -31,6 +31,11 @@ struct TrackedPerson {
   Eigen::Matrix2d covariance_m2 = 0.01 * Eigen::Matrix2d::Identity();  // symmetric PSD, finite
   Eigen::Vector2d v_map_mps = Eigen::Vector2d::Zero();                 // velocity (m/s); finite
   cognition::BodyProbabilities body_probabilities{1.0, 0.0, 0.0};      // stand, sit, pick up; sum 1
+  // The camera has seen a person at this track (a skeleton was associated
+  // with it). A laser-only track may be a ghost of the static map: the
+  // policy approaches it but speaks only once the camera has seen someone
+  // there (Policy::Options::confirm_timeout_s).
+  bool seen_by_camera = true;
 };
 
 // Throws InputError naming `where`, the field, the value and the rule for a
