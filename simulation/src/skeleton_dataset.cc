@@ -135,6 +135,10 @@ bool SkeletonDatasetOptions::IsValid(std::string* why) const {
     return Fail(why, "min_pick_m", min_pick_m, "must be in [0, max_pick_m]");
   if (!InRange(max_pick_m, min_pick_m, 1.2))
     return Fail(why, "max_pick_m", max_pick_m, "must be in [min_pick_m, 1.2]");
+  if (!InRange(max_camera_speed_mps, 0.0, 5.0))
+    return Fail(why, "max_camera_speed_mps", max_camera_speed_mps, "must be in [0, 5]");
+  if (!InRange(max_camera_turn_rad_s, 0.0, 3.0))
+    return Fail(why, "max_camera_turn_rad_s", max_camera_turn_rad_s, "must be in [0, 3]");
   return true;
 }
 
@@ -164,13 +168,13 @@ SkeletonDataset MakeSkeletonDataset(const SkeletonDatasetOptions& options,
   estimation::CameraSetup setup = o.camera;
   setup.T_base_camera = estimation::Pose2();  // the camera is the map origin, x forward
   const CameraModel camera(setup, o.camera_model);
-  const estimation::Pose2 T_map_base;
   const Scene no_occluders;
 
   std::mt19937_64 rng(seed);
   // Separate streams: people's builds, episode draws, camera noise, so that
   // changing a count does not change the people.
-  std::mt19937_64 shape_rng(rng()), episode_rng(rng()), camera_rng(rng());
+  std::mt19937_64 shape_rng(rng()), episode_rng(rng()), camera_rng(rng()), motion_rng(rng());
+  const bool moving = o.max_camera_speed_mps > 0.0 || o.max_camera_turn_rad_s > 0.0;
   std::vector<BodyShape> shapes;
   shapes.reserve(o.people);
   for (int p = 0; p < o.people; ++p) shapes.push_back(DrawShape(o, shape_rng));
@@ -233,6 +237,22 @@ SkeletonDataset MakeSkeletonDataset(const SkeletonDatasetOptions& options,
     in_view.id = 0;
     in_view.T_map_person = estimation::Pose2(p_map, facing + view);
 
+    // The camera's motion: a unicycle at constant speed and turn rate, at
+    // the origin (the drawn viewpoint) at the episode's middle.
+    double speed = 0.0, turn = 0.0;
+    if (moving) {
+      speed = Uniform(motion_rng, 0.0, o.max_camera_speed_mps);
+      turn = Uniform(motion_rng, -o.max_camera_turn_rad_s, o.max_camera_turn_rad_s);
+    }
+    const double t_mid = 0.5 * duration;
+    const auto camera_pose = [&](double t) {
+      const double tau = t - t_mid;
+      const double theta = turn * tau;
+      if (std::abs(turn) < 1e-9) return estimation::Pose2(speed * tau, 0.0, 0.0);
+      return estimation::Pose2(
+          speed / turn * std::sin(theta), speed / turn * (1.0 - std::cos(theta)), theta);
+    };
+
     // Render the episode's frames; unreported ones stay empty.
     std::vector<perception::Skeleton2D> frames;
     std::vector<bool> reported;
@@ -242,7 +262,7 @@ SkeletonDataset MakeSkeletonDataset(const SkeletonDatasetOptions& options,
       in_view.joints_person = PoseBody(shape, state);
       std::vector<int> ids;
       const estimation::CameraRecord record =
-          camera.Render(t, T_map_base, {in_view}, no_occluders, camera_rng, &ids);
+          camera.Render(t, camera_pose(t), {in_view}, no_occluders, camera_rng, &ids);
       ++sum.frames;
       times.push_back(t);
       if (record.people.empty()) {

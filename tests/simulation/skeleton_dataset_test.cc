@@ -73,6 +73,8 @@ TEST(SkeletonDatasetOptions, RejectsEachBadField) {
       {"max_seat_m", [](SkeletonDatasetOptions* o) { o->max_seat_m = 1.1; }},
       {"min_pick_m", [](SkeletonDatasetOptions* o) { o->min_pick_m = -0.1; }},
       {"max_pick_m", [](SkeletonDatasetOptions* o) { o->max_pick_m = 1.3; }},
+      {"max_camera_speed_mps", [](SkeletonDatasetOptions* o) { o->max_camera_speed_mps = -0.1; }},
+      {"max_camera_turn_rad_s", [](SkeletonDatasetOptions* o) { o->max_camera_turn_rad_s = 4.0; }},
   };
   for (const Case& c : cases) {
     SkeletonDatasetOptions o = Small(10);
@@ -139,6 +141,46 @@ TEST(SkeletonDataset, SameSeedSameDataOtherSeedOther) {
   }
   ASSERT_FALSE(c.windows.empty());
   EXPECT_NE(a.windows.front().frames, c.windows.front().frames);
+}
+
+// A moving camera moves the person in the image within a window: the
+// neck's horizontal travel over a standing window is far larger with a
+// turning camera than with a static one (0.5 rad/s at 5 fps moves the image
+// by about 50 px a frame); a static camera's data is unchanged by the new
+// options' stream.
+TEST(SkeletonDataset, CameraMotionMovesThePersonInTheImage) {
+  SkeletonDatasetOptions o = Small(30);
+  o.camera_model.pixel_noise_sd_px = 0.0;
+  o.camera_model.miss_probability = 0.0;
+  const auto mean_travel = [](const SkeletonDataset& d) {
+    double sum = 0.0;
+    int n = 0;
+    for (const SkeletonWindow& w : d.windows) {
+      if (w.body != BodyBehavior::kStand) continue;
+      const auto& a = w.frames.front()[Coco18::kNeck];
+      const auto& b = w.frames.back()[Coco18::kNeck];
+      if (!a.IsPresent() || !b.IsPresent()) continue;
+      sum += std::abs(b.p.x() - a.p.x());
+      ++n;
+    }
+    return n > 0 ? sum / n : 0.0;
+  };
+  const SkeletonDataset still = MakeSkeletonDataset(o, 3);
+  SkeletonDatasetOptions m = o;
+  m.max_camera_turn_rad_s = 0.6;
+  m.max_camera_speed_mps = 0.5;
+  const SkeletonDataset moving = MakeSkeletonDataset(m, 3);
+  EXPECT_EQ(moving.summary.windows_per_class, still.summary.windows_per_class);
+  EXPECT_LT(mean_travel(still), 15.0);  // sway and the head: a few pixels
+  EXPECT_GT(mean_travel(moving), 3.0 * mean_travel(still));
+  // Zero motion: the static camera's data exactly.
+  SkeletonDatasetOptions zero = o;
+  zero.max_camera_turn_rad_s = 0.0;
+  zero.max_camera_speed_mps = 0.0;
+  const SkeletonDataset same = MakeSkeletonDataset(zero, 3);
+  ASSERT_EQ(same.windows.size(), still.windows.size());
+  for (std::size_t i = 0; i < same.windows.size(); ++i)
+    EXPECT_EQ(same.windows[i].frames, still.windows[i].frames);
 }
 
 TEST(SkeletonDataset, NoiselessCloseFramesHaveEveryKeypoint) {

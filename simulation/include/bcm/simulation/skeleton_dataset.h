@@ -39,6 +39,9 @@
 // person (fewer than CameraModel::Options::min_keypoints visible) makes the
 // windows that contain it incomplete: they are dropped and counted.
 //
+// Camera motion (max_camera_speed_mps, max_camera_turn_rad_s): drawn from
+// a stream of its own, so a static camera gives the data of a static camera.
+//
 // Deterministic: one seed fixes every draw (std::mt19937_64).
 //
 //   bcm::simulation::SkeletonDatasetOptions options;  // Table 2 counts
@@ -82,6 +85,15 @@ struct SkeletonDatasetOptions {
   double max_seat_m = 0.50;                // [min_seat_m, 1.0]
   double min_pick_m = 0.0;                 // pick-up reach heights, [0, max_pick_m]
   double max_pick_m = 0.9;                 // [min_pick_m, 1.2]
+  // The camera's own motion (a robot driving and turning while it looks):
+  // per episode a forward speed in [0, max_camera_speed_mps] and a turn
+  // rate in [-max_camera_turn_rad_s, max_camera_turn_rad_s], constant, the
+  // camera at the drawn viewpoint at the episode's middle. Within a window
+  // the person then moves in the image as the robot moves, and the label
+  // stays the person's. 0 and 0 (the defaults): a static camera, and the
+  // same data as without these options.
+  double max_camera_speed_mps = 0.0;   // [0, 5]
+  double max_camera_turn_rad_s = 0.0;  // [0, 3]
   // Names the field, its value and the rule when invalid (also the camera
   // set-up and camera model options).
   bool IsValid(std::string* why) const;
