@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <map>
 #include <set>
 #include <sstream>
@@ -16,9 +18,142 @@ namespace bcm::estimation {
 
 namespace {
 
+// No beam may have ended this close to a new track's first position since
+// the laser last saw through there (m): about a person's radius.
+constexpr double kArrivalClearRadius = 0.3;
+// ... and at most this many scans ended near it per scan that saw through.
+constexpr double kArrivalMaxHitRatio = 0.2;
+
 bool FiniteNonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 bool FinitePositive(double v) { return std::isfinite(v) && v > 0.0; }
 Eigen::Vector3d ToVector(const BodyProbabilities& q) { return {q[0], q[1], q[2]}; }
+
+// Where the laser has seen through and where it has hit: per 0.1 m cell of
+// the map plane, the number of scans with a beam passing through it
+// (stopping short of its return by a person's depth) and the last scan that
+// passed through it and that ended in it, in tiles of 64 x 64 cells
+// allocated where beams go (memory bounded by the area seen, not by time).
+class FreeSpace {
+ public:
+  static constexpr double kCell = 0.1;
+  void Insert(const LaserScan& scan, const Pose2& T_map_laser, double stop_short_m, double edge_m) {
+    ++scan_index_;
+    const Eigen::Vector2d o = T_map_laser.translation();
+    const int beams = static_cast<int>(scan.ranges_m.size());
+    for (int i = 0; i < beams; ++i) {
+      const double a = T_map_laser.theta() + scan.BeamAngle(i);
+      const Eigen::Vector2d u(std::cos(a), std::sin(a));
+      const bool hit = scan.IsReturn(i);
+      const double r = hit ? scan.ranges_m[i] : scan.range_max_m - edge_m;
+      if (hit) {
+        Cell& c = At(o + r * u);
+        if (c.last_hit != scan_index_ && c.hit_scans < 0xffff) ++c.hit_scans;
+        c.last_hit = scan_index_;
+      }
+      const double reach = std::min(r, scan.range_max_m - edge_m) - stop_short_m;
+      for (double s = 0.5 * kCell; s < reach; s += 0.5 * kCell) {
+        Cell& c = At(o + s * u);
+        if (c.last_free == scan_index_) continue;
+        c.last_free = scan_index_;
+        if (c.free_scans < 0xffff) ++c.free_scans;
+      }
+    }
+  }
+  // Whether p is a place someone arrived at: seen through by at least
+  // min_scans scans, and each cell within radius_m of it ended in by beams
+  // in at most max_hit_ratio as many scans as seen through (a thin
+  // structure, a table's legs, is hit about as often as the beams beside it
+  // pass through its cells: not a new arrival; a walker passing by hits
+  // a few times).
+  bool SeenFreeBefore(const Eigen::Vector2d& p,
+                      int min_scans,
+                      double radius_m,
+                      double max_hit_ratio) const {
+    const Cell* centre = Find(p);
+    if (centre == nullptr || centre->free_scans < min_scans) return false;
+    const int n = static_cast<int>(std::ceil(radius_m / kCell));
+    for (int dx = -n; dx <= n; ++dx) {
+      for (int dy = -n; dy <= n; ++dy) {
+        const Eigen::Vector2d q = p + kCell * Eigen::Vector2d(dx, dy);
+        if ((q - p).norm() > radius_m) continue;
+        const Cell* c = Find(q);
+        if (c != nullptr && c->hit_scans > max_hit_ratio * c->free_scans) return false;
+      }
+    }
+    return true;
+  }
+
+ private:
+  struct Cell {
+    std::uint32_t last_free = 0;
+    std::uint32_t last_hit = 0;
+    std::uint16_t free_scans = 0;
+    std::uint16_t hit_scans = 0;
+  };
+  using Tile = std::vector<Cell>;
+  static constexpr int kTile = 64;
+  static std::pair<std::int64_t, int> Locate(const Eigen::Vector2d& p) {
+    const auto ix = static_cast<std::int64_t>(std::floor(p.x() / kCell));
+    const auto iy = static_cast<std::int64_t>(std::floor(p.y() / kCell));
+    const std::int64_t tx = ix >= 0 ? ix / kTile : -((-ix + kTile - 1) / kTile);
+    const std::int64_t ty = iy >= 0 ? iy / kTile : -((-iy + kTile - 1) / kTile);
+    const int index = static_cast<int>((iy - ty * kTile) * kTile + (ix - tx * kTile));
+    return {tx * 1000003 + ty, index};
+  }
+  const Cell* Find(const Eigen::Vector2d& p) const {
+    const auto [key, index] = Locate(p);
+    const auto it = tiles_.find(key);
+    return it == tiles_.end() ? nullptr : &it->second[index];
+  }
+  Cell& At(const Eigen::Vector2d& p) {
+    const auto [key, index] = Locate(p);
+    if (key != last_key_ || last_tile_ == nullptr) {
+      Tile& t = tiles_[key];
+      if (t.empty()) t.resize(kTile * kTile);
+      last_tile_ = &t;
+      last_key_ = key;
+    }
+    return (*last_tile_)[index];
+  }
+  std::map<std::int64_t, Tile> tiles_;
+  Tile* last_tile_ = nullptr;
+  std::int64_t last_key_ = 0;
+  std::uint32_t scan_index_ = 0;
+};
+
+// The scan's dynamic returns within a person's reach (0.45 m) of a detection
+// at p_base (base frame). Without a static mask (no map): no limit.
+int DynamicReturnsNear(const LaserScan& scan,
+                       const std::vector<char>& is_static,
+                       const Pose2& T_base_laser,
+                       const Eigen::Vector2d& p_base) {
+  if (is_static.size() != scan.ranges_m.size()) return std::numeric_limits<int>::max();
+  int n = 0;
+  for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
+    if (is_static[i] != 0 || !scan.IsReturn(i)) continue;
+    const double a = scan.BeamAngle(i);
+    const Eigen::Vector2d q = T_base_laser * Eigen::Vector2d(scan.ranges_m[i] * std::cos(a),
+                                                             scan.ranges_m[i] * std::sin(a));
+    if ((q - p_base).norm() <= 0.45) ++n;
+  }
+  return n;
+}
+
+// Whether a point (laser frame) lies in the scan's view and range, with no
+// return of the beams around its bearing nearer than it by more than a
+// person's depth (it would be hidden).
+bool InOpenView(const LaserScan& scan, const Eigen::Vector2d& q, const DynamicPeopleOptions& o) {
+  const double r = q.norm();
+  if (!(r > scan.range_min_m) || r > scan.range_max_m - o.range_edge_margin_m) return false;
+  const double a = std::atan2(q.y(), q.x());
+  const int beams = static_cast<int>(scan.ranges_m.size());
+  const int i = static_cast<int>(std::lround((a - scan.angle_min_rad) / scan.angle_increment_rad));
+  if (i < 0 || i >= beams) return false;
+  for (int j = std::max(0, i - 2); j <= std::min(beams - 1, i + 2); ++j) {
+    if (scan.IsReturn(j) && scan.ranges_m[j] < r - 0.3) return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -32,6 +167,8 @@ bool DynamicPeopleOptions::IsValid(std::string* why) const {
     out << "max_extent_m " << max_extent_m << " must be finite and > 0";
   } else if (!FinitePositive(max_range_m)) {
     out << "max_range_m " << max_range_m << " must be finite and > 0";
+  } else if (!FiniteNonNegative(range_edge_margin_m)) {
+    out << "range_edge_margin_m " << range_edge_margin_m << " must be finite and >= 0";
   } else if (!FiniteNonNegative(surface_offset_m)) {
     out << "surface_offset_m " << surface_offset_m << " must be finite and >= 0";
   } else if (!FinitePositive(sigma_floor_m) || !FiniteNonNegative(sigma_per_extent)) {
@@ -77,7 +214,10 @@ std::optional<std::vector<PersonDetection>> DetectDynamicPeople(
     return false;
   };
   for (int i = 0; i < beams; ++i) {
-    if (is_static[i] != 0 || !scan.IsReturn(i) || scan.ranges_m[i] > options.max_range_m) continue;
+    if (is_static[i] != 0 || !scan.IsReturn(i) || scan.ranges_m[i] > options.max_range_m ||
+        scan.ranges_m[i] > scan.range_max_m - options.range_edge_margin_m) {
+      continue;
+    }
     if (attached(i)) continue;
     const double a = scan.BeamAngle(i);
     points.push_back(T_base_laser * Eigen::Vector2d(scan.ranges_m[i] * std::cos(a),
@@ -175,6 +315,10 @@ bool SlammotOptions::IsValid(std::string* why) const {
     out << "min_map_clearance_m " << min_map_clearance_m << " must be finite and >= 0";
   } else if (!FiniteNonNegative(walked_min_m)) {
     out << "walked_min_m " << walked_min_m << " must be finite and >= 0";
+  } else if (min_report_returns < 1) {
+    out << "min_report_returns " << min_report_returns << " must be >= 1";
+  } else if (seen_free_min_scans < 0) {
+    out << "seen_free_min_scans " << seen_free_min_scans << " must be >= 0";
   } else if (!FiniteNonNegative(person_exclusion_radius_m)) {
     out << "person_exclusion_radius_m " << person_exclusion_radius_m << " must be finite and >= 0";
   } else if (initial_pose && !initial_pose->IsFinite()) {
@@ -183,6 +327,11 @@ bool SlammotOptions::IsValid(std::string* why) const {
     out << "initial_sigma_m and initial_sigma_rad must be finite and > 0";
   } else if (!FiniteNonNegative(max_camera_offset_s)) {
     out << "max_camera_offset_s " << max_camera_offset_s << " must be finite and >= 0";
+  } else if (!(report_coasting_max_s >= 0.0 &&
+               report_coasting_max_s <= tracking.confirmed_max_coast_s)) {
+    out << "report_coasting_max_s " << report_coasting_max_s
+        << " must be in [0, tracking.confirmed_max_coast_s = " << tracking.confirmed_max_coast_s
+        << "]";
   } else {
     KalmanPeopleTracker::Options k = kalman;
     k.manager = tracking;
@@ -245,6 +394,7 @@ struct Slammot::Impl {
   SlammotSmoother smoother;
   OnlineMapper mapper;
   BodyClassifier body_classifier;
+  Slammot::StepObserver step_observer;
   SlammotSummary summary;
 
   std::optional<OdometryRecord> last_odometry;
@@ -259,6 +409,13 @@ struct Slammot::Impl {
   std::map<int, double> slow_since;  // track id -> time its speed fell below stationary_speed_mps
   std::map<int, Eigen::Vector2d> birth_p;  // track id -> first estimated position
   std::map<int, double> travel;            // track id -> farthest distance from birth_p
+  // Tracks first seen where the laser had seen through before (a person
+  // arrived there, not structure first seen): kept out of the map.
+  std::set<int> appeared_in_free_space;
+  // Batch: journal steps at which a live track was observed but not
+  // reported (tentative, or not shown to be a person yet).
+  std::map<int, std::vector<std::size_t>> unreported_steps;
+  FreeSpace free_space;
   std::size_t steps_done = 0;
 
   std::vector<TrackState> rows;
@@ -347,6 +504,7 @@ struct Slammot::Impl {
     // People from the dynamic returns, and their predictions (from the
     // previous step's estimates) for association.
     std::vector<MapDetection> map_detections;
+    std::vector<int> detection_returns;  // dynamic returns on each detection
     std::vector<TrackPrediction> predictions;
     if (options.track_people) {
       std::optional<std::vector<PersonDetection>> people;
@@ -380,6 +538,8 @@ struct Slammot::Impl {
           continue;
         }
         map_detections.push_back(md);
+        detection_returns.push_back(
+            DynamicReturnsNear(scan, loc.is_static, laser.T_base_laser, d.p_base));
       }
       summary.detections += people->size();
       if (!kalman) predictions = Predictions(t);
@@ -396,8 +556,25 @@ struct Slammot::Impl {
 
     std::vector<int> observed_now;
     std::map<int, Eigen::Vector2d> observed_at;  // map-frame detection of each observed track
+    std::map<int, int> observed_returns;         // its dynamic returns
     if (options.track_people && kalman) {
       for (const auto& s : kalman->Step(t, map_detections)) {
+        // The same reporting rule as the factor graph's: a track seen at
+        // this step with fewer than min_report_returns returns on its
+        // detection (the nearest within 1 m: the filter does not say which
+        // it matched) is not reported then.
+        if (s.status == TrackStatus::kConfirmed) {
+          int best = -1;
+          double best_d = 1.0;
+          for (std::size_t j = 0; j < map_detections.size(); ++j) {
+            const double dist = (map_detections[j].p_map - s.x.head<2>()).norm();
+            if (dist < best_d) {
+              best_d = dist;
+              best = static_cast<int>(j);
+            }
+          }
+          if (best >= 0 && detection_returns[best] < options.min_report_returns) continue;
+        }
         TrackState row;
         row.t = t;
         row.id = s.id;
@@ -408,6 +585,15 @@ struct Slammot::Impl {
       }
     } else if (options.track_people) {
       const AssociationResult assoc = manager.Step(t, predictions, map_detections);
+      if (step_observer) {
+        SlammotStepReport report;
+        report.t = t;
+        report.T_map_base = T_map_base_now;
+        report.detections = map_detections;
+        report.association = assoc;
+        report.live = manager.LiveTracks();
+        step_observer(report);
+      }
       summary.detections_rejected += assoc.rejected_detections.size();
       std::set<int> touched;
       auto observe = [&](int id, int det) {
@@ -417,6 +603,7 @@ struct Slammot::Impl {
         touched.insert(id);
         observed_now.push_back(id);
         observed_at[id] = map_detections[det].p_map;
+        observed_returns[id] = detection_returns[det];
       };
       for (const auto& [id, det] : assoc.matches) observe(id, det);
       for (const auto& [id, det] : assoc.births) observe(id, det);
@@ -427,6 +614,8 @@ struct Slammot::Impl {
         slow_since.erase(id);
         birth_p.erase(id);
         travel.erase(id);
+        appeared_in_free_space.erase(id);
+        unreported_steps.erase(id);
       }
       for (const TrackInfo& info : manager.LiveTracks()) {
         if (touched.count(info.id) == 0) {
@@ -436,6 +625,31 @@ struct Slammot::Impl {
       }
     }
 
+    // Beams on people who have been seen to walk (moved walked_min_m since
+    // their birth) stay out of the map, whether they walk or stand now.
+    // Tracks that never moved may be structure not mapped yet: their
+    // returns go in, become static after min_static_span_s and the track
+    // dies (a person standing still since first seen is lost the same way;
+    // docs/slammot.md).
+    // Travel is measured on the detections (not the estimates, which a new
+    // track's weak prior lets wander): structure does not move.
+    const auto walked = [&](int id) {
+      if (appeared_in_free_space.count(id) != 0) return true;
+      const auto f = travel.find(id);
+      return f != travel.end() && f->second >= options.walked_min_m;
+    };
+    const auto record_travel = [&](int id, const Eigen::Vector2d& p) {
+      const auto [it, first] = birth_p.emplace(id, p);
+      if (first && options.seen_free_min_scans > 0 &&
+          free_space.SeenFreeBefore(
+              p, options.seen_free_min_scans, kArrivalClearRadius, kArrivalMaxHitRatio)) {
+        appeared_in_free_space.insert(id);
+      }
+      const Eigen::Vector2d& birth = it->second;
+      double& far = travel[id];
+      far = std::max(far, (p - birth).norm());
+    };
+    for (const int id : observed_now) record_travel(id, observed_at[id]);
     if (!kalman) {
       smoother.Update();
       // The steps that left the window: online output is per current step,
@@ -473,11 +687,54 @@ struct Slammot::Impl {
           e.mode = mode;
           step.entries.push_back(e);
         }
-        // Online rows: confirmed people observed at this step, as estimated now.
+        // Online rows: confirmed people observed at this step, and those
+        // missed for at most report_coasting_max_s (a scan or two without a
+        // detection: the prediction), as estimated now.
+        // Only where the scan shows the place (not hidden behind a nearer
+        // return): an occluded person is not observable, and reporting
+        // them would be a false positive.
+        std::vector<int> report;
         for (const int id : observed_now) {
+          // Too few returns on the person: not observable at this step.
+          if (observed_returns[id] >= options.min_report_returns) report.push_back(id);
+        }
+        const Pose2 T_laser_map = (smoother.RobotPose() * laser.T_base_laser).inverse();
+        for (const TrackInfo& info : manager.LiveTracks()) {
+          if (info.status != TrackStatus::kCoasting ||
+              t - info.last_seen_t > options.report_coasting_max_s) {
+            continue;
+          }
+          const auto est = smoother.Person(info.id);
+          if (est && InOpenView(scan, T_laser_map * est->p_map, options.dynamic)) {
+            report.push_back(info.id);
+          }
+        }
+        if (options.mode == SlammotOptions::Mode::kBatch) {
+          for (const int id : observed_now) {
+            const auto info = manager.Track(id);
+            if (info && !info->ever_confirmed) unreported_steps[id].push_back(steps_done);
+          }
+        }
+        for (const int id : report) {
           const auto info = manager.Track(id);
           if (!info || !info->ever_confirmed) continue;
+          // A track that has neither walked nor appeared in free space may
+          // be structure seen for the first time: not reported (yet).
+          if (!options.report_unproven_tracks && !walked(id)) {
+            if (options.mode == SlammotOptions::Mode::kBatch)
+              unreported_steps[id].push_back(steps_done);
+            continue;
+          }
           step.reported.insert(id);
+          if (options.mode == SlammotOptions::Mode::kBatch) {
+            // Offline, a track known to be a person is reported over its
+            // whole observed life: the steps before its confirmation too.
+            const auto pending = unreported_steps.find(id);
+            if (pending != unreported_steps.end()) {
+              for (const std::size_t k : pending->second) journal[k].reported.insert(id);
+              unreported_steps.erase(pending);
+            }
+          }
           if (options.mode == SlammotOptions::Mode::kOnline) {
             const auto est = smoother.Person(id, options.covariances);
             if (!est) continue;
@@ -502,24 +759,6 @@ struct Slammot::Impl {
     // The static map, without the beams on people.
     std::vector<char> exclude(scan.ranges_m.size(), 0);
     std::vector<Eigen::Vector2d> people_now;
-    // Beams on people who have been seen to walk (moved walked_min_m since
-    // their birth) stay out of the map, whether they walk or stand now.
-    // Tracks that never moved may be structure not mapped yet: their
-    // returns go in, become static after min_static_span_s and the track
-    // dies (a person standing still since first seen is lost the same way;
-    // docs/slammot.md).
-    // Travel is measured on the detections (not the estimates, which a new
-    // track's weak prior lets wander): structure does not move.
-    const auto walked = [&](int id) {
-      const auto f = travel.find(id);
-      return f != travel.end() && f->second >= options.walked_min_m;
-    };
-    const auto record_travel = [&](int id, const Eigen::Vector2d& p) {
-      const Eigen::Vector2d& birth = birth_p.emplace(id, p).first->second;
-      double& far = travel[id];
-      far = std::max(far, (p - birth).norm());
-    };
-    for (const int id : observed_now) record_travel(id, observed_at[id]);
     if (kalman) {
       for (const MapDetection& d : map_detections) {
         // The Kalman tracker does not say which detection it matched: each
@@ -559,6 +798,7 @@ struct Slammot::Impl {
       for (auto it = birth_p.begin(); it != birth_p.end();) {
         if (live.count(it->first) == 0) {
           travel.erase(it->first);
+          appeared_in_free_space.erase(it->first);
           it = birth_p.erase(it);
         } else {
           ++it;
@@ -584,6 +824,12 @@ struct Slammot::Impl {
       }
     }
     mapper.Insert(scan, laser.T_base_laser, T_map_base, exclude);
+    if (options.track_people && options.seen_free_min_scans > 0) {
+      free_space.Insert(scan,
+                        T_map_base * laser.T_base_laser,
+                        options.person_exclusion_radius_m,
+                        options.dynamic.range_edge_margin_m);
+    }
     static_scans.push_back(std::move(kept));
     last_scan = scan;
     last_scan_t = t;
@@ -719,6 +965,8 @@ Slammot::~Slammot() = default;
 void Slammot::SetBodyClassifier(BodyClassifier classifier) {
   impl_->body_classifier = std::move(classifier);
 }
+
+void Slammot::SetStepObserver(StepObserver observer) { impl_->step_observer = std::move(observer); }
 
 void Slammot::Add(const LogRecord& record) {
   Impl& m = *impl_;

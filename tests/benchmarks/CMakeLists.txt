@@ -38,9 +38,11 @@ bcm_set_warnings(people_detector_benchmark)
 add_executable(policy_benchmark policy_benchmark.cc)
 target_link_libraries(policy_benchmark PRIVATE bcm::policy benchmark::benchmark_main)
 bcm_set_warnings(policy_benchmark)
+
 add_executable(online_mapper_benchmark online_mapper_benchmark.cc)
 target_link_libraries(online_mapper_benchmark PRIVATE bcm::simulation bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(online_mapper_benchmark)
+
 add_executable(slam_benchmark slam_benchmark.cc)
 target_link_libraries(slam_benchmark PRIVATE bcm::estimation bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(slam_benchmark)

@@ -24,12 +24,6 @@
 namespace bcm::estimation {
 namespace {
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kUnderAddressSanitizer = true;
-#else
-constexpr bool kUnderAddressSanitizer = false;
-#endif
-
 using Options = SlammotSmoother::Options;
 
 struct Obs {
@@ -170,13 +164,6 @@ Options LinearOptions(double window_s) {
 // so the fixed-lag estimate of the current step (robot and people) and its
 // marginal covariance equal the batch solution's, at every step.
 TEST(SlammotSmoother, FixedLagEqualsBatchOnLinearGaussianProblem) {
-  // ceres::Covariance (libceres.a, linked into bcm_estimation) trips
-  // AddressSanitizer's "free on an address not malloc()-ed" in
-  // CovarianceImpl::GetCovarianceBlockInTangentOrAmbientSpace since this
-  // library also holds the SLAMMOT smoother; the Release run checks this
-  // test (see the session notes: under investigation).
-  if (kUnderAddressSanitizer) GTEST_SKIP() << "ceres::Covariance under AddressSanitizer";
-
   SimConfig c;
   c.steps = 50;
   c.people = 3;
@@ -459,13 +446,6 @@ TEST(SlammotSmoother, StationaryModeSmoothsAStandingPerson) {
 }
 
 TEST(SlammotSmoother, PredictPersonExtrapolatesMeanAndGrowsCovariance) {
-  // ceres::Covariance (libceres.a, linked into bcm_estimation) trips
-  // AddressSanitizer's "free on an address not malloc()-ed" in
-  // CovarianceImpl::GetCovarianceBlockInTangentOrAmbientSpace since this
-  // library also holds the SLAMMOT smoother; the Release run checks this
-  // test (see the session notes: under investigation).
-  if (kUnderAddressSanitizer) GTEST_SKIP() << "ceres::Covariance under AddressSanitizer";
-
   SlammotSmoother s;
   s.Initialize(0.0, Pose2(1.0, 0.0, M_PI / 2), Eigen::Matrix3d::Identity() * 1e-6);
   for (int i = 1; i <= 20; ++i) {

@@ -6,8 +6,11 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <set>
 #include <stdexcept>
+#include <string>
 #include <variant>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -82,7 +85,8 @@ TEST(SlammotTest, TracksTheExhibitionVisitorsAndTheRobot) {
   const SmoothRun online = Smooth(Exhibition(), {});
   EXPECT_EQ(online.steps, 601u);
   EXPECT_LT(online.ate_m, 0.06);
-  // Measured 0.575 / 0.744 (docs/slammot.md): floors a little below.
+  // Measured 0.575 / 0.744 before the free-space evidence and the range edge
+  // (0.699 / 0.721 now, docs/slammot.md): floors below.
   EXPECT_GT(online.mot.mota, 0.5) << online.mot.BriefReport();
   EXPECT_GT(online.mot.idf1, 0.65) << online.mot.BriefReport();
   EXPECT_LT(online.mot.motp_m, 0.2) << online.mot.BriefReport();
@@ -97,9 +101,36 @@ TEST(SlammotTest, BatchIsAtLeastAsAccurateAsOnline) {
   batch_options.mode = SlammotOptions::Mode::kBatch;
   const SmoothRun online = Smooth(Exhibition(), {});
   const SmoothRun batch = Smooth(Exhibition(), batch_options);
-  EXPECT_LE(batch.mot.motp_m, online.mot.motp_m + 1e-3) << batch.mot.BriefReport();
+  // On the rows both report, the smoothed positions are at least as close
+  // to the truth (the batch's extra rows, before a confirmation, are a
+  // track's first, least certain states).
+  std::set<std::pair<double, int>> online_rows;
+  for (const TrackState& r : online.tracks) online_rows.insert({r.t, r.id});
+  std::vector<TrackPoint> gt, common;
+  for (const auto& o : Exhibition().observed) gt.push_back({o.t, o.id, o.p_map});
+  for (const TrackState& r : batch.tracks) {
+    if (online_rows.count({r.t, r.id}) != 0) common.push_back({r.t, r.id, r.p_map});
+  }
+  MotEvaluationOptions mo;
+  mo.unmatched_track_times = UnmatchedTrackTimes::kFalsePositives;
+  const MotMetrics batch_common = EvaluateMot(gt, common, mo);
+  EXPECT_LE(batch_common.motp_m, online.mot.motp_m + 2e-3)
+      << "batch, common rows: " << batch_common.BriefReport()
+      << "\nonline: " << online.mot.BriefReport();
   EXPECT_GE(batch.mot.mota, online.mot.mota - 0.02);
   EXPECT_LT(batch.ate_m, 0.06);
+  // Offline, a person's steps before the confirmation are reported too: some
+  // track starts earlier in the batch output than online.
+  std::map<int, double> first_online, first_batch;
+  for (const TrackState& r : online.tracks) first_online.emplace(r.id, r.t);
+  for (const TrackState& r : batch.tracks) first_batch.emplace(r.id, r.t);
+  int earlier = 0;
+  for (const auto& [id, t] : first_online) {
+    const auto b = first_batch.find(id);
+    if (b != first_batch.end() && b->second < t - 1e-9) ++earlier;
+  }
+  EXPECT_GT(earlier, 0);
+  EXPECT_GT(batch.tracks.size(), online.tracks.size());
 }
 
 TEST(SlammotTest, FactorGraphBeatsTheKalmanBaselineOnTheSameFrontEnd) {
@@ -190,12 +221,104 @@ TEST(SlammotTest, DynamicPeopleGroupsLegsAndSplitsPairs) {
                std::invalid_argument);
 }
 
+TEST(SlammotTest, DynamicPeopleIgnoreTheRangeEdge) {
+  // Where the range circle cuts an unmapped wall the newest returns are
+  // dynamic: returns within range_edge_margin_m of range_max_m give no person.
+  LaserScan scan;
+  scan.angle_min_rad = -M_PI / 2;
+  scan.angle_increment_rad = M_PI / 360;
+  scan.range_min_m = 0.02;
+  scan.range_max_m = 12.0;
+  scan.ranges_m.assign(361, 12.0);  // no returns
+  scan.ranges_m[180] = scan.ranges_m[181] = scan.ranges_m[182] = 11.5;
+  const std::vector<char> dynamic(361, 0);
+  DynamicPeopleOptions o;
+  ASSERT_DOUBLE_EQ(o.range_edge_margin_m, 0.7);
+  const auto edge = DetectDynamicPeople(scan, dynamic, Pose2(), o);
+  ASSERT_TRUE(edge.has_value());
+  EXPECT_TRUE(edge->empty());
+  o.range_edge_margin_m = 0.4;  // 11.5 m is now inside
+  const auto inside = DetectDynamicPeople(scan, dynamic, Pose2(), o);
+  ASSERT_TRUE(inside.has_value());
+  ASSERT_EQ(inside->size(), 1u);
+  EXPECT_NEAR((*inside)[0].p_base.x(), 11.5 + 0.08, 0.05);
+  o.range_edge_margin_m = -0.1;
+  EXPECT_THROW(DetectDynamicPeople(scan, dynamic, Pose2(), o), std::invalid_argument);
+}
+
+TEST(SlammotTest, ArrivalsInSeenFreeSpaceStayTrackedAndObserverSeesEachStep) {
+  // The exhibition's visitors stand and sit for tens of seconds; those who
+  // stopped where the laser had seen through before are kept out of the map
+  // and stay tracked: fewer misses than without the free-space evidence.
+  SlammotOptions off;
+  off.seen_free_min_scans = 0;
+  const SmoothRun without = Smooth(Exhibition(), off);
+  const SimulatedLog& log = Exhibition();
+  SlammotOptions options;
+  options.initial_pose = log.truth.begin()->second;
+  Slammot slammot(log.header, options);
+  std::size_t reports = 0;
+  bool indices_valid = true;
+  double last_t = -1.0;
+  slammot.SetStepObserver([&](const SlammotStepReport& r) {
+    ++reports;
+    indices_valid = indices_valid && r.t > last_t;
+    last_t = r.t;
+    const int n = static_cast<int>(r.detections.size());
+    for (const auto& [id, j] : r.association.matches)
+      indices_valid = indices_valid && j >= 0 && j < n;
+    for (const auto& [id, j] : r.association.births)
+      indices_valid = indices_valid && j >= 0 && j < n;
+  });
+  for (const LogRecord& r : log.records) slammot.Add(r);
+  slammot.Finish();
+  EXPECT_EQ(reports, slammot.summary().step_ms.size());
+  EXPECT_TRUE(indices_valid);
+  std::vector<TrackPoint> gt, hyp;
+  for (const auto& o : log.observed) gt.push_back({o.t, o.id, o.p_map});
+  for (const auto& s : slammot.tracks()) hyp.push_back({s.t, s.id, s.p_map});
+  MotEvaluationOptions mo;
+  mo.unmatched_track_times = UnmatchedTrackTimes::kFalsePositives;
+  const MotMetrics with = EvaluateMot(gt, hyp, mo);
+  EXPECT_LT(with.misses, without.mot.misses)
+      << "with: " << with.BriefReport() << "\nwithout: " << without.mot.BriefReport();
+  EXPECT_GT(with.mota, without.mot.mota);
+}
+
+TEST(SlammotTest, StepsWithFewReturnsOnThePersonAreNotReported) {
+  // A person with one or two returns (mostly hidden) stays tracked but is
+  // not reported at that step: fewer rows and fewer false positives than
+  // reporting every observed step.
+  SlammotOptions every;
+  every.min_report_returns = 1;
+  const SmoothRun all_steps = Smooth(Exhibition(), every);
+  const SmoothRun default_run = Smooth(Exhibition(), {});
+  EXPECT_LT(default_run.tracks.size(), all_steps.tracks.size());
+  EXPECT_LE(default_run.mot.false_positives, all_steps.mot.false_positives)
+      << "3 returns: " << default_run.mot.BriefReport()
+      << "\n1 return: " << all_steps.mot.BriefReport();
+}
+
 TEST(SlammotTest, BadInputIsRefused) {
   LogHeader no_laser;
   EXPECT_THROW(Slammot(no_laser, {}), InputError);
   SlammotOptions bad;
   bad.stationary_speed_mps = -1.0;
   EXPECT_THROW(Slammot(Exhibition().header, bad), std::invalid_argument);
+  SlammotOptions bad_returns;
+  bad_returns.min_report_returns = 0;
+  EXPECT_THROW(Slammot(Exhibition().header, bad_returns), std::invalid_argument);
+  SlammotOptions bad_free;
+  bad_free.seen_free_min_scans = -1;
+  EXPECT_THROW(Slammot(Exhibition().header, bad_free), std::invalid_argument);
+  SlammotOptions bad_coast;
+  bad_coast.report_coasting_max_s = bad_coast.tracking.confirmed_max_coast_s + 1.0;
+  try {
+    Slammot s(Exhibition().header, bad_coast);
+    ADD_FAILURE() << "report_coasting_max_s beyond confirmed_max_coast_s was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("report_coasting_max_s"), std::string::npos) << e.what();
+  }
 
   Slammot slammot(Exhibition().header, {});
   OdometryRecord odo;

@@ -59,8 +59,9 @@ namespace bcm::estimation {
 // which the leg detector (people_detector.h) cannot.
 struct DynamicPeopleOptions {
   // Dynamic returns closer than this (m) are one group: a person's two legs
-  // in mid-step. > 0.
-  double link_distance_m = 0.45;
+  // in mid-stride (up to about 0.6 m apart; closer links split walkers into
+  // duplicate detections, docs/slammot.md). > 0.
+  double link_distance_m = 0.6;
   // Fewer returns: no person. >= 1.
   int min_points = 2;
   // Groups wider than this (m) are split in two (two people walking side by
@@ -68,6 +69,12 @@ struct DynamicPeopleOptions {
   double max_extent_m = 0.8;
   // Returns farther than this are ignored (m). > 0.
   double max_range_m = 15.0;
+  // Returns within this of the scan's range_max_m are ignored too (m; >= 0):
+  // where the range circle cuts a wall not mapped yet, its newest returns
+  // are dynamic, and as the robot moves they slide along the wall like a
+  // walker (most false tracks on the crowd benchmark, docs/slammot.md).
+  // A person that far has too few beams on the legs to be "observable".
+  double range_edge_margin_m = 0.7;
   // The person's centre lies this far behind the visible surface (m). >= 0.
   double surface_offset_m = 0.08;
   // Position standard deviation floor (m), and the part of the group's
@@ -133,10 +140,21 @@ struct SlammotOptions {
   // tracked. (m) >= 0; 0 = off.
   double min_map_clearance_m = 0.3;
   // Beams ending within person_exclusion_radius_m of a track that has moved
-  // at least walked_min_m since its birth are kept out of the static map
-  // (m). >= 0 both.
+  // at least walked_min_m since its birth (or appeared in seen-through
+  // space, seen_free_min_scans) are kept out of the static map (m). >= 0 both.
   double walked_min_m = 0.5;
   double person_exclusion_radius_m = 0.4;
+  // A track first detected where at least this many earlier scans saw
+  // through (the laser passed the place, stopping short of its return by
+  // person_exclusion_radius_m) is someone who arrived there, not structure
+  // seen for the first time: its beams are kept out of the static map as
+  // if it had walked, so people standing still stay tracked. >= 0; 0 = off.
+  int seen_free_min_scans = 30;
+  // false: a confirmed track is reported only once it is known to be a
+  // person (walked walked_min_m, or appeared in free space); before, it may
+  // be structure seen for the first time. In batch mode its earlier steps
+  // (tentative ones included) are then reported too.
+  bool report_unproven_tracks = false;
   // The robot pose at the first scan, which fixes the map frame (unset: the
   // origin). `bcm smooth` sets it to the log's first ground-truth pose when
   // there is one, so that tracks compare with the simulator's truth.
@@ -149,6 +167,17 @@ struct SlammotOptions {
   // The camera's clock may lag or lead the laser's by at most this (s); a
   // camera frame farther than this from the last scan is rejected and counted. >= 0.
   double max_camera_offset_s = 0.25;
+  // A confirmed track missed by the detector for at most this long (s) is
+  // still reported (online: its state at the step, predicted; batch: smoothed)
+  // if its place is in the laser's open view (in range, not hidden behind a
+  // nearer return): a scan or two without a detection. In [0,
+  // tracking.confirmed_max_coast_s].
+  double report_coasting_max_s = 0.3;
+  // An observed step is reported only if the detection has at least this
+  // many dynamic returns on the person (a person with one or two beams on
+  // the legs, mostly hidden, is still tracked but not reported then; the
+  // Kalman baseline follows the same rule). >= 1.
+  int min_report_returns = 3;
   bool IsValid(std::string* why) const;
 };
 
@@ -170,6 +199,17 @@ struct SlammotSummary {
   std::string BriefReport() const;
 };
 
+// What one scan step saw and decided (factor-graph tracker), for diagnosis
+// (Slammot::SetStepObserver): the detections kept for association (map
+// frame), the association's decisions and the live tracks after the step.
+struct SlammotStepReport {
+  double t = 0.0;
+  Pose2 T_map_base;  // the pose the detections were mapped with
+  std::vector<MapDetection> detections;
+  AssociationResult association;
+  std::vector<TrackInfo> live;
+};
+
 class Slammot {
  public:
   // The body classifier hook: given a track id, its skeleton and the frame
@@ -186,6 +226,10 @@ class Slammot {
   Slammot& operator=(const Slammot&) = delete;
 
   void SetBodyClassifier(BodyClassifier classifier);
+  // Called at each scan step of the factor-graph tracker, right after the
+  // association (not with Tracker::kKalman). Unset: nothing is reported.
+  using StepObserver = std::function<void(const SlammotStepReport&)>;
+  void SetStepObserver(StepObserver observer);
 
   // Records in log order (as LogReader gives them). A scan runs one step.
   void Add(const LogRecord& record);
