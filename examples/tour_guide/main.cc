@@ -9,11 +9,13 @@
 //   leave (Simulator::AskToLeave).
 //
 // Run: build/bin/tour_guide [--seed N] [--learn-minutes M] [--use-seconds S]
+//      [--body-model FILE] [--body-train-scale X]
 //      [--response-threshold X] [--scenario FILE] [--out DIR] [--json].
 // docs/tour-guide.md describes the stages, the figures and what is missing.
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -42,6 +44,9 @@
 #include "bcm/simulation/scenario.h"
 #include "bcm/simulation/simulator.h"
 
+#include "body.h"
+#include "pipeline.h"
+
 namespace {
 
 namespace cog = bcm::cognition;
@@ -56,27 +61,15 @@ struct Args {
   double use_seconds = 0.0;         // 0: the scenario's duration
   double response_threshold = 3.0;  // ResponseAccumulators::Options::threshold
   std::string scenario;
+  std::string log;                // a recorded log instead of the simulator
+  bool hand_features = false;     // LMA hand features into the map
+  std::string body_model;         // empty: train one at start-up
+  double body_train_scale = 0.5;  // x Table 2's window counts
   std::string out = "tour-guide-out";
   bool json = false;
 };
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-
-// The world's walls and objects rasterised at 5 cm over its extent: a cell
-// is occupied when a disc of half a cell at its centre touches something.
-pol::ObstacleMap Obstacles(const sim::World& world) {
-  const double res = 0.05;
-  const Eigen::Vector2d size = world.extent_max - world.extent_min;
-  const int w = static_cast<int>(std::ceil(size.x() / res));
-  const int h = static_cast<int>(std::ceil(size.y() / res));
-  pol::ObstacleMap map(w, h, res, world.extent_min);
-  for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) {
-      if (!world.IsFree(map.CellCenter(ix, iy), 0.5 * res)) map.SetOccupied(ix, iy, true);
-    }
-  }
-  return map;
-}
 
 // The tour loop restarted at the path point closest to p (so resuming the
 // tour never cuts across the room to the route's first point).
@@ -100,7 +93,8 @@ std::vector<Eigen::Vector2d> RouteFrom(const std::vector<Eigen::Vector2d>& path,
 struct Figures {
   int obstructions = 0;
   int responded = 0;
-  std::vector<double> delays;
+  std::vector<double> delays;           // obstruction -> the robot speaks to it
+  std::vector<double> decision_delays;  // obstruction -> the robot leaves its tour for it
   int false_responses = 0;
   int returned = 0;
   int collisions = 0;
@@ -108,8 +102,102 @@ struct Figures {
 };
 
 struct StageTimes {
-  double simulation = 0, slammot = 0, map = 0, policy = 0;
+  double simulation = 0, slammot = 0;
 };
+
+// The body model: loaded (--body-model) or trained at start-up on simulated
+// body data seen by `camera` on a robot with these limits.
+struct BodySetup {
+  bcm::perception::BodyModel model;
+  std::string description;  // for the report
+  double seconds = 0.0;     // wall time of loading or training
+};
+
+BodySetup MakeBody(const Args& a,
+                   const sim::CameraSensor& camera,
+                   const sim::Robot::Options& robot) {
+  const auto start = Clock::now();
+  BodySetup b;
+  if (!a.body_model.empty()) {
+    bcm::perception::LoadBodyModel(a.body_model, &b.model);
+    b.description = "loaded from " + a.body_model;
+  } else {
+    bcm::tour_guide::BodyTrainingReport r;
+    b.model = bcm::tour_guide::TrainSimulatedBodyModel(
+        camera, robot.max_v_mps, robot.max_omega_radps, a.body_train_scale, a.seed, &r);
+    b.description = "trained at start-up on " + std::to_string(r.windows) + " simulated windows (" +
+                    std::to_string(r.epochs) + " epochs, validation accuracy " +
+                    std::to_string(r.validation_accuracy) + ")";
+  }
+  b.seconds = Seconds(Clock::now() - start);
+  return b;
+}
+
+// A track's window is 5 consecutive frames: a gap of more than 1.5 frame
+// periods restarts it; a track's probabilities are the mean over 1 s.
+bcm::tour_guide::TrackBodyClassifiers MakeClassifiers(const BodySetup& body,
+                                                      double rate_hz,
+                                                      bool hand_features) {
+  return bcm::tour_guide::TrackBodyClassifiers(body.model,
+                                               1.5 / rate_hz,
+                                               std::max(1, static_cast<int>(std::lround(rate_hz))),
+                                               hand_features);
+}
+
+// The behavior-map PNGs over the world's obstacles; their paths.
+std::vector<std::string> WriteMaps(const bcm::tour_guide::Pipeline& pipeline,
+                                   const std::string& out) {
+  std::filesystem::create_directories(out);
+  cog::MapRenderer renderer;
+  cog::OccupancyBackground bg;
+  const pol::ObstacleMap& obstacles = pipeline.obstacles();
+  bg.origin_x_m = obstacles.origin_m().x();
+  bg.origin_y_m = obstacles.origin_m().y();
+  bg.resolution_m = obstacles.resolution_m();
+  bg.width = obstacles.width();
+  bg.height = obstacles.height();
+  for (std::uint8_t v : obstacles.cells()) bg.occupied.push_back(v != 0);
+  renderer.SetBackground(bg);
+  return renderer.WriteAll(pipeline.map(), out);
+}
+
+double PeakResidentMb() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_maxrss / 1024.0;
+}
+
+// DIR/report.md: `head` (title, set-up, figures, times), then the body
+// accuracy, the maps, the timeline and the policy's decision log.
+void WriteReport(const std::string& dir,
+                 const std::string& head,
+                 const bcm::tour_guide::Pipeline& pipeline,
+                 const std::vector<std::string>& pngs,
+                 const std::vector<std::string>& timeline) {
+  std::ofstream md(dir + "/report.md");
+  md << head;
+  md << "## Body behavior in the loop\n\n"
+     << "Per second and camera-seen track with a true person within 0.5 m who is not walking: "
+        "rows the true behavior, columns the GRU-DHN's most likely one.\n\n"
+     << "| true \\ predicted | stand | sit | pick up |\n|---|---|---|---|\n";
+  for (int r = 0; r < bcm::perception::kNumBodyBehaviors; ++r) {
+    md << "| " << ToString(static_cast<bcm::perception::BodyBehavior>(r)) << " |";
+    for (int c = 0; c < bcm::perception::kNumBodyBehaviors; ++c)
+      md << " " << pipeline.body_confusion()[r][c] << " |";
+    md << "\n";
+  }
+  md << "\n## Behavior map (after learning)\n\n";
+  for (const std::string& p : pngs) {
+    const std::string name = std::filesystem::path(p).filename().string();
+    md << "![" << name << "](" << name << ")\n";
+  }
+  md << "\n## Event timeline\n\n";
+  for (const std::string& line : timeline) md << "- " << line << "\n";
+  md << "\n## Policy log\n\n";
+  for (const pol::LogEntry& e : pipeline.policy().log()) md << "- " << e.ToString() << "\n";
+  md.close();
+  if (!md) throw bcm::IoError("tour_guide: cannot write " + dir + "/report.md");
+}
 
 int Run(const Args& a) {
   const auto wall_start = Clock::now();
@@ -142,27 +230,29 @@ int Run(const Args& a) {
   sopt.walked_min_m = 0.0;
   est::Slammot slammot(simulator.Header("tour_guide"), sopt);
 
-  cog::CognitiveMap::Options mopt;
-  mopt.origin_x_m = s.world.extent_min.x();
-  mopt.origin_y_m = s.world.extent_min.y();
-  mopt.width_m = s.world.extent_max.x() - s.world.extent_min.x();
-  mopt.height_m = s.world.extent_max.y() - s.world.extent_min.y();
-  // As the map experiment (tools/map_experiment.h): an exhibit's cell holds
-  // someone a few per cent of the time it is seen, the default 0.05 calls
-  // the exhibits empty.
-  mopt.occupancy_threshold = 0.01;
-  cog::CognitiveMap map(mopt);
-  cog::ResponseAccumulators::Options aopt;
-  aopt.threshold = a.response_threshold;
-  cog::ResponseAccumulators accumulators(map.cells_x(), map.cells_y(), aopt);
+  // Body behavior: the GRU-DHN, loaded or trained on the simulator's
+  // labelled body data seen by this scenario's camera.
+  if (!s.camera) throw bcm::InputError("tour_guide: scenario '" + s.name + "' has no camera");
+  const BodySetup body = MakeBody(a, *s.camera, s.robot.options);
+  bcm::tour_guide::TrackBodyClassifiers classifiers =
+      MakeClassifiers(body, s.camera->setup.rate_hz, a.hand_features);
+  slammot.SetBodyClassifier([&classifiers](int id,
+                                           const bcm::perception::Skeleton2D& skeleton,
+                                           double t) { return classifiers.Push(id, skeleton, t); });
 
-  pol::ObstacleMap obstacles = Obstacles(s.world);
-  pol::Policy policy(obstacles, s.world.tour_path);
+  bcm::tour_guide::PipelineOptions popt;
+  popt.learn_s = learn_s;
+  popt.response_threshold = a.response_threshold;
+  popt.hand_features = a.hand_features;
+  bcm::tour_guide::Pipeline pipeline(s.world, popt, &classifiers);
+  const pol::Policy& policy = pipeline.policy();
 
   Figures f;
   StageTimes st;
   std::map<int, double> obstruction_start;  // true id -> time it stood at its spot
   std::set<int> responded_ids;
+  std::map<int, double> response_start;  // true id -> first command for it
+  std::map<int, double> spoken_at;       // true id -> first Say to it
   std::vector<std::string> timeline;
   std::optional<est::Pose2> pending_goal;  // after a route to it
   auto say = [&](double t, const std::string& line) {
@@ -186,11 +276,6 @@ int Run(const Args& a) {
     st.slammot += Seconds(Clock::now() - t0);
   };
 
-  // Body probabilities: no trained body model is loaded, so every track gets
-  // the fixed "standing" vector (stand 0.8, sit 0.1, pick up 0.1) whatever
-  // the person does: sitting and picking up are not told apart, and the
-  // map's judgements rest on occupancy (docs/tour-guide.md).
-  const cog::BodyProbabilities body{0.8, 0.1, 0.1};
   double next_tick = 1.0;
   while (!simulator.finished()) {
     const double slam_before = st.slammot;
@@ -206,82 +291,33 @@ int Run(const Args& a) {
     if (t + 1e-9 < next_tick) continue;
     next_tick += 1.0;
 
-    // Cognitive map.
-    const auto t1 = Clock::now();
-    const std::vector<est::TrackState> tracks = slammot.CurrentPeople();
+    const std::vector<est::PersonTruth> truth = simulator.PeopleNow();
+    const std::vector<pol::Command> commands = pipeline.Tick(t, slammot, truth);
+    const std::vector<pol::TrackedPerson>& people = pipeline.people();
     const est::Pose2 T_map_robot = slammot.CurrentRobotPose();
-    std::vector<cog::PersonInterval> intervals;
-    std::vector<pol::TrackedPerson> people;
-    for (const est::TrackState& tr : tracks) {
-      Eigen::Matrix2d cov = 0.5 * (tr.cov_p + tr.cov_p.transpose());
-      if (!cov.allFinite() || cov.trace() <= 0) cov = 0.01 * Eigen::Matrix2d::Identity();
-      cog::PersonInterval in;
-      in.t_s = t;
-      in.p_map_person = tr.p_map;
-      in.covariance_m2 = cov + 1e-6 * Eigen::Matrix2d::Identity();
-      in.body_probabilities = body;
-      in.speed_mps = tr.v_map.norm();
-      intervals.push_back(in);
-      pol::TrackedPerson p;
-      p.id = tr.id;
-      p.t_s = t;
-      p.p_map = tr.p_map;
-      p.covariance_m2 = cov;
-      p.v_map_mps = tr.v_map;
-      p.body_probabilities = body;
-      people.push_back(p);
-    }
-    const bool learning = t <= learn_s;
-    std::vector<pol::PersonJudgement> judgements;
-    std::vector<pol::PersonEvent> events;
-    if (learning) {
-      (void)map.Record(intervals);
-      // Seen but empty: the cells within 5 m ahead of the robot, not near a
-      // tracked person (occlusion by objects ignored, as the map experiment).
-      std::vector<cog::CellIndex> empty;
-      const double c = mopt.cell_size_m;
-      const Eigen::Vector2d heading(std::cos(T_map_robot.theta()), std::sin(T_map_robot.theta()));
-      for (int iy = 0; iy < map.cells_y(); ++iy) {
-        for (int ix = 0; ix < map.cells_x(); ++ix) {
-          const Eigen::Vector2d p = map.CellCenter({ix, iy});
-          const Eigen::Vector2d d = p - T_map_robot.translation();
-          if (d.norm() > 5.0 || d.dot(heading) < 0) continue;
-          bool near = false;
-          for (const auto& in : intervals) near |= (in.p_map_person - p).norm() < 0.5 + c;
-          if (!near) empty.push_back({ix, iy});
+    // Who a command concerns: the true person nearest to its track (within
+    // 1 m), -1 for none (a ghost track).
+    auto true_person = [&](int track_id) {
+      const auto track = std::find_if(
+          people.begin(), people.end(), [&](const auto& p) { return p.id == track_id; });
+      int true_id = -1;
+      double best = 1.0;  // m
+      if (track != people.end()) {
+        for (const est::PersonTruth& p : truth) {
+          const double d = (p.p_map - track->p_map).norm();
+          if (d < best) best = d, true_id = p.id;
         }
       }
-      (void)map.RecordEmpty(empty, t);
-    } else {
-      for (std::size_t i = 0; i < intervals.size(); ++i) {
-        const auto cell = map.CellAt(intervals[i].p_map_person);
-        if (!cell) continue;
-        // Pedestrians are not judged (as in the paper).
-        if (intervals[i].speed_mps > mopt.pedestrian_speed_mps) continue;
-        const cog::CognitiveMap::Normality n = map.Judge(intervals[i]);
-        judgements.push_back({people[i].id, *cell, n});
-        if (n.decision == cog::Decision::kAbnormal) {
-          if (auto e = accumulators.Add(*cell, t, 1.0 - n.score)) {
-            events.push_back({people[i].id, *e});
-          }
-        }
-      }
-    }
-    st.map += Seconds(Clock::now() - t1);
-    if (learning) continue;
-
-    // Policy.
-    const auto t2 = Clock::now();
-    pol::PolicyInput pin;
-    pin.t_s = t;
-    pin.T_map_robot = T_map_robot;
-    pin.touring = true;
-    pin.people = people;
-    pin.judgements = judgements;
-    pin.events = events;
-    (void)policy.Tick(pin);
-    for (const pol::Command& c : policy.TakeCommands()) {
+      return true_id;
+    };
+    for (const pol::Command& c : commands) {
       say(t, "command: " + c.BriefReport());
+      if (c.person_id >= 0 && c.kind != pol::CommandKind::kSay) {
+        // The response starts: the robot leaves its tour for this person.
+        const int true_id = true_person(c.person_id);
+        if (obstructors.count(true_id) && !response_start.count(true_id))
+          response_start[true_id] = t;
+      }
       switch (c.kind) {
         case pol::CommandKind::kStop:
           robot.Execute(sim::RobotCommand::Stop());
@@ -307,24 +343,14 @@ int Run(const Args& a) {
           break;
         case pol::CommandKind::kSay: {
           // Who is spoken to: the true person nearest to the track.
-          const auto track = std::find_if(
-              people.begin(), people.end(), [&](const auto& p) { return p.id == c.person_id; });
-          int true_id = -1;
-          double best = 1.0;  // m
-          if (track != people.end()) {
-            for (const est::PersonTruth& p : simulator.PeopleNow()) {
-              const double d = (p.p_map - track->p_map).norm();
-              if (d < best) best = d, true_id = p.id;
-            }
-          }
+          const int true_id = true_person(c.person_id);
           std::string what =
               "track " + std::to_string(c.person_id) + " -> person " + std::to_string(true_id);
           if (obstructors.count(true_id)) {
             if (!responded_ids.count(true_id)) {
               responded_ids.insert(true_id);
               ++f.responded;
-              const auto it = obstruction_start.find(true_id);
-              f.delays.push_back(it != obstruction_start.end() ? t - it->second : 0.0);
+              spoken_at[true_id] = t;
             }
           } else {
             ++f.false_responses;
@@ -338,7 +364,6 @@ int Run(const Args& a) {
         }
       }
     }
-    st.policy += Seconds(Clock::now() - t2);
   }
 
   for (const pol::LogEntry& e : policy.log()) {
@@ -351,26 +376,24 @@ int Run(const Args& a) {
   std::set<int> obstructed = responded_ids;
   for (const auto& [id, t0] : obstruction_start) obstructed.insert(id);
   f.obstructions = static_cast<int>(obstructed.size());
+  // Delays of the responded obstructors, from the truth of when each first
+  // stood at its spot (0 if it was spoken to before reaching it).
+  for (const auto& [id, t_say] : spoken_at) {
+    const auto start = obstruction_start.find(id);
+    const double t0 = start != obstruction_start.end() ? start->second : t_say;
+    const auto decision = response_start.find(id);
+    f.decision_delays.push_back(
+        std::max(0.0, (decision != response_start.end() ? decision->second : t_say) - t0));
+    f.delays.push_back(std::max(0.0, t_say - t0));
+  }
   const sim::SimulationSummary& summary = simulator.summary();
   f.collisions = static_cast<int>(summary.robot_collision_steps) + f.commanded_colliding;
   const double wall_s = Seconds(Clock::now() - wall_start);
   const double sim_s = summary.sim_time_s;
 
   // Report.
-  std::filesystem::create_directories(a.out);
-  cog::MapRenderer renderer;
-  cog::OccupancyBackground bg;
-  bg.origin_x_m = obstacles.origin_m().x();
-  bg.origin_y_m = obstacles.origin_m().y();
-  bg.resolution_m = obstacles.resolution_m();
-  bg.width = obstacles.width();
-  bg.height = obstacles.height();
-  for (std::uint8_t v : obstacles.cells()) bg.occupied.push_back(v != 0);
-  renderer.SetBackground(bg);
-  const std::vector<std::string> pngs = renderer.WriteAll(map, a.out);
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  const double peak_mb = ru.ru_maxrss / 1024.0;
+  const std::vector<std::string> pngs = WriteMaps(pipeline, a.out);
+  const double peak_mb = PeakResidentMb();
 
   nlohmann::ordered_json j;
   j["seed"] = a.seed;
@@ -378,18 +401,22 @@ int Run(const Args& a) {
   j["wall_time_s"] = wall_s;
   j["obstructions"] = f.obstructions;
   j["responded"] = f.responded;
-  j["response_delay_s"] = f.delays;
+  j["response_delay_s"] = f.decision_delays;
+  j["speech_delay_s"] = f.delays;
   j["false_responses"] = f.false_responses;
   j["returned_to_post"] = f.returned;
   j["collisions"] = f.collisions;
 
-  std::ofstream md(a.out + "/report.md");
+  std::ostringstream md;
   md << "# Tour guide report\n\n"
      << "Scenario `" << s.name << "`, seed " << a.seed << ": " << learn_s
      << " s learning phase (random visitors, the map records the SLAMMOT tracks), then " << use_s
      << " s use phase (the scenario's scripted visitors; the map judges, the policy acts).\n\n"
-     << "Body probabilities: fixed (stand 0.8, sit 0.1, pick up 0.1), no body model. Response "
-        "threshold "
+     << "Body behavior: GRU-DHN " << body.description
+     << ", run per track on the associated camera skeletons (" << classifiers.windows_classified()
+     << " windows classified); the map learns only seconds with a window classified within the "
+        "last second; the policy "
+        "speaks only to people the camera sees. Response threshold "
      << a.response_threshold << ".\n\n"
      << "## Figures\n\n```json\n"
      << j.dump(2) << "\n```\n\n"
@@ -400,22 +427,16 @@ int Run(const Args& a) {
      << ", commanded GoTo poses colliding (FCL): " << f.commanded_colliding << "\n"
      << "- " << summary.BriefReport() << "\n\n"
      << "## Wall time per stage\n\n| stage | wall s |\n|---|---|\n"
-     << "| simulation | " << st.simulation << " |\n| SLAMMOT | " << st.slammot << " |\n"
-     << "| cognitive map | " << st.map << " |\n| policy | " << st.policy << " |\n"
+     << "| body model (" << (a.body_model.empty() ? "training" : "loading") << ") | "
+     << body.seconds << " |\n"
+     << "| simulation | " << st.simulation << " |\n| SLAMMOT (incl. body classification) | "
+     << st.slammot << " |\n"
+     << "| cognitive map | " << pipeline.map_s() << " |\n| policy | " << pipeline.policy_s()
+     << " |\n"
      << "| total | " << wall_s << " |\n\n"
      << "Simulated / wall time: " << (wall_s > 0 ? sim_s / wall_s : 0.0)
-     << "x. Peak resident memory " << peak_mb << " MB (getrusage ru_maxrss).\n\n"
-     << "## Behavior map (after learning)\n\n";
-  for (const std::string& p : pngs) {
-    const std::string name = std::filesystem::path(p).filename().string();
-    md << "![" << name << "](" << name << ")\n";
-  }
-  md << "\n## Event timeline\n\n";
-  for (const std::string& line : timeline) md << "- " << line << "\n";
-  md << "\n## Policy log\n\n";
-  for (const pol::LogEntry& e : policy.log()) md << "- " << e.ToString() << "\n";
-  md.close();
-  if (!md) throw bcm::IoError("tour_guide: cannot write " + a.out + "/report.md");
+     << "x. Peak resident memory " << peak_mb << " MB (getrusage ru_maxrss).\n\n";
+  WriteReport(a.out, md.str(), pipeline, pngs, timeline);
 
   if (a.json) {
     std::cout << j.dump() << "\n";
@@ -424,6 +445,114 @@ int Run(const Args& a) {
               << " obstructions responded, " << f.false_responses << " false responses, "
               << f.returned << " returns, " << f.collisions << " collisions; " << sim_s
               << " s simulated in " << wall_s << " s\nreport: " << a.out << "/report.md\n";
+  }
+  return 0;
+}
+
+// --log FILE: the same stages on a recorded log, open loop. The robot's
+// commands are reported, not executed (the log's robot went where it went);
+// the world (tour path, obstacles, map extent) is the scenario's.
+int RunLog(const Args& a) {
+  const auto wall_start = Clock::now();
+  const sim::Scenario s =
+      a.scenario.empty() ? sim::BuiltinExhibitionScenario() : sim::LoadScenario(a.scenario);
+  const double learn_s = std::round(a.learn_minutes * 60.0);
+  // The map frame: the log's first ground-truth pose if it has one (as
+  // `bcm smooth`), else the scenario's robot post.
+  est::SlammotOptions sopt;
+  sopt.initial_pose = s.robot.start.value_or(s.world.robot_post);
+  double t_first = 0.0;
+  bool have_first = false;
+  {
+    est::LogReader first(a.log);
+    while (auto r = first.Next()) {
+      if (!have_first) t_first = est::RecordTime(*r), have_first = true;
+      if (const auto* g = std::get_if<est::GroundTruthRecord>(&*r)) {
+        sopt.initial_pose = g->T_map_base;
+        break;
+      }
+    }
+  }
+  sopt.walked_min_m = 0.0;  // as the simulator run
+  est::LogReader reader(a.log);
+  const est::LogHeader& header = reader.header();
+  if (!header.camera) {
+    throw bcm::InputError("tour_guide: --log " + a.log +
+                          ": the header has no camera set-up (body behavior needs skeletons)");
+  }
+  est::Slammot slammot(header, sopt);
+  sim::CameraSensor camera;
+  camera.setup = *header.camera;
+  if (s.camera) camera.model = s.camera->model;
+  const BodySetup body = MakeBody(a, camera, s.robot.options);
+  bcm::tour_guide::TrackBodyClassifiers classifiers =
+      MakeClassifiers(body, camera.setup.rate_hz, a.hand_features);
+  slammot.SetBodyClassifier([&classifiers](int id,
+                                           const bcm::perception::Skeleton2D& skeleton,
+                                           double t) { return classifiers.Push(id, skeleton, t); });
+  bcm::tour_guide::PipelineOptions popt;
+  popt.learn_s = t_first + learn_s;
+  popt.response_threshold = a.response_threshold;
+  popt.hand_features = a.hand_features;
+  bcm::tour_guide::Pipeline pipeline(s.world, popt, &classifiers);
+
+  std::vector<std::string> timeline;
+  std::map<std::string, int> says;  // response kind -> count
+  int commands = 0;
+  std::vector<est::PersonTruth> truth;
+  double slammot_s = 0.0, t_last = t_first;
+  double next_tick = t_first + 1.0;
+  while (auto record = reader.Next()) {
+    const double t = est::RecordTime(*record);
+    if (const auto* g = std::get_if<est::GroundTruthRecord>(&*record)) truth = g->people;
+    const auto t0 = Clock::now();
+    slammot.Add(*record);
+    slammot_s += Seconds(Clock::now() - t0);
+    t_last = std::max(t_last, t);
+    if (!std::holds_alternative<est::ScanRecord>(*record) || t + 1e-9 < next_tick) continue;
+    next_tick = std::floor(t - t_first) + t_first + 1.0;
+    for (const pol::Command& c : pipeline.Tick(t, slammot, truth)) {
+      ++commands;
+      std::ostringstream os;
+      os << "t=" << t << " command (not executed): " << c.BriefReport();
+      timeline.push_back(os.str());
+      if (c.kind == pol::CommandKind::kSay) ++says[std::string(ToString(c.response))];
+    }
+  }
+  slammot.Finish();
+  const double wall_s = Seconds(Clock::now() - wall_start);
+  const std::vector<std::string> pngs = WriteMaps(pipeline, a.out);
+  const double log_s = t_last - t_first;
+
+  nlohmann::ordered_json j;
+  j["log"] = a.log;
+  j["log_time_s"] = log_s;
+  j["wall_time_s"] = wall_s;
+  j["learn_s"] = learn_s;
+  j["commands"] = commands;
+  j["says"] = says;
+  j["confirmed_tracks"] = slammot.summary().tracking.confirmations;
+  j["camera_seen_tracks"] = classifiers.tracks_classified();
+  std::ostringstream md;
+  md << "# Tour guide report (recorded log, open loop)\n\n"
+     << "Log `" << a.log << "`, " << log_s << " s: the first " << learn_s
+     << " s learning (the map records), then use (the map judges, the policy decides). The "
+        "commands are not executed: the log's robot went where it went. World (tour path, "
+        "obstacles) of scenario `"
+     << s.name << "`. Body behavior: GRU-DHN " << body.description << ".\n\n"
+     << "## Figures\n\n```json\n"
+     << j.dump(2) << "\n```\n\n"
+     << "- " << slammot.summary().BriefReport() << "\n\n"
+     << "Wall time: body model " << body.seconds << " s, SLAMMOT " << slammot_s
+     << " s, cognitive map " << pipeline.map_s() << " s, policy " << pipeline.policy_s()
+     << " s; total " << wall_s << " s (" << (wall_s > 0 ? log_s / wall_s : 0.0)
+     << "x real time). Peak resident memory " << PeakResidentMb() << " MB.\n\n";
+  WriteReport(a.out, md.str(), pipeline, pngs, timeline);
+  if (a.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::cout << "tour guide (log): " << commands << " commands over " << log_s << " s in "
+              << wall_s << " s\nreport: " << a.out << "/report.md\n";
   }
   return 0;
 }
@@ -446,11 +575,25 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.01, 1000.0));
   app.add_option("--scenario", a.scenario, "scenario file (docs/scenario-format.md)")
       ->check(CLI::ExistingFile);
+  app.add_option("--body-model",
+                 a.body_model,
+                 "body model file (bcm body train --out); default: "
+                 "train a GRU-DHN on simulated body data at start-up")
+      ->check(CLI::ExistingFile);
+  app.add_option("--body-train-scale",
+                 a.body_train_scale,
+                 "start-up training: fraction of the paper's Table 2 window counts")
+      ->check(CLI::Range(0.01, 10.0));
+  app.add_option("--log", a.log, "run on a recorded log (open loop) instead of the simulator")
+      ->check(CLI::ExistingFile);
+  app.add_flag("--hand-features",
+               a.hand_features,
+               "record and judge the camera skeletons' LMA hand features in the map");
   app.add_option("--out", a.out, "report directory");
   app.add_flag("--json", a.json, "print the figures as one JSON object");
   CLI11_PARSE(app, argc, argv);
   try {
-    return Run(a);
+    return a.log.empty() ? Run(a) : RunLog(a);
   } catch (const bcm::InputError& e) {
     std::cerr << "tour_guide: " << e.what() << "\n";
     return 2;

@@ -47,4 +47,9 @@ if(TARGET tour_guide)
     BCM_TOUR_GUIDE_PATH="$<TARGET_FILE:tour_guide>"
     TOUR_GUIDE_TEST_ARGS="--learn-minutes 2 --use-seconds 70")
   add_dependencies(integration_tour_guide_test tour_guide)
+  if(TARGET bcm_tool)
+    # --log runs on a log `bcm simulate` writes.
+    target_compile_definitions(integration_tour_guide_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
+    add_dependencies(integration_tour_guide_test bcm_tool)
+  endif()
 endif()
