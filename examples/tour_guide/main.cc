@@ -1,16 +1,19 @@
 // The tour guide (issue 9, paper Sec. 4.2-4.3, Fig. 13b and 14): the whole
 // pipeline on the simulated exhibition, closed loop.
 //
-//   simulator (laser, odometry) -> SLAMMOT online (robot pose, people tracks
-//   with covariance) -> cognitive map (learning phase: record; use phase:
+//   simulator (laser, odometry, camera) -> SLAMMOT online (robot pose,
+//   people tracks with covariance; the GRU-DHN on each track's camera
+//   skeletons, body.h) -> cognitive map (learning phase: record; use phase:
 //   judge, response accumulators) -> policy -> robot commands (GoTo, Stop,
 //   resume the tour) fed back into the simulated robot; the policy's Say
 //   ("please step aside") asks the simulated person nearest to the track to
-//   leave (Simulator::AskToLeave).
+//   leave (Simulator::AskToLeave). The stages after SLAMMOT: pipeline.h.
+//   With --log, the same stages on a recorded log, open loop.
 //
 // Run: build/bin/tour_guide [--seed N] [--learn-minutes M] [--use-seconds S]
-//      [--body-model FILE] [--body-train-scale X]
-//      [--response-threshold X] [--scenario FILE] [--out DIR] [--json].
+//      [--body-model FILE] [--body-train-scale X] [--hand-features]
+//      [--response-threshold X] [--scenario FILE] [--log FILE] [--out DIR]
+//      [--json].
 // docs/tour-guide.md describes the stages, the figures and what is missing.
 #include <sys/resource.h>
 
