@@ -120,7 +120,7 @@ double OnlineMapper::DistanceToStatic(const Eigen::Vector2d& p_map, double max_d
 }
 
 std::vector<Eigen::Vector2d> OnlineMapper::StaticPointsNearPoints(
-    const std::vector<Eigen::Vector2d>& points, double reach_m) const {
+    const std::vector<Eigen::Vector2d>& points, double reach_m, bool unconfirmed_too) const {
   const double tile_m = kTileCells * options_.voxel_m;
   std::vector<std::int64_t> keys;
   for (const Eigen::Vector2d& p : points) {
@@ -139,7 +139,13 @@ std::vector<Eigen::Vector2d> OnlineMapper::StaticPointsNearPoints(
     const auto it = tiles_.find(key);
     if (it == tiles_.end()) continue;
     const Tile& tile = *it->second;
-    for (const std::uint16_t c : tile.static_cells) out.push_back(Centre(tile.cells[c]));
+    if (unconfirmed_too) {
+      for (const Voxel& v : tile.cells) {
+        if (v.points > 0) out.push_back(Centre(v));
+      }
+    } else {
+      for (const std::uint16_t c : tile.static_cells) out.push_back(Centre(tile.cells[c]));
+    }
   }
   return out;
 }
@@ -183,10 +189,16 @@ OnlineMapper::Localization OnlineMapper::Localize(const LaserScan& scan,
   std::vector<Eigen::Vector2d> scan_at_guess;
   scan_at_guess.reserve(points.points.size());
   for (const auto& p : points.points) scan_at_guess.push_back(T_map_laser_guess * p);
-  const std::vector<Eigen::Vector2d> reference = StaticPointsNearPoints(scan_at_guess, reach);
+  // Bootstrap: until a voxel is static, the voxels inserted so far (the
+  // first scans, from the initial pose on) are the reference.
+  const bool bootstrap = options_.bootstrap_from_unconfirmed && summary_.static_voxels == 0;
+  const std::vector<Eigen::Vector2d> reference =
+      StaticPointsNearPoints(scan_at_guess, reach, bootstrap);
   out.reference_points = reference.size();
+  out.bootstrap = bootstrap;
   if (reference.size() < static_cast<std::size_t>(options_.matcher.min_points)) {
-    out.message = "static map has " + std::to_string(reference.size()) +
+    out.message = std::string(bootstrap ? "map (bootstrap, unconfirmed voxels)" : "static map") +
+                  " has " + std::to_string(reference.size()) +
                   " points within reach, matcher needs " +
                   std::to_string(options_.matcher.min_points);
   } else {

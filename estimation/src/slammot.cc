@@ -508,7 +508,9 @@ struct Slammot::Impl {
     std::vector<TrackPrediction> predictions;
     if (options.track_people) {
       std::optional<std::vector<PersonDetection>> people;
-      if (loc.matched) {
+      // A bootstrap match (against the first second's unconfirmed voxels)
+      // places the robot but cannot tell people from structure yet.
+      if (loc.matched && !loc.bootstrap) {
         people = DetectDynamicPeople(scan, loc.is_static, laser.T_base_laser, options.dynamic);
       }
       if (people) {

@@ -144,6 +144,7 @@ TEST(OnlineMapperTest, PeopleBeamsAreDynamicAndExcludedBeamsStayOut) {
 TEST(OnlineMapperTest, TransientReturnsNeedMinHits) {
   OnlineMapper::Options options = NoSpan();
   options.min_hits = 3;
+  options.bootstrap_from_unconfirmed = false;
   OnlineMapper mapper(options);
   const Pose2 T(2, 2, 0);
   mapper.Insert(Cast(T * kBaseLaser), kBaseLaser, T);
@@ -179,6 +180,46 @@ TEST(OnlineMapperTest, StaticNeedsHitsSpanningMinStaticSpan) {
   OnlineMapper::Options bad;
   bad.min_static_span_s = -1.0;
   EXPECT_THROW(OnlineMapper{bad}, std::invalid_argument);
+}
+
+// Before any voxel is static (the first second), a scan is matched against
+// the voxels of the scans before it, so the odometry's error of that time
+// does not go into the map; without the bootstrap the prediction stands.
+TEST(OnlineMapperTest, BootstrapMatchesTheFirstScansBeforeAnythingIsStatic) {
+  const Pose2 start(2.0, 2.0, 0.3);
+  LaserScan first = Cast(start * kBaseLaser);
+  first.t = 0.0;
+  const Pose2 truth(2.1, 2.05, 0.42);
+  const Pose2 predicted(2.1, 2.05, 0.46);  // odometry 0.04 rad off
+  LaserScan second = Cast(truth * kBaseLaser);
+  second.t = 0.1;
+  for (const bool bootstrap : {true, false}) {
+    OnlineMapper::Options options;  // static after 2 hits over 1 s
+    options.bootstrap_from_unconfirmed = bootstrap;
+    OnlineMapper mapper(options);
+    mapper.Insert(first, kBaseLaser, start);
+    ASSERT_TRUE(mapper.empty());
+    const auto loc = mapper.Localize(second, kBaseLaser, predicted);
+    EXPECT_EQ(loc.bootstrap, bootstrap);
+    if (bootstrap) {
+      ASSERT_TRUE(loc.matched) << loc.message;
+      EXPECT_NEAR(loc.T_map_base.theta(), truth.theta(), 0.01);
+      EXPECT_NEAR(loc.T_map_base.x(), truth.x(), 0.02);
+      EXPECT_NEAR(loc.T_map_base.y(), truth.y(), 0.02);
+      // Beams are static only against static voxels: none yet.
+      EXPECT_EQ(loc.static_beams, 0u);
+    } else {
+      EXPECT_FALSE(loc.matched);
+      EXPECT_NE(loc.message.find("static map has 0 points"), std::string::npos) << loc.message;
+      EXPECT_DOUBLE_EQ(loc.T_map_base.theta(), predicted.theta());
+    }
+  }
+  // Once a voxel is static, only static voxels are matched against.
+  OnlineMapper mapper(NoSpan());
+  mapper.Insert(first, kBaseLaser, start);
+  mapper.Insert(first, kBaseLaser, start);
+  ASSERT_FALSE(mapper.empty());
+  EXPECT_FALSE(mapper.Localize(second, kBaseLaser, predicted).bootstrap);
 }
 
 TEST(OnlineMapperTest, BadInputThrowsAndLeavesTheMapUnchanged) {

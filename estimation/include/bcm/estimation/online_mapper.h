@@ -60,6 +60,12 @@ class OnlineMapper {
     double min_static_span_s = 1.0;
     // A return within this distance of a static voxel is static (m). > 0.
     double static_distance_m = 0.12;
+    // Until the first voxel is static (the first min_static_span_s of a
+    // run), match against every voxel inserted so far: the first scans,
+    // placed from the initial pose, anchor the map. Without it the scans of
+    // that time are placed by odometry alone and its heading error (0.11
+    // rad after one turn of 0.8 rad in one simulated run) stays in the map.
+    bool bootstrap_from_unconfirmed = true;
     // Mean field score to accept a match (in [0, 1]).
     double min_match_score = 0.35;
     // Floor of the match covariance's standard deviations (m, rad): the
@@ -104,6 +110,8 @@ class OnlineMapper {
     // Static points given to the matcher: those near the scan's points at
     // the prediction (all a searched pose can reach, see Localize).
     std::size_t reference_points = 0;
+    // True when matched against unconfirmed voxels (bootstrap_from_unconfirmed).
+    bool bootstrap = false;
   };
 
   OnlineMapper();
@@ -185,8 +193,10 @@ class OnlineMapper {
   void RemoveVoxel(std::int64_t tile_key, Tile* tile, int cell);
   // Static voxel centres of the tiles that hold a cell within reach_m of one
   // of the points (map frame): a superset of the static points within reach_m.
+  // With unconfirmed_too, every voxel's centre (static or not).
   std::vector<Eigen::Vector2d> StaticPointsNearPoints(const std::vector<Eigen::Vector2d>& points,
-                                                      double reach_m) const;
+                                                      double reach_m,
+                                                      bool unconfirmed_too = false) const;
 
   Options options_;
   std::unordered_map<std::int64_t, std::unique_ptr<Tile>> tiles_;
