@@ -105,6 +105,8 @@ std::string_view ToString(LogKind kind) {
       return "refusal";
     case LogKind::kWarn:
       return "warn";
+    case LogKind::kRetarget:
+      return "retarget";
   }
   return "unknown";
 }
@@ -184,6 +186,8 @@ bool Policy::Options::IsValid(std::string* why) const {
             positive("replan_distance_m", replan_distance_m) &&
             non_negative("still_speed_mps", still_speed_mps) &&
             non_negative("obstruction_dwell_s", obstruction_dwell_s) &&
+            non_negative("retarget_distance_m", retarget_distance_m) &&
+            non_negative("retarget_grace_s", retarget_grace_s) &&
             positive("confirm_timeout_s", confirm_timeout_s);
   if (ok && !(std::isfinite(arrive_tolerance_rad) && arrive_tolerance_rad > 0.0 &&
               arrive_tolerance_rad <= M_PI)) {
@@ -441,6 +445,33 @@ PolicyState Policy::BaseState(bool touring) const {
   return touring ? PolicyState::kGuiding : PolicyState::kIdle;
 }
 
+const TrackedPerson* Policy::Retarget(const PolicyInput& in) {
+  if (!target_ || options_.retarget_distance_m <= 0.0) return nullptr;
+  const TrackedPerson* best = nullptr;
+  double best_d = options_.retarget_distance_m;
+  for (const TrackedPerson& q : in.people) {
+    if (q.v_map_mps.norm() > options_.still_speed_mps) continue;
+    const double d = (q.p_map - target_->last_p_map).norm();
+    if (d <= best_d) best_d = d, best = &q;
+  }
+  if (!best) return nullptr;
+  std::ostringstream os;
+  os << "track " << target_->person_id << " ended; track " << best->id << ", standing " << best_d
+     << " m from its last position " << Fmt(target_->last_p_map) << ", is taken as the same person";
+  target_->person_id = best->id;
+  LogEntry e;
+  e.kind = LogKind::kRetarget;
+  e.t_s = in.t_s;
+  e.from = e.to = state_;
+  e.response = target_->kind;
+  e.person_id = best->id;
+  e.cell = target_->cell;
+  e.normality_score = target_->normality_score;
+  e.reason = os.str();
+  log_.push_back(std::move(e));
+  return best;
+}
+
 bool Policy::Arrived(const PolicyInput& in) const {
   if (!goal_ || goal_pending_) return false;
   return (in.T_map_robot.translation() - goal_->translation()).norm() <=
@@ -496,7 +527,8 @@ bool Policy::StartApproach(const PolicyInput& in, const Candidate& c, const std:
   } else {
     reason = "pre-empts return: " + why;
   }
-  target_ = Target{c.kind, c.person_id, p->p_map, c.cell, c.normality_score};
+  target_ =
+      Target{c.kind, c.person_id, p->p_map, p->p_map, c.cell, c.normality_score, std::nullopt};
   Transition(in.t_s, PolicyState::kApproach, reason + "; " + a.message);
   if (from_base && resume_tour_) {
     Command stop;
@@ -610,10 +642,36 @@ TickSummary Policy::Tick(const PolicyInput& in) {
     case PolicyState::kApproach:
     case PolicyState::kRespond: {
       const TrackedPerson* p = find_target();
+      if (!p) p = Retarget(in);
       const bool approach = state_ == PolicyState::kApproach;
       const double elapsed = in.t_s - state_since_s_;
-      if (!p) {
-        BeginReturn(in, "person " + std::to_string(target_->person_id) + " left");
+      if (p) {
+        target_->last_p_map = p->p_map;
+        target_->lost_since_s.reset();
+      } else if (!target_->lost_since_s) {
+        target_->lost_since_s = in.t_s;
+      }
+      const bool waiting = !p && approach && options_.retarget_distance_m > 0.0 &&
+                           options_.retarget_grace_s > 0.0 &&
+                           in.t_s - *target_->lost_since_s <= options_.retarget_grace_s;
+      if (waiting) {
+        // Driving on to the approach pose; a new track at the person's place
+        // is taken for them (Retarget).
+        if (elapsed > options_.approach_timeout_s) {
+          std::ostringstream os;
+          os << "approach timeout after " << elapsed << " s (limit " << options_.approach_timeout_s
+             << " s), the person's track lost";
+          BeginReturn(in, os.str());
+        }
+      } else if (!p) {
+        std::ostringstream os;
+        os << "person " << target_->person_id << " left";
+        if (approach && options_.retarget_distance_m > 0.0) {
+          os << " (no standing track within " << options_.retarget_distance_m
+             << " m of its last position " << Fmt(target_->last_p_map) << " for "
+             << in.t_s - *target_->lost_since_s << " s)";
+        }
+        BeginReturn(in, os.str());
       } else if (target_->kind == ResponseKind::kAskToMove && !Obstructing(*p)) {
         BeginReturn(in, "person " + std::to_string(p->id) + " no longer obstructs the tour path");
       } else if (preempts() && StartApproach(in, *best, best->reason)) {

@@ -98,6 +98,8 @@ TEST(Policy, OptionsDefaultsValidAndBadFieldsRejected) {
   rejects([](auto& b) { b.still_speed_mps = -0.1; }, "still_speed_mps");
   rejects([](auto& b) { b.obstruction_dwell_s = -1.0; }, "obstruction_dwell_s");
   rejects([](auto& b) { b.confirm_timeout_s = 0.0; }, "confirm_timeout_s");
+  rejects([](auto& b) { b.retarget_distance_m = -0.1; }, "retarget_distance_m");
+  rejects([](auto& b) { b.retarget_grace_s = NAN; }, "retarget_grace_s");
   rejects([](auto& b) { b.ask_to_move_text.clear(); }, "ask_to_move_text");
   rejects([](auto& b) { b.geometry.clearance_m = -1.0; }, "geometry: PolicyGeometry::Options");
   EXPECT_THROW(Policy(Room(), {{1.0, 1.0}}), InputError);
@@ -286,13 +288,75 @@ TEST(Policy, TimeoutsFire) {
 }
 
 TEST(Policy, TargetLeavingEndsTheApproach) {
-  Policy policy(Room(), kPath);
+  Policy policy(Room(), kPath);  // retarget grace 5 s
   (void)Step(policy, Input(0.0, kStart, {Person(7, 4.0, 3.0)}, {}, {Event(7, 0.0)}));
   ASSERT_EQ(policy.state(), PolicyState::kApproach);
-  const auto c = Step(policy, Input(1.0, kStart, {}));
+  // The track gone: the robot drives on, waiting for a track at its place.
+  auto c = Step(policy, Input(1.0, kStart, {}));
+  EXPECT_EQ(policy.state(), PolicyState::kApproach);
+  EXPECT_TRUE(c.empty());
+  c = Step(policy, Input(6.0, kStart, {Person(8, 5.0, 3.0)}));  // 1 m away: someone else
+  EXPECT_EQ(policy.state(), PolicyState::kApproach);
+  c = Step(policy, Input(6.5, kStart, {}));
   EXPECT_EQ(policy.state(), PolicyState::kReturn);
-  EXPECT_NE(policy.log().back().reason.find("person 7 left"), std::string::npos);
+  EXPECT_NE(policy.log().back().reason.find("person 7 left (no standing track within 0.7 m"),
+            std::string::npos)
+      << policy.log().back().reason;
   EXPECT_EQ(Kinds(c), (std::vector<CommandKind>{CommandKind::kGoTo}));
+  // Without the grace it returns at once.
+  Policy::Options o;
+  o.retarget_grace_s = 0.0;
+  Policy quick(Room(), kPath, o);
+  (void)Step(quick, Input(0.0, kStart, {Person(7, 4.0, 3.0)}, {}, {Event(7, 0.0)}));
+  ASSERT_EQ(quick.state(), PolicyState::kApproach);
+  c = Step(quick, Input(1.0, kStart, {}));
+  EXPECT_EQ(quick.state(), PolicyState::kReturn);
+  EXPECT_EQ(Kinds(c), (std::vector<CommandKind>{CommandKind::kGoTo}));
+}
+
+// The tracker may end the target's track and start a new one on the same
+// person: the approach goes on with the new track (logged), instead of a
+// return and a new approach; a walker there is not taken for it.
+TEST(Policy, AReBornTrackOfTheTargetContinuesTheApproach) {
+  for (const double retarget_m : {0.7, 0.0}) {
+    Policy::Options o;
+    o.retarget_distance_m = retarget_m;
+    Policy policy(Room(), kPath, o);
+    const TrackedPerson first = Person(7, 4.0, 3.0);
+    for (double t : {0.0, 1.0, 2.0}) (void)Step(policy, Input(t, kStart, {first}, {Abnormal(7)}));
+    ASSERT_EQ(policy.state(), PolicyState::kApproach);
+    ASSERT_TRUE(policy.goal());
+    const Pose2 goal = *policy.goal();
+    TrackedPerson walker = Person(11, 4.1, 3.0);
+    walker.v_map_mps = {1.0, 0.0};
+    const TrackedPerson reborn = Person(9, 4.2, 3.1);
+    // One tick with no track there (the tracker confirms the new one later).
+    auto c = Step(policy, Input(3.0, kStart, {walker}));
+    if (retarget_m == 0.0) {
+      EXPECT_EQ(policy.state(), PolicyState::kReturn);
+      EXPECT_NE(policy.log().back().reason.find("person 7 left"), std::string::npos);
+      continue;
+    }
+    EXPECT_EQ(policy.state(), PolicyState::kApproach);
+    const std::size_t log_size = policy.log().size();
+    c = Step(policy, Input(4.0, kStart, {walker, reborn}));
+    EXPECT_EQ(policy.state(), PolicyState::kApproach);
+    EXPECT_EQ(policy.target_person(), 9);
+    EXPECT_TRUE(c.empty());  // the same approach pose (moved < replan_distance_m)
+    ASSERT_EQ(policy.log().size(), log_size + 1);
+    const LogEntry& e = policy.log().back();
+    EXPECT_EQ(e.kind, LogKind::kRetarget);
+    EXPECT_EQ(e.person_id, 9);
+    EXPECT_NE(e.reason.find("track 7 ended; track 9"), std::string::npos) << e.reason;
+    EXPECT_EQ(ToString(e.kind), "retarget");
+    // Arrived: it speaks to the new track.
+    TrackedPerson seen = reborn;
+    seen.seen_by_camera = true;
+    c = Step(policy, Input(5.0, goal, {walker, seen}));
+    EXPECT_EQ(policy.state(), PolicyState::kRespond);
+    ASSERT_EQ(Kinds(c), (std::vector<CommandKind>{CommandKind::kSay}));
+    EXPECT_EQ(c[0].person_id, 9);
+  }
 }
 
 TEST(Policy, OfferHelpCycleAndReplanWhenThePersonMoves) {

@@ -131,7 +131,9 @@ struct PolicyInput {
   std::vector<PersonEvent> events;
 };
 
-enum class LogKind : int { kTransition = 0, kRefusal = 1, kWarn = 2 };
+// kRetarget: the target's track ended and a new track at its place took
+// over (the tracker re-born the same person under a new id).
+enum class LogKind : int { kTransition = 0, kRefusal = 1, kWarn = 2, kRetarget = 3 };
 std::string_view ToString(LogKind kind);
 
 // One line of the decision log: every state change, every refusal to act,
@@ -184,6 +186,15 @@ class Policy {
     // to). Warnings, spoken without an approach, go only to people the
     // camera has seen. Finite, > 0.
     double confirm_timeout_s = 5.0;
+    // The target's track ended (the tracker may re-create the same person
+    // under a new id, a second or two later): the nearest person standing
+    // (speed <= still_speed_mps) within retarget_distance_m of the target's
+    // last position becomes the target, the approach going on, logged as
+    // kRetarget. While approaching, the robot drives on and waits up to
+    // retarget_grace_s for such a track; then (or at once in Respond) the
+    // person left (Return). Both finite, >= 0; a distance of 0 disables.
+    double retarget_distance_m = 0.7;
+    double retarget_grace_s = 5.0;
     std::string ask_to_move_text =
         "Excuse me, you are standing on the tour path. Could you please "
         "step aside?";
@@ -235,8 +246,10 @@ class Policy {
     ResponseKind kind = ResponseKind::kNone;
     int person_id = -1;
     Eigen::Vector2d planned_p_map = Eigen::Vector2d::Zero();  // where it was when planned
+    Eigen::Vector2d last_p_map = Eigen::Vector2d::Zero();     // where it was last seen
     std::optional<cognition::CellIndex> cell;
     std::optional<double> normality_score;
+    std::optional<double> lost_since_s;  // its track gone since (approach: retarget grace)
   };
 
   void Validate(const PolicyInput& in) const;
@@ -246,6 +259,10 @@ class Policy {
   void Transition(double t_s, PolicyState to, const std::string& reason);
   void Refuse(double t_s, const Candidate& c, const std::string& reason);
   bool Obstructing(const TrackedPerson& p) const;
+  // The target's track is gone: the person standing nearest its last
+  // position within retarget_distance_m becomes the target (logged), or
+  // nullptr.
+  const TrackedPerson* Retarget(const PolicyInput& in);
   // Plans and starts an approach; false (refusal logged) if impossible.
   bool StartApproach(const PolicyInput& in, const Candidate& c, const std::string& why);
   void BeginReturn(const PolicyInput& in, const std::string& reason);
