@@ -18,7 +18,8 @@ std::string LaserSlamSummary::BriefReport() const {
   out << scans << " scans; matches " << matches_accepted << " accepted (" << matches_recovered
       << " by the recovery search), " << matches_rejected << " rejected; loop closures "
       << loops_accepted << " accepted, " << loops_rejected << " rejected of " << loop_candidates
-      << " candidates; " << solves << " solves; final " << final_solve.BriefReport();
+      << " candidates; local anchors " << anchors_accepted << " accepted, " << anchors_rejected
+      << " rejected; " << solves << " solves; final " << final_solve.BriefReport();
   return out.str();
 }
 
@@ -89,6 +90,18 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
     out << "loop_search_every " << loop_search_every << " must be >= 1";
   } else if (max_loop_candidates < 1) {
     out << "max_loop_candidates " << max_loop_candidates << " must be >= 1";
+  } else if (anchor_gap < 0) {
+    out << "anchor_gap " << anchor_gap << " must be >= 0";
+  } else if (!non_negative(anchor_window_m)) {
+    out << "anchor_window_m " << anchor_window_m << " must be finite and >= 0";
+  } else if (!(anchor_window_rad >= 0.0) || !(anchor_window_rad <= M_PI)) {
+    out << "anchor_window_rad " << anchor_window_rad << " must be in [0, pi]";
+  } else if (anchor_every < 1) {
+    out << "anchor_every " << anchor_every << " must be >= 1";
+  } else if (anchors_per_scan < 1) {
+    out << "anchors_per_scan " << anchors_per_scan << " must be >= 1";
+  } else if (anchor_submap_scans < 1) {
+    out << "anchor_submap_scans " << anchor_submap_scans << " must be >= 1";
   } else if (solve_every_loops < 1) {
     out << "solve_every_loops " << solve_every_loops << " must be >= 1";
   } else if (!positive(online_solve_budget_s)) {
@@ -146,6 +159,7 @@ struct OnlineLaserSlam::Impl {
   ScanMatcher matcher;
   ScanMatcher loop_matcher;
   ScanMatcher recovery_matcher;
+  ScanMatcher anchor_matcher;
   PoseGraph graph;
   std::vector<LaserScan> scans;
   std::vector<Pose2> odometry;  // T_odom_base per scan
@@ -170,6 +184,14 @@ struct OnlineLaserSlam::Impl {
             Widened(options.matcher, options.loop_search_window_m, options.loop_search_window_rad)),
         recovery_matcher(
             Widened(options.matcher, options.recovery_window_m, options.recovery_window_rad)),
+        anchor_matcher([&] {
+          // The guess of an anchor is the chain it is to correct, over a few
+          // scans: good to a few cm and degrees, so a narrow window suffices.
+          ScanMatcher::Options m = options.matcher;
+          m.search_window_m = options.anchor_window_m;
+          m.search_window_rad = options.anchor_window_rad;
+          return m;
+        }()),
         graph(options.graph) {}
 
   Eigen::Matrix3d OdometryInformation(const Pose2& odometry) const {
@@ -274,6 +296,31 @@ KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
   } else {
     u.recovered = false;
     ++s.summary.matches_rejected;
+  }
+
+  // Local anchors (Options::anchor_*); they do not count toward
+  // solve_every_loops: the final solve takes them in.
+  const bool anchor_now = o.anchor_gap > 0 && i % o.anchor_every == 0;
+  for (int a = 1; anchor_now && a <= o.anchors_per_scan; ++a) {
+    const auto back = static_cast<std::size_t>(a) * o.anchor_gap;
+    if (i < back) break;
+    const std::size_t j = i - back;
+    const auto count = static_cast<std::size_t>(o.anchor_submap_scans);
+    const std::size_t lo = j + 1 > count ? j + 1 - count : 0;
+    const ScanMatchSummary am =
+        s.anchor_matcher.Match(Submap(s.points, s.T_world_scan, j, lo, j),
+                               s.points[i],
+                               s.T_world_scan[j].between(s.T_world_scan[i]));
+    if (am.ok && am.score >= o.min_loop_score) {
+      s.graph.AddBetween(j,
+                         i,
+                         am.T_ref_scan,
+                         s.MatchInformation(am, o.loop_sigma_m, o.loop_sigma_rad),
+                         ConstraintKind::kLoopClosure);
+      ++s.summary.anchors_accepted;
+    } else {
+      ++s.summary.anchors_rejected;
+    }
   }
 
   const auto gap = static_cast<std::size_t>(o.loop_min_index_gap);

@@ -229,6 +229,56 @@ TEST(LaserSlam, RecoverySearchFindsAnOdometryHeadingJump) {
   EXPECT_GT(max_errors(no.T_world_scan).second, 0.5);
 }
 
+// Local anchor constraints tie scan i to the submap ending at scan
+// i - anchor_gap. Here every consecutive match is refused (min_match_score
+// 1), so the chain is odometry that turns 0.03 rad too much per step; the
+// anchors, matched in the room, take the drift out (what remains is on the
+// first scans, before the first anchor: measured 0.042 rad against 0.45
+// without), and each scan from anchor_gap on gets one.
+TEST(LaserSlam, LocalAnchorsTieEachScanToAnOlderPartOfTheMap) {
+  const std::vector<Segment> room = Room();
+  std::vector<Pose2> truth;
+  std::vector<SlamScan> input;
+  Pose2 T_world_base(-3.0, 0.0, 0.0), T_odom_base;
+  const std::size_t n = 16;
+  for (std::size_t i = 0; i < n; ++i) {
+    truth.push_back(T_world_base);
+    input.push_back({Simulate(room, T_world_base, 0.1 * i), T_odom_base});
+    const Pose2 step(0.3, 0.0, 0.04);
+    T_world_base = T_world_base * step;
+    T_odom_base = T_odom_base * Pose2(0.3, 0.0, 0.07);
+  }
+  auto max_heading_error = [&](const std::vector<Pose2>& est) {
+    double dr = 0.0;
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      dr = std::max(dr, std::abs((truth[0].between(truth[i])).between(est[i]).theta()));
+    }
+    return dr;
+  };
+  LaserSlam::Options o;
+  o.min_match_score = 1.0;
+  o.recovery_below_score = 0.0;
+  o.anchor_gap = 0;
+  const LaserSlamResult off = LaserSlam(o).Run(input);
+  EXPECT_EQ(off.summary.matches_accepted, 0u);
+  EXPECT_EQ(off.summary.anchors_accepted + off.summary.anchors_rejected, 0u);
+  // 15 steps of 0.03 rad.
+  EXPECT_GT(max_heading_error(off.T_world_scan), 0.4);
+
+  o.anchor_gap = 4;
+  o.anchors_per_scan = 1;
+  o.anchor_every = 1;
+  // The guess drifts 0.12 rad over 4 steps: a window wider than the default.
+  o.anchor_window_m = 0.5;
+  o.anchor_window_rad = 0.35;
+  const LaserSlamResult on = LaserSlam(o).Run(input);
+  std::cout << on.summary.BriefReport() << "\nmax heading error "
+            << max_heading_error(on.T_world_scan) << " rad\n";
+  EXPECT_EQ(on.summary.anchors_accepted, n - 4) << on.summary.BriefReport();
+  EXPECT_EQ(on.summary.anchors_rejected, 0u);
+  EXPECT_LT(max_heading_error(on.T_world_scan), 0.06);
+}
+
 LaserScan SmallScan() {
   LaserScan s;
   s.angle_min_rad = -M_PI / 2;
@@ -283,6 +333,12 @@ TEST(LaserSlamOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
       {[](O* o) { o->loop_search_every = 0; }, "loop_search_every"},
       {[](O* o) { o->max_loop_candidates = 0; }, "max_loop_candidates"},
       {[](O* o) { o->solve_every_loops = 0; }, "solve_every_loops"},
+      {[](O* o) { o->anchors_per_scan = 0; }, "anchors_per_scan"},
+      {[](O* o) { o->anchor_every = 0; }, "anchor_every"},
+      {[](O* o) { o->anchor_window_m = -1.0; }, "anchor_window_m"},
+      {[](O* o) { o->anchor_window_rad = 4.0; }, "anchor_window_rad"},
+      {[](O* o) { o->anchor_gap = -1; }, "anchor_gap"},
+      {[](O* o) { o->anchor_submap_scans = 0; }, "anchor_submap_scans"},
       {[](O* o) { o->odometry_sigma_m_per_m = -0.1; }, "odometry_sigma_m_per_m"},
       {[](O* o) { o->odometry_sigma_rad_per_rad = NAN; }, "odometry_sigma_rad_per_rad"},
       {[](O* o) { o->match_covariance_scale = 0.5; }, "match_covariance_scale"},

@@ -33,13 +33,16 @@
 // at least min_loop_score, under the robust loss of PoseGraph::Options. A
 // consecutive match scoring below recovery_below_score is searched again in
 // a wide window (odometry that slipped); a step so recovered gets no
-// odometry factor.
+// odometry factor. Local anchors (Options::anchor_*): scan i also matched
+// against the submaps ending anchor_gap, 2 anchor_gap, ... scans back,
+// added like loop closures.
 //
 // Measured with the defaults on ../shared/data/slam/intel/
 // intel_910_flaser_abs_time.log scored with intel.relations (97 relations):
-// 0.0233 +- 0.0210 m, 0.445 +- 0.759 deg (GMapping reference 0.0360 m /
-// 0.558 deg, raw odometry 3.25 m / 17.1 deg); 327 of 576 loop candidates
-// accepted; 4.8 s user CPU on the 2-core machine (docs/slam.md).
+// 0.0233 +- 0.0220 m, 0.438 +- 0.766 deg (GMapping reference 0.0360 m /
+// 0.558 deg, raw odometry 3.25 m / 17.1 deg); 324 of 576 loop candidates
+// and 247 of 902 local anchors accepted; 4.6 s user CPU on the 2-core
+// machine (docs/slam.md).
 #ifndef BCM_ESTIMATION_LASER_SLAM_H_
 #define BCM_ESTIMATION_LASER_SLAM_H_
 
@@ -72,7 +75,9 @@ struct LaserSlamSummary {
   std::size_t matches_recovered = 0;  // ... accepted from the wide recovery search
   std::size_t loop_candidates = 0;    // candidates matched
   std::size_t loops_accepted = 0;
-  std::size_t loops_rejected = 0;  // matched but below min_loop_score
+  std::size_t loops_rejected = 0;    // matched but below min_loop_score
+  std::size_t anchors_accepted = 0;  // local anchor constraints (Options::anchor_gap)
+  std::size_t anchors_rejected = 0;  // ... matched, below min_loop_score
   std::size_t solves = 0;
   PoseGraph::Summary final_solve;
   std::string BriefReport() const;
@@ -146,6 +151,27 @@ class LaserSlam {
     // loop_min_index_gap scans). >= 1.
     int loop_search_every = 2;
     int max_loop_candidates = 3;
+    // Local anchors: every anchor_every-th scan i is also matched against
+    // the submap of the anchor_submap_scans scans ending at j = i - k *
+    // anchor_gap, for k = 1 .. anchors_per_scan (in j's frame, at the
+    // current estimates; the consecutive matcher with its prior, guessing
+    // the current T_j_i, in the window anchor_window_m / _rad); accepted at
+    // min_loop_score and added like a loop closure (robust loss, the
+    // matcher's information; not counted toward solve_every_loops). They
+    // tie a scan to an older part of the local map, so that heading errors
+    // of the consecutive chain, whose steps each see only the previous
+    // submap, do not add up between loop closures. Radish, mean over the
+    // five target logs and three prior weights (docs/slam.md): off 0.0676
+    // m; gap 5 x 2 every 2nd scan 0.0659 (window 0.5 m / 0.35 rad) and
+    // 0.0661 (0.3 m / 0.2 rad, less CPU); gap 4 x 3 every scan 0.0637, at
+    // 2.4x the CPU of no anchors on Intel. anchor_gap >= 0 (0 = off), the
+    // others >= 1; window >= 0 (m) and in [0, pi] (rad).
+    int anchor_gap = 5;
+    int anchors_per_scan = 2;
+    int anchor_every = 2;
+    int anchor_submap_scans = 10;
+    double anchor_window_m = 0.3;
+    double anchor_window_rad = 0.2;
     // Solve after this many new loop closures. >= 1.
     int solve_every_loops = 5;
     // Budget of each online solve, the one closing loops trigger (warm
