@@ -22,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -93,19 +94,89 @@ std::vector<Eigen::Vector2d> RouteFrom(const std::vector<Eigen::Vector2d>& path,
   return route;
 }
 
+// The simulated robot's pure pursuit drives an arc when the target is up to
+// 60 degrees off its heading (beyond that it turns in place first); an arc
+// from a standstill bulges up to 0.29 x the distance sideways, enough to
+// clip an exhibit next to a planned path. So every drive stops the robot,
+// turns it in place towards its first target (the first route point at
+// least kFaceMinM away, in the estimate's frame), then drives.
+struct DriveStep {
+  bool face = false;  // turn towards face_target, once stopped
+  Eigen::Vector2d face_target = Eigen::Vector2d::Zero();
+  bool target_in_truth = false;  // face_target is in the simulator's frame (the tour path)
+  sim::RobotCommand command;     // when !face
+};
+constexpr double kFaceMinM = 0.3;
+
+std::deque<DriveStep> FaceThenDrive(const est::Pose2& T_map_robot,
+                                    bool in_truth,
+                                    const std::vector<Eigen::Vector2d>& route,
+                                    const std::vector<sim::RobotCommand>& commands) {
+  std::deque<DriveStep> out;
+  const Eigen::Vector2d from = T_map_robot.translation();
+  for (const Eigen::Vector2d& q : route) {
+    if ((q - from).norm() >= kFaceMinM) {
+      DriveStep face;
+      face.face = true;
+      face.face_target = q;
+      face.target_in_truth = in_truth;
+      out.push_back(face);
+      break;
+    }
+  }
+  for (const sim::RobotCommand& c : commands) {
+    DriveStep d;
+    d.command = c;
+    out.push_back(d);
+  }
+  return out;
+}
+
+// Starts the next step when the robot is ready for it: a face step once it
+// stands still (after a Stop, or on arrival), a command once the last one
+// arrived. The face is a GoTo to the robot's own position with the heading
+// towards the target (its direction in the estimate's frame, turned into
+// the simulator's by the estimate's heading error).
+void AdvanceDrive(sim::Robot& robot,
+                  const est::Pose2& T_map_robot_estimate,
+                  std::deque<DriveStep>* drive) {
+  while (!drive->empty()) {
+    const bool still = std::abs(robot.v_mps()) < 1e-3 && std::abs(robot.omega_radps()) < 1e-3;
+    const bool ready = robot.arrived() || (robot.mode() == sim::RobotMode::kIdle && still);
+    if (!ready) return;
+    const DriveStep step = drive->front();
+    drive->pop_front();
+    if (step.face) {
+      const est::Pose2& T = step.target_in_truth ? robot.T_map_base() : T_map_robot_estimate;
+      const Eigen::Vector2d d = step.face_target - T.translation();
+      if (d.norm() < kFaceMinM) continue;
+      const double heading = std::atan2(d.y(), d.x()) + robot.T_map_base().theta() - T.theta();
+      robot.Execute(sim::RobotCommand::GoTo(
+          est::Pose2(robot.T_map_base().translation(), est::WrapAngle(heading))));
+    } else {
+      robot.Execute(step.command);
+    }
+    return;
+  }
+}
+
 struct Figures {
   int obstructions = 0;
   int responded = 0;
   std::vector<double> delays;           // obstruction -> the robot speaks to it
   std::vector<double> decision_delays;  // obstruction -> the robot leaves its tour for it
   int false_responses = 0;
+  int abnormal_responses = 0;  // Says to scripted abnormal visitors other than the obstructors
   int returned = 0;
   int collisions = 0;
   int commanded_colliding = 0;
 };
 
+using bcm::tour_guide::StageNow;
+using bcm::tour_guide::StageTime;
+
 struct StageTimes {
-  double simulation = 0, slammot = 0;
+  StageTime simulation, slammot;
 };
 
 // The body model: loaded (--body-model) or trained at start-up on simulated
@@ -113,13 +184,13 @@ struct StageTimes {
 struct BodySetup {
   bcm::perception::BodyModel model;
   std::string description;  // for the report
-  double seconds = 0.0;     // wall time of loading or training
+  StageTime time;           // of loading or training
 };
 
 BodySetup MakeBody(const Args& a,
                    const sim::CameraSensor& camera,
                    const sim::Robot::Options& robot) {
-  const auto start = Clock::now();
+  const StageTime start = StageNow();
   BodySetup b;
   if (!a.body_model.empty()) {
     bcm::perception::LoadBodyModel(a.body_model, &b.model);
@@ -132,7 +203,7 @@ BodySetup MakeBody(const Args& a,
                     std::to_string(r.epochs) + " epochs, validation accuracy " +
                     std::to_string(r.validation_accuracy) + ")";
   }
-  b.seconds = Seconds(Clock::now() - start);
+  b.time = StageNow() - start;
   return b;
 }
 
@@ -170,6 +241,32 @@ double PeakResidentMb() {
   return ru.ru_maxrss / 1024.0;
 }
 
+// The pipeline's seen-but-empty view: the camera's mounting and its
+// horizontal half field of view (the wider side of the principal point).
+void SetCameraView(const est::CameraSetup& camera, bcm::tour_guide::PipelineOptions* popt) {
+  const double half_px = std::max(camera.cx_px + 0.5, camera.width_px - camera.cx_px - 0.5);
+  popt->seen_half_fov_rad = std::atan2(half_px, camera.fx_px);
+  popt->T_base_camera = camera.T_base_camera;
+}
+
+// A report table row's figures: "wall | CPU |\n".
+std::string Row(const StageTime& t) {
+  std::ostringstream os;
+  os << t.wall_s << " | " << t.cpu_s << " |\n";
+  return os.str();
+}
+
+// CPU time of the process so far (user + system), s: all the work runs on
+// the main thread (a library's second thread stays idle, 0 ticks in
+// /proc/PID/task), so this is its time on one core, whatever else the
+// machine runs.
+double ProcessCpuSeconds() {
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  return ru.ru_utime.tv_sec + ru.ru_stime.tv_sec +
+         1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
 // DIR/report.md: `head` (title, set-up, figures, times), then the body
 // accuracy, the maps, the timeline and the policy's decision log.
 void WriteReport(const std::string& dir,
@@ -204,6 +301,7 @@ void WriteReport(const std::string& dir,
 
 int Run(const Args& a) {
   const auto wall_start = Clock::now();
+  const double cpu_start = ProcessCpuSeconds();
   sim::Scenario s =
       a.scenario.empty() ? sim::BuiltinExhibitionScenario() : sim::LoadScenario(a.scenario);
   if (!s.laser) throw bcm::InputError("tour_guide: scenario '" + s.name + "' has no laser");
@@ -214,11 +312,18 @@ int Run(const Args& a) {
   s.duration_s = learn_s + use_s;
   s.Validate();
   std::set<int> obstructors;  // true ids of scripted obstructing visitors
+  // True ids of the other scripted visitors whose label starts with
+  // "abnormal" (the scenario's convention, as in `bcm map eval`): a
+  // response to them is not a false one.
+  std::set<int> other_abnormal;
   for (std::size_t i = 0; i < s.scripted.size(); ++i) {
+    const int id = static_cast<int>(i + 1);
     for (const sim::ProgramStep& step : s.scripted[i].program) {
       if (step.kind == sim::StepKind::kObstruct && s.scripted[i].arrival_s < s.duration_s)
-        obstructors.insert(static_cast<int>(i + 1));
+        obstructors.insert(id);
     }
+    if (!obstructors.count(id) && s.scripted[i].label.rfind("abnormal", 0) == 0)
+      other_abnormal.insert(id);
   }
 
   sim::Simulator::Options so;
@@ -245,6 +350,7 @@ int Run(const Args& a) {
 
   bcm::tour_guide::PipelineOptions popt;
   popt.learn_s = learn_s;
+  SetCameraView(s.camera->setup, &popt);
   popt.response_threshold = a.response_threshold;
   popt.hand_features = a.hand_features;
   bcm::tour_guide::Pipeline pipeline(s.world, popt, &classifiers);
@@ -257,7 +363,7 @@ int Run(const Args& a) {
   std::map<int, double> response_start;  // true id -> first command for it
   std::map<int, double> spoken_at;       // true id -> first Say to it
   std::vector<std::string> timeline;
-  std::optional<est::Pose2> pending_goal;  // after a route to it
+  std::deque<DriveStep> drive;  // the robot's next steps (AdvanceDrive)
   auto say = [&](double t, const std::string& line) {
     std::ostringstream os;
     os << "t=" << t << " " << line;
@@ -274,22 +380,19 @@ int Run(const Args& a) {
         }
       }
     }
-    const auto t0 = Clock::now();
+    const StageTime t0 = StageNow();
     slammot.Add(r);
-    st.slammot += Seconds(Clock::now() - t0);
+    st.slammot += StageNow() - t0;
   };
 
   double next_tick = 1.0;
   while (!simulator.finished()) {
-    const double slam_before = st.slammot;
-    const auto t0 = Clock::now();
+    const StageTime slam_before = st.slammot;
+    const StageTime t0 = StageNow();
     simulator.Step(sink);
-    st.simulation += Seconds(Clock::now() - t0) - (st.slammot - slam_before);
+    st.simulation += (StageNow() - t0) - (st.slammot - slam_before);
     sim::Robot& robot = simulator.robot();
-    if (pending_goal && robot.arrived() && robot.mode() == sim::RobotMode::kFollowRoute) {
-      robot.Execute(sim::RobotCommand::GoTo(*pending_goal));
-      pending_goal.reset();
-    }
+    if (!drive.empty()) AdvanceDrive(robot, slammot.CurrentRobotPose(), &drive);
     const double t = simulator.time();
     if (t + 1e-9 < next_tick) continue;
     next_tick += 1.0;
@@ -324,26 +427,36 @@ int Run(const Args& a) {
       switch (c.kind) {
         case pol::CommandKind::kStop:
           robot.Execute(sim::RobotCommand::Stop());
-          pending_goal.reset();
+          drive.clear();
           break;
-        case pol::CommandKind::kGoTo:
+        case pol::CommandKind::kGoTo: {
           if (!policy.geometry().PoseFree(c.goal, {})) ++f.commanded_colliding;
-          // Straight when the segment is free of the static map (the
-          // simulated robot drives straight to a goal), else along A*'s path.
+          // Straight when the segment is free of the static map, else along
+          // A*'s path; stopped and facing the first target first.
+          robot.Execute(sim::RobotCommand::Stop());
           if (c.path_m.size() >= 2 &&
               !policy.geometry().SegmentFree(T_map_robot.translation(), c.goal.translation())) {
-            robot.Execute(sim::RobotCommand::FollowRoute(c.path_m, false));
-            pending_goal = c.goal;
+            drive = FaceThenDrive(
+                T_map_robot,
+                false,
+                c.path_m,
+                {sim::RobotCommand::FollowRoute(c.path_m, false), sim::RobotCommand::GoTo(c.goal)});
           } else {
-            robot.Execute(sim::RobotCommand::GoTo(c.goal));
-            pending_goal.reset();
+            drive = FaceThenDrive(
+                T_map_robot, false, {c.goal.translation()}, {sim::RobotCommand::GoTo(c.goal)});
           }
           break;
-        case pol::CommandKind::kResumeTour:
-          robot.Execute(sim::RobotCommand::FollowRoute(
-              RouteFrom(s.world.tour_path, robot.T_map_base().translation()), s.robot.loop));
-          pending_goal.reset();
+        }
+        case pol::CommandKind::kResumeTour: {
+          const std::vector<Eigen::Vector2d> route =
+              RouteFrom(s.world.tour_path, robot.T_map_base().translation());
+          robot.Execute(sim::RobotCommand::Stop());
+          drive = FaceThenDrive(robot.T_map_base(),
+                                true,
+                                route,
+                                {sim::RobotCommand::FollowRoute(route, s.robot.loop)});
           break;
+        }
         case pol::CommandKind::kSay: {
           // Who is spoken to: the true person nearest to the track.
           const int true_id = true_person(c.person_id);
@@ -355,9 +468,12 @@ int Run(const Args& a) {
               ++f.responded;
               spoken_at[true_id] = t;
             }
+          } else if (other_abnormal.count(true_id)) {
+            ++f.abnormal_responses;
+            what += " (a scripted abnormal visitor, not an obstructor)";
           } else {
             ++f.false_responses;
-            what += " (not a scripted obstructor: false response)";
+            what += " (a normal visitor or nobody: false response)";
           }
           if (c.response == pol::ResponseKind::kAskToMove && true_id >= 0) {
             what += simulator.AskToLeave(true_id) ? ", asked to leave" : ", already leaving";
@@ -397,16 +513,19 @@ int Run(const Args& a) {
   // Report.
   const std::vector<std::string> pngs = WriteMaps(pipeline, a.out);
   const double peak_mb = PeakResidentMb();
+  const double cpu_s = ProcessCpuSeconds() - cpu_start;
 
   nlohmann::ordered_json j;
   j["seed"] = a.seed;
   j["sim_time_s"] = sim_s;
   j["wall_time_s"] = wall_s;
+  j["cpu_time_s"] = cpu_s;
   j["obstructions"] = f.obstructions;
   j["responded"] = f.responded;
   j["response_delay_s"] = f.decision_delays;
   j["speech_delay_s"] = f.delays;
   j["false_responses"] = f.false_responses;
+  j["abnormal_responses"] = f.abnormal_responses;
   j["returned_to_post"] = f.returned;
   j["collisions"] = f.collisions;
 
@@ -424,21 +543,22 @@ int Run(const Args& a) {
      << "## Figures\n\n```json\n"
      << j.dump(2) << "\n```\n\n"
      << "- scripted obstructions: " << f.obstructions << ", responded: " << f.responded
-     << ", false responses: " << f.false_responses << "\n"
+     << ", false responses: " << f.false_responses
+     << ", responses to other scripted abnormal visitors: " << f.abnormal_responses << "\n"
      << "- returns completed: " << f.returned << "\n"
      << "- robot collision steps (simulator): " << summary.robot_collision_steps
      << ", commanded GoTo poses colliding (FCL): " << f.commanded_colliding << "\n"
      << "- " << summary.BriefReport() << "\n\n"
-     << "## Wall time per stage\n\n| stage | wall s |\n|---|---|\n"
+     << "## Time per stage\n\n| stage | wall s | CPU s |\n|---|---|---|\n"
      << "| body model (" << (a.body_model.empty() ? "training" : "loading") << ") | "
-     << body.seconds << " |\n"
-     << "| simulation | " << st.simulation << " |\n| SLAMMOT (incl. body classification) | "
-     << st.slammot << " |\n"
-     << "| cognitive map | " << pipeline.map_s() << " |\n| policy | " << pipeline.policy_s()
-     << " |\n"
-     << "| total | " << wall_s << " |\n\n"
+     << Row(body.time) << "| simulation | " << Row(st.simulation)
+     << "| SLAMMOT (incl. body classification) | " << Row(st.slammot) << "| cognitive map | "
+     << Row(pipeline.map_time()) << "| policy | " << Row(pipeline.policy_time()) << "| total | "
+     << wall_s << " | " << cpu_s << " |\n\n"
      << "Simulated / wall time: " << (wall_s > 0 ? sim_s / wall_s : 0.0)
-     << "x. Peak resident memory " << peak_mb << " MB (getrusage ru_maxrss).\n\n";
+     << "x; simulated / CPU time (one thread, " << cpu_s
+     << " s user + system): " << (cpu_s > 0 ? sim_s / cpu_s : 0.0) << "x. Peak resident memory "
+     << peak_mb << " MB (getrusage ru_maxrss).\n\n";
   WriteReport(a.out, md.str(), pipeline, pngs, timeline);
 
   if (a.json) {
@@ -457,6 +577,7 @@ int Run(const Args& a) {
 // the world (tour path, obstacles, map extent) is the scenario's.
 int RunLog(const Args& a) {
   const auto wall_start = Clock::now();
+  const double cpu_start = ProcessCpuSeconds();
   const sim::Scenario s =
       a.scenario.empty() ? sim::BuiltinExhibitionScenario() : sim::LoadScenario(a.scenario);
   const double learn_s = std::round(a.learn_minutes * 60.0);
@@ -495,6 +616,7 @@ int RunLog(const Args& a) {
                                            double t) { return classifiers.Push(id, skeleton, t); });
   bcm::tour_guide::PipelineOptions popt;
   popt.learn_s = t_first + learn_s;
+  SetCameraView(camera.setup, &popt);
   popt.response_threshold = a.response_threshold;
   popt.hand_features = a.hand_features;
   bcm::tour_guide::Pipeline pipeline(s.world, popt, &classifiers);
@@ -503,14 +625,15 @@ int RunLog(const Args& a) {
   std::map<std::string, int> says;  // response kind -> count
   int commands = 0;
   std::vector<est::PersonTruth> truth;
-  double slammot_s = 0.0, t_last = t_first;
+  StageTime slammot_time;
+  double t_last = t_first;
   double next_tick = t_first + 1.0;
   while (auto record = reader.Next()) {
     const double t = est::RecordTime(*record);
     if (const auto* g = std::get_if<est::GroundTruthRecord>(&*record)) truth = g->people;
-    const auto t0 = Clock::now();
+    const StageTime t0 = StageNow();
     slammot.Add(*record);
-    slammot_s += Seconds(Clock::now() - t0);
+    slammot_time += StageNow() - t0;
     t_last = std::max(t_last, t);
     if (!std::holds_alternative<est::ScanRecord>(*record) || t + 1e-9 < next_tick) continue;
     next_tick = std::floor(t - t_first) + t_first + 1.0;
@@ -531,6 +654,8 @@ int RunLog(const Args& a) {
   j["log"] = a.log;
   j["log_time_s"] = log_s;
   j["wall_time_s"] = wall_s;
+  const double cpu_s = ProcessCpuSeconds() - cpu_start;
+  j["cpu_time_s"] = cpu_s;
   j["learn_s"] = learn_s;
   j["commands"] = commands;
   j["says"] = says;
@@ -546,10 +671,13 @@ int RunLog(const Args& a) {
      << "## Figures\n\n```json\n"
      << j.dump(2) << "\n```\n\n"
      << "- " << slammot.summary().BriefReport() << "\n\n"
-     << "Wall time: body model " << body.seconds << " s, SLAMMOT " << slammot_s
-     << " s, cognitive map " << pipeline.map_s() << " s, policy " << pipeline.policy_s()
-     << " s; total " << wall_s << " s (" << (wall_s > 0 ? log_s / wall_s : 0.0)
-     << "x real time). Peak resident memory " << PeakResidentMb() << " MB.\n\n";
+     << "## Time per stage\n\n| stage | wall s | CPU s |\n|---|---|---|\n"
+     << "| body model | " << Row(body.time) << "| SLAMMOT (incl. body classification) | "
+     << Row(slammot_time) << "| cognitive map | " << Row(pipeline.map_time()) << "| policy | "
+     << Row(pipeline.policy_time()) << "| total | " << wall_s << " | " << cpu_s << " |\n\n"
+     << "Log / wall time: " << (wall_s > 0 ? log_s / wall_s : 0.0)
+     << "x; log / CPU time: " << (cpu_s > 0 ? log_s / cpu_s : 0.0) << "x. Peak resident memory "
+     << PeakResidentMb() << " MB.\n\n";
   WriteReport(a.out, md.str(), pipeline, pngs, timeline);
   if (a.json) {
     std::cout << j.dump() << "\n";

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 namespace bcm::tour_guide {
 namespace {
@@ -34,6 +35,28 @@ cog::ResponseAccumulators::Options AccumulatorOptions(const PipelineOptions& p) 
 
 }  // namespace
 
+StageTime& StageTime::operator+=(const StageTime& o) {
+  wall_s += o.wall_s;
+  cpu_s += o.cpu_s;
+  return *this;
+}
+
+StageTime StageTime::operator-(const StageTime& o) const {
+  StageTime d;
+  d.wall_s = wall_s - o.wall_s;
+  d.cpu_s = cpu_s - o.cpu_s;
+  return d;
+}
+
+StageTime StageNow() {
+  StageTime t;
+  t.wall_s = Seconds(Clock::now().time_since_epoch());
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  t.cpu_s = ts.tv_sec + 1e-9 * ts.tv_nsec;
+  return t;
+}
+
 pol::ObstacleMap Obstacles(const simulation::World& world) {
   const double res = 0.05;
   const Eigen::Vector2d size = world.extent_max - world.extent_min;
@@ -62,7 +85,7 @@ std::vector<pol::Command> Pipeline::Tick(double t,
                                          const est::Slammot& slammot,
                                          const std::vector<est::PersonTruth>& truth) {
   // People: the camera-seen tracks.
-  const auto t1 = Clock::now();
+  const StageTime t1 = StageNow();
   const std::vector<est::TrackState> tracks = slammot.CurrentPeople();
   const est::Pose2 T_map_robot = slammot.CurrentRobotPose();
   std::vector<cog::PersonInterval> intervals;
@@ -125,24 +148,27 @@ std::vector<pol::Command> Pipeline::Tick(double t,
       if (fresh_now[i]) observed.push_back(intervals[i]);
     }
     (void)map_.Record(observed);
-    // Seen but empty: the cells within seen_range_m ahead of the robot,
-    // not near a track (occlusion by objects ignored, as the map
-    // experiment).
+    // Seen but empty: the cells in the camera's view (seen_range_m,
+    // seen_half_fov_rad) not near a track (occlusion by objects ignored,
+    // as the map experiment).
     std::vector<cog::CellIndex> empty;
     const double c = map_.options().cell_size_m;
-    const Eigen::Vector2d heading(std::cos(T_map_robot.theta()), std::sin(T_map_robot.theta()));
+    const est::Pose2 T_map_camera = T_map_robot * options_.T_base_camera;
+    const double cos_half_fov = std::cos(options_.seen_half_fov_rad);
+    const Eigen::Vector2d axis(std::cos(T_map_camera.theta()), std::sin(T_map_camera.theta()));
     for (int iy = 0; iy < map_.cells_y(); ++iy) {
       for (int ix = 0; ix < map_.cells_x(); ++ix) {
         const Eigen::Vector2d p = map_.CellCenter({ix, iy});
-        const Eigen::Vector2d d = p - T_map_robot.translation();
-        if (d.norm() > options_.seen_range_m || d.dot(heading) < 0) continue;
+        const Eigen::Vector2d d = p - T_map_camera.translation();
+        const double r = d.norm();
+        if (r > options_.seen_range_m || d.dot(axis) < r * cos_half_fov) continue;
         bool near = false;
         for (const Eigen::Vector2d& q : all_tracks) near |= (q - p).norm() < 0.5 + c;
         if (!near) empty.push_back({ix, iy});
       }
     }
     (void)map_.RecordEmpty(empty, t);
-    map_s_ += Seconds(Clock::now() - t1);
+    map_time_ += StageNow() - t1;
     return {};
   }
   for (std::size_t i = 0; i < intervals.size(); ++i) {
@@ -157,10 +183,10 @@ std::vector<pol::Command> Pipeline::Tick(double t,
         events.push_back({people_[i].id, *e});
     }
   }
-  map_s_ += Seconds(Clock::now() - t1);
+  map_time_ += StageNow() - t1;
 
   // Policy.
-  const auto t2 = Clock::now();
+  const StageTime t2 = StageNow();
   pol::PolicyInput pin;
   pin.t_s = t;
   pin.T_map_robot = T_map_robot;
@@ -170,7 +196,7 @@ std::vector<pol::Command> Pipeline::Tick(double t,
   pin.events = events;
   (void)policy_.Tick(pin);
   std::vector<pol::Command> commands = policy_.TakeCommands();
-  policy_s_ += Seconds(Clock::now() - t2);
+  policy_time_ += StageNow() - t2;
   return commands;
 }
 

@@ -7,6 +7,7 @@
 #define BCM_EXAMPLES_TOUR_GUIDE_PIPELINE_H_
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "bcm/cognition/cognitive_map.h"
@@ -26,10 +27,30 @@ namespace bcm::tour_guide {
 // is occupied when a disc of half a cell at its centre touches something.
 policy::ObstacleMap Obstacles(const simulation::World& world);
 
+// The time a stage took, accumulated: wall clock and this thread's CPU
+// time (the run is one thread; on a machine shared with other work the CPU
+// time is its cost on one core, the wall time includes the waits).
+struct StageTime {
+  double wall_s = 0.0;
+  double cpu_s = 0.0;
+  StageTime& operator+=(const StageTime& o);
+  StageTime operator-(const StageTime& o) const;
+};
+// Now, as a StageTime since an arbitrary origin (differences are durations).
+StageTime StageNow();
+
 struct PipelineOptions {
   double learn_s = 1200.0;          // learning phase: [0, learn_s] of the run's time
   double response_threshold = 3.0;  // ResponseAccumulators::Options::threshold
-  double seen_range_m = 5.0;        // seen-but-empty: cells this close ahead of the robot
+  // Seen but empty, in learning: the cells within seen_range_m of the
+  // camera (at T_base_camera on the robot) and within seen_half_fov_rad of
+  // its axis with no track near: the sensor whose observations the map
+  // learns people from (body_fresh_s) must also be the one that says a
+  // place is empty, or places the camera rarely sees occupied (an exhibit
+  // beside the route) look emptier than they are.
+  double seen_range_m = 5.0;
+  double seen_half_fov_rad = M_PI / 2;
+  estimation::Pose2 T_base_camera;
   // Learning records a person's second only when the camera classified a
   // body window of theirs this recently (the behavior was observed, not
   // carried over from an earlier look).
@@ -68,8 +89,8 @@ class Pipeline {
   using Confusion =
       std::array<std::array<long, perception::kNumBodyBehaviors>, perception::kNumBodyBehaviors>;
   const Confusion& body_confusion() const { return confusion_; }
-  double map_s() const { return map_s_; }        // wall time in the map stage
-  double policy_s() const { return policy_s_; }  // and in the policy
+  const StageTime& map_time() const { return map_time_; }        // the map stage
+  const StageTime& policy_time() const { return policy_time_; }  // the policy
 
  private:
   PipelineOptions options_;
@@ -80,7 +101,7 @@ class Pipeline {
   policy::Policy policy_;
   std::vector<policy::TrackedPerson> people_;
   Confusion confusion_{};
-  double map_s_ = 0.0, policy_s_ = 0.0;
+  StageTime map_time_, policy_time_;
 };
 
 }  // namespace bcm::tour_guide

@@ -40,12 +40,14 @@ if(TARGET bcm_tool)
   add_dependencies(integration_map_cli_test bcm_tool)
 endif()
 if(TARGET tour_guide)
-  # The tour guide end to end, short: 2 learning minutes, 70 s of use with
-  # the builtin obstruction (examples/tour_guide, docs/tour-guide.md).
+  # The tour guide end to end, short: 10 learning minutes (the map learns
+  # a place is empty only from what the camera sees: 2 minutes left the tour
+  # path's cells unproven), 70 s of use with the builtin obstruction
+  # (examples/tour_guide, docs/tour-guide.md).
   bcm_add_test(integration tour_guide SOURCES tour_guide_test.cc DEPS nlohmann_json::nlohmann_json)
   target_compile_definitions(integration_tour_guide_test PRIVATE
     BCM_TOUR_GUIDE_PATH="$<TARGET_FILE:tour_guide>"
-    TOUR_GUIDE_TEST_ARGS="--learn-minutes 2 --use-seconds 70")
+    TOUR_GUIDE_TEST_ARGS="--learn-minutes 10 --use-seconds 70")
   add_dependencies(integration_tour_guide_test tour_guide)
   if(TARGET bcm_tool)
     # --log runs on a log `bcm simulate` writes.

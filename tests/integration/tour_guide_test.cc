@@ -31,11 +31,13 @@ TEST(TourGuide, ShortRunRespondsToTheScriptedObstruction) {
   const std::vector<std::string> keys = {"seed",
                                          "sim_time_s",
                                          "wall_time_s",
+                                         "cpu_time_s",
                                          "obstructions",
                                          "responded",
                                          "response_delay_s",
                                          "speech_delay_s",
                                          "false_responses",
+                                         "abnormal_responses",
                                          "returned_to_post",
                                          "collisions"};
   ASSERT_EQ(j.size(), keys.size()) << run.out;
@@ -47,6 +49,10 @@ TEST(TourGuide, ShortRunRespondsToTheScriptedObstruction) {
   }
   EXPECT_EQ(j["seed"].get<int>(), 1);
   EXPECT_GT(j["sim_time_s"].get<double>(), j["wall_time_s"].get<double>());
+  // One thread: its CPU time is at most the wall time (plus the clocks'
+  // granularity), and the start-up training alone takes a second.
+  EXPECT_GT(j["cpu_time_s"].get<double>(), 0.5);
+  EXPECT_LE(j["cpu_time_s"].get<double>(), j["wall_time_s"].get<double>() + 0.05);
   // The builtin has one scripted obstructor; the robot asks it to move and
   // goes back, never colliding.
   EXPECT_EQ(j["obstructions"].get<int>(), 1);
@@ -65,7 +71,7 @@ TEST(TourGuide, ShortRunRespondsToTheScriptedObstruction) {
   EXPECT_GT(speech, response);
   EXPECT_LT(speech, 20.0);
   // No normal visitor is spoken to (seed 1 of this short run; over 20 seeds
-  // of the full run docs/tour-guide.md counts 0.8 false responses an hour).
+  // of the full run docs/tour-guide.md counts 0.27 false responses an hour).
   EXPECT_EQ(j["false_responses"].get<int>(), 0);
 
   // The report: the figures, the timeline with the Say to the obstructor,
@@ -92,7 +98,25 @@ TEST(TourGuide, ShortRunRespondsToTheScriptedObstruction) {
        at = text.find("false response)", at + 1))
     ++marked;
   EXPECT_EQ(marked, j["false_responses"].get<std::size_t>());
-  EXPECT_NE(report.str().find("| SLAMMOT (incl. body classification) |"), std::string::npos);
+  std::size_t abnormal = 0;
+  for (std::size_t at = text.find("scripted abnormal visitor, not an obstructor)");
+       at != std::string::npos;
+       at = text.find("scripted abnormal visitor, not an obstructor)", at + 1))
+    ++abnormal;
+  EXPECT_EQ(abnormal, j["abnormal_responses"].get<std::size_t>());
+  // Per stage, wall and CPU seconds: SLAMMOT's CPU time is most of the
+  // run's and at most all of it.
+  const std::string row = "| SLAMMOT (incl. body classification) | ";
+  const std::size_t at_row = text.find(row);
+  ASSERT_NE(at_row, std::string::npos);
+  double stage_wall = 0.0, stage_cpu = 0.0;
+  char bar = 0;
+  std::istringstream cells(text.substr(at_row + row.size()));
+  cells >> stage_wall >> bar >> stage_cpu;
+  EXPECT_EQ(bar, '|');
+  EXPECT_GT(stage_cpu, 0.2 * j["cpu_time_s"].get<double>());
+  EXPECT_LE(stage_cpu, j["cpu_time_s"].get<double>());
+  EXPECT_LE(stage_cpu, stage_wall + 0.05);
   // The GRU-DHN trained at start-up ran on the camera skeletons.
   EXPECT_NE(report.str().find("Body behavior: GRU-DHN trained at start-up"), std::string::npos);
   EXPECT_EQ(report.str().find(" 0 windows classified"), std::string::npos);
