@@ -86,6 +86,39 @@ bool Marginalize(const std::vector<FactorRef>& factors,
                  MarginalPrior* prior,
                  std::string* why);
 
+// Marginal covariances of the blocks `wanted` under the Gaussian
+// approximation of `factors` at the current values of their blocks, the
+// quantity ceres::Covariance computes on a problem holding these factors
+// (and no others):
+//   H = sum_f J_f^T J_f  (tangent coordinates, J_f = J_ambient PlusJacobian),
+//   Sigma_ww = the block of H^-1 for block w, lifted to the ambient space as
+//              PlusJacobian(w) Sigma_ww PlusJacobian(w)^T.
+// A robust loss enters as Ceres' own corrector does (its ResidualBlock
+// evaluation): r and J scaled by sqrt(rho'), plus the rank-one curvature
+// term where rho'' > 0 (for Huber, rho'' <= 0 everywhere: only the scaling).
+// H is factored once by a sparse Cholesky H = L L^T with the wanted blocks
+// ordered last (the others by approximate minimum degree on the block
+// graph), so their joint marginal is the inverse of the factor's trailing
+// block: Sigma_WW = (L_WW L_WW^T)^-1 = L_WW^-T L_WW^-1, no other column of
+// H^-1 is formed. Returns false with *why when a factor fails to evaluate or
+// is not finite, a wanted block is in no factor, or H is not positive
+// definite: a Cholesky pivot L_jj^2 at most 1e-14 times the largest is
+// taken as rank deficiency (ceres::Covariance refuses such a window too).
+// `covariances` gets one ambient matrix per wanted block, in order.
+// `workspace` (optional) keeps the information matrix and the factor's
+// storage between calls, so that a caller computing covariances at every
+// step does not allocate (and fault in) them anew each time.
+struct CovarianceWorkspace;
+struct CovarianceWorkspaceDeleter {
+  void operator()(CovarianceWorkspace* w) const;
+};
+std::unique_ptr<CovarianceWorkspace, CovarianceWorkspaceDeleter> MakeCovarianceWorkspace();
+bool MarginalCovariances(const std::vector<FactorRef>& factors,
+                         const std::vector<BlockRef>& wanted,
+                         std::vector<Eigen::MatrixXd>* covariances,
+                         std::string* why,
+                         CovarianceWorkspace* workspace = nullptr);
+
 // The prior r = J (x [-] x0) + b over the prior's blocks, where x [-] x0
 // stacks each block's manifold Minus(x_k, x0_k) (x_k - x0_k when Euclidean;
 // for an SE(2) pose the body-frame translation and the wrapped angle

@@ -203,6 +203,9 @@ struct SlammotSmoother::Impl {
   mutable bool cov_valid = false;
   mutable bool cov_ok = false;
   mutable std::unordered_map<const double*, Eigen::MatrixXd> cov;
+  mutable std::unique_ptr<internal::CovarianceWorkspace, internal::CovarianceWorkspaceDeleter>
+      cov_workspace = internal::MakeCovarianceWorkspace();
+  mutable std::vector<internal::FactorRef> cov_factors;
 
   explicit Impl(const Options& o) : options(o) {
     pose_manifold = options.fix_robot_heading
@@ -430,29 +433,47 @@ struct SlammotSmoother::Impl {
     ++summary.marginalized_steps;
   }
 
-  void ComputeCovariances() const {
-    if (cov_valid) return;
+  // The marginal covariances of the current robot pose and of every
+  // track's latest state, from the window's information at the current
+  // estimate (all factors, the marginalisation prior included): one sparse
+  // Cholesky with these blocks ordered last (internal::MarginalCovariances;
+  // equal to ceres::Covariance on the window problem, tested). Cached until
+  // the next change (Touch). Tracks ended by EndPerson are left out (their
+  // latest states lie back in the window, and ordering them last would add
+  // fill) unless `needed`, the block the caller asks for, is one of theirs.
+  void ComputeCovariances(const double* needed) const {
+    if (cov_valid && (!cov_ok || cov.count(needed) != 0)) return;
+    const bool with_ended = cov_valid;
     cov.clear();
     cov_valid = true;
     cov_ok = false;
-    std::vector<const double*> blocks;
-    blocks.push_back(steps.back().pose->data());
+    std::vector<internal::BlockRef> wanted;
+    wanted.push_back(block_info.at(steps.back().pose->data()));
     for (const auto& [id, track] : tracks) {
-      blocks.push_back(StepAt(track.last_step).people.at(id).x->data());
+      if (track.ended && !with_ended) continue;
+      wanted.push_back(block_info.at(StepAt(track.last_step).people.at(id).x->data()));
     }
-    ceres::Covariance::Options co;
-    co.algorithm_type = ceres::SPARSE_QR;
-    co.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    co.num_threads = options.num_threads;
-    ceres::Covariance covariance(co);
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (const double* b : blocks) pairs.emplace_back(b, b);
-    if (!covariance.Compute(pairs, problem.get())) return;
-    for (const double* b : blocks) {
-      const int n = block_info.at(b).ambient_size;
-      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(n, n);
-      if (!covariance.GetCovarianceBlock(b, b, c.data()) || !c.allFinite()) return;
-      cov[b] = c;
+    // The factor list is rebuilt in place (its vectors keep their storage).
+    std::vector<internal::FactorRef>& refs = cov_factors;
+    refs.resize(factors.size());
+    std::size_t k = 0;
+    for (const auto& [fid, f] : factors) {
+      internal::FactorRef& r = refs[k++];
+      r.cost = f.cost.get();
+      r.loss = f.loss.get();
+      r.blocks.clear();
+      for (double* b : f.blocks) r.blocks.push_back(block_info.at(b));
+    }
+    std::vector<Eigen::MatrixXd> covariances;
+    if (!internal::MarginalCovariances(refs, wanted, &covariances, nullptr, cov_workspace.get())) {
+      return;
+    }
+    for (std::size_t w = 0; w < wanted.size(); ++w) {
+      if (!covariances[w].allFinite()) {
+        cov.clear();
+        return;
+      }
+      cov[wanted[w].values] = covariances[w];
     }
     cov_ok = true;
   }
@@ -701,7 +722,7 @@ Pose2 SlammotSmoother::RobotPose() const {
 
 Eigen::Matrix3d SlammotSmoother::RobotCovariance() const {
   impl_->RequireInitialized("RobotCovariance");
-  impl_->ComputeCovariances();
+  impl_->ComputeCovariances(impl_->steps.back().pose->data());
   BCM_CHECK(impl_->cov_ok,
             "the robot covariance is not computable: the window problem is rank-deficient");
   return impl_->cov.at(impl_->steps.back().pose->data());
@@ -713,7 +734,7 @@ std::optional<PersonEstimate> SlammotSmoother::Person(int id, bool with_covarian
   const Step& step = impl_->StepAt(track->second.last_step);
   PersonEstimate e = impl_->Estimate(id, step);
   if (with_covariance) {
-    impl_->ComputeCovariances();
+    impl_->ComputeCovariances(step.people.at(id).x->data());
     if (impl_->cov_ok) {
       e.covariance_p = impl_->cov.at(step.people.at(id).x->data()).topLeftCorner<2, 2>();
       e.has_covariance = true;
@@ -733,7 +754,7 @@ std::optional<std::pair<Eigen::Vector2d, Eigen::Matrix2d>> SlammotSmoother::Pred
         << " must be finite and >= the time of its latest state " << step.t;
     throw InputError(out.str());
   }
-  impl_->ComputeCovariances();
+  impl_->ComputeCovariances(step.people.at(id).x->data());
   BCM_CHECK(impl_->cov_ok,
             "the person covariance is not computable: the window problem is rank-deficient");
   const double* x = step.people.at(id).x->data();

@@ -4,16 +4,21 @@
 // on one core. Each benchmark iteration is one laser step: AddRobotStep, 20
 // AddPersonObservation, Update (solve + marginalisation of the step leaving
 // the window). The window is filled before timing starts.
-//  - time (manual): Update only; counters median_ms, p99_ms, max_ms of
+//  - time (manual): Update only, as this thread's CPU time (the machine is
+//    shared: wall time would include waiting for a core); the counters
+//    are CPU times too: median_ms, p99_ms, max_ms of
 //    Update, step_median_ms of the whole step (adding the factors too),
-//    iterations_per_update, state_blocks.
+//    iterations_per_update, state_blocks; gating_median_ms / gating_max_ms:
+//    the gating predictions after the Update (PredictPerson of every track:
+//    one window covariance, as Slammot asks for them at each scan), and
+//    step_with_gating_median_ms / _max_ms: the whole step with them.
 //  - BM_SlammotBatch: the batch smoother (no marginalisation) over a whole
 //    simulated log of the given number of steps, one final Update.
 //
 //   build-log/tests/benchmarks/slammot_smoother_benchmark
 #include <algorithm>
-#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <random>
 #include <vector>
@@ -55,12 +60,21 @@ class Scene {
     }
   }
 
+  double t() const { return t_; }
+
  private:
   int people_;
   std::mt19937 rng_;
   double t_ = 0.0;
   Pose2 truth_;
 };
+
+// This thread's CPU time (s).
+double ThreadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 double Percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
@@ -81,20 +95,24 @@ void BM_SlammotOnlineUpdate(benchmark::State& state) {
     s.Update();
   }
   s.TakeFinalized();
-  std::vector<double> update_ms, step_ms, solve_ms, marg_ms;
+  std::vector<double> update_ms, step_ms, solve_ms, marg_ms, gating_ms, gated_step_ms;
   const std::size_t iterations_before = s.summary().iterations;
   for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = ThreadCpuSeconds();
     scene.Step(&s);
-    const auto t1 = std::chrono::steady_clock::now();
+    const double t1 = ThreadCpuSeconds();
     s.Update();
-    const auto t2 = std::chrono::steady_clock::now();
+    const double t2 = ThreadCpuSeconds();
     benchmark::DoNotOptimize(s.RobotPose());
     s.TakeFinalized();
-    const double u = std::chrono::duration<double>(t2 - t1).count();
+    for (const int id : s.Tracks()) benchmark::DoNotOptimize(s.PredictPerson(id, scene.t() + 0.1));
+    const double t3 = ThreadCpuSeconds();
+    const double u = t2 - t1;
+    gating_ms.push_back(1e3 * (t3 - t2));
+    gated_step_ms.push_back(1e3 * (t3 - t0));
     state.SetIterationTime(u);
     update_ms.push_back(1e3 * u);
-    step_ms.push_back(1e3 * std::chrono::duration<double>(t2 - t0).count());
+    step_ms.push_back(1e3 * (t2 - t0));
     solve_ms.push_back(s.summary().last_solve_ms);
     marg_ms.push_back(s.summary().last_marginalization_ms);
   }
@@ -105,6 +123,11 @@ void BM_SlammotOnlineUpdate(benchmark::State& state) {
   state.counters["max_ms"] = *std::max_element(update_ms.begin(), update_ms.end());
   state.counters["step_median_ms"] = Percentile(step_ms, 0.5);
   state.counters["step_max_ms"] = *std::max_element(step_ms.begin(), step_ms.end());
+  state.counters["gating_median_ms"] = Percentile(gating_ms, 0.5);
+  state.counters["gating_max_ms"] = *std::max_element(gating_ms.begin(), gating_ms.end());
+  state.counters["step_with_gating_median_ms"] = Percentile(gated_step_ms, 0.5);
+  state.counters["step_with_gating_max_ms"] =
+      *std::max_element(gated_step_ms.begin(), gated_step_ms.end());
   state.counters["iterations_per_update"] =
       static_cast<double>(s.summary().iterations - iterations_before) / update_ms.size();
   state.counters["state_blocks"] = static_cast<double>(s.summary().state_blocks);

@@ -476,6 +476,39 @@ TEST(SlammotSmoother, PredictPersonExtrapolatesMeanAndGrowsCovariance) {
   EXPECT_LT(rc(0, 0), 1e-4);
 }
 
+// The window covariance leaves ended tracks out unless one is asked for:
+// an ended track still in the window has its covariance on request, and
+// asking for it changes nobody else's (the order of the computation does
+// not matter beyond rounding).
+TEST(SlammotSmoother, EndedTrackCovarianceOnRequestLeavesOthersUnchanged) {
+  SlammotSmoother s;
+  s.Initialize(0.0, Pose2(), Eigen::Matrix3d::Identity() * 1e-4);
+  const Eigen::Matrix2d C = 0.0025 * Eigen::Matrix2d::Identity();
+  for (int i = 1; i <= 10; ++i) {
+    s.AddRobotStep(0.1 * i, Pose2(0.05, 0.0, 0.01), Eigen::Matrix3d::Identity() * 1e-4);
+    for (int id = 0; id < 3; ++id) {
+      if (id == 1 && i > 5) continue;  // track 1 seen until step 5, then ended
+      s.AddPersonObservation(id, Eigen::Vector2d(2.0 + id, 0.1 * i - id), C);
+    }
+    if (i == 6) s.EndPerson(1);
+    s.Update();
+  }
+  ASSERT_EQ(s.Tracks(), (std::vector<int>{0, 2}));
+  const auto p0 = s.Person(0, true), p2 = s.Person(2, true);
+  const Eigen::Matrix3d robot = s.RobotCovariance();
+  ASSERT_TRUE(p0 && p0->has_covariance && p2 && p2->has_covariance);
+  const auto p1 = s.Person(1, true);  // ended, its latest state at step 5
+  ASSERT_TRUE(p1 && p1->has_covariance);
+  EXPECT_NEAR(p1->t, 0.5, 1e-12);
+  EXPECT_GT(p1->covariance_p.trace(), 0.0);
+  const auto q0 = s.Person(0, true), q2 = s.Person(2, true);
+  const double scale = p0->covariance_p.cwiseAbs().maxCoeff();
+  EXPECT_LT((q0->covariance_p - p0->covariance_p).cwiseAbs().maxCoeff(), 1e-9 * scale);
+  EXPECT_LT((q2->covariance_p - p2->covariance_p).cwiseAbs().maxCoeff(), 1e-9 * scale);
+  EXPECT_LT((s.RobotCovariance() - robot).cwiseAbs().maxCoeff(),
+            1e-9 * robot.cwiseAbs().maxCoeff());
+}
+
 TEST(SlammotSmoother, BodyObservationsTravelWithTheirStep) {
   Options o;
   o.window_s = 0.25;

@@ -161,8 +161,9 @@ struct SlammotOptions {
   std::optional<Pose2> initial_pose;
   double initial_sigma_m = 0.01;
   double initial_sigma_rad = 0.005;
-  // Marginal position covariance of each reported row (ceres::Covariance per
-  // step: costs time); false writes zeros ("not computed").
+  // Marginal position covariance of each reported row (the smoother's window
+  // covariance, the one its gating predictions use: once per step); false
+  // writes zeros ("not computed").
   bool covariances = true;
   // The camera's clock may lag or lead the laser's by at most this (s); a
   // camera frame farther than this from the last scan is rejected and counted. >= 0.

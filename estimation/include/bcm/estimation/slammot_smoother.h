@@ -95,7 +95,7 @@ class SlammotSmoother {
     int max_iterations = 4;
     // Ceres function tolerance (relative cost decrease to stop). > 0.
     double function_tolerance = 1e-6;
-    // Threads for Jacobian evaluation and covariance. >= 1.
+    // Threads of the Ceres solve. >= 1.
     int num_threads = 1;
     // Prior of a new track around its first observation: position standard
     // deviation (m) and velocity standard deviation around 0 (m/s). Finite, > 0.
@@ -200,7 +200,8 @@ class SlammotSmoother {
   void Update();
 
   // The current step's robot pose, and its marginal covariance (computed on
-  // request with ceres::Covariance; ambient (x, y, theta)). Throws
+  // request from the window's information, equal to ceres::Covariance on the
+  // window problem; ambient (x, y, theta)). Throws
   // InvariantError if the window problem were rank-deficient (the priors
   // this class adds make it full rank).
   Pose2 RobotPose() const;
@@ -209,10 +210,11 @@ class SlammotSmoother {
   // it was not observed or continued there); nullopt for an unknown id.
   std::optional<PersonEstimate> Person(int id, bool with_covariance = false) const;
   // The prediction of track `id` to time t (>= its latest state's t) from
-  // its latest estimate and marginal covariance (4x4 by ceres::Covariance,
-  // cached until the next change): mean position and its covariance (m^2).
-  // nullopt for an unknown id; throws InputError for t earlier than the
-  // track's latest state or non-finite.
+  // its latest estimate and marginal covariance (4x4; one sparse Cholesky
+  // of the window's information gives every track's, cached until the next
+  // change): mean position and its covariance (m^2). nullopt for an unknown
+  // id; throws InputError for t earlier than the track's latest state or
+  // non-finite.
   std::optional<std::pair<Eigen::Vector2d, Eigen::Matrix2d>> PredictPerson(int id, double t) const;
   // Ids of the tracks alive (not ended) with a state in the window.
   std::vector<int> Tracks() const;
