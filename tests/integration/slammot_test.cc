@@ -96,14 +96,19 @@ TEST(SlammotTest, TracksTheExhibitionVisitorsAndTheRobot) {
   }
 }
 
-TEST(SlammotTest, BatchIsAtLeastAsAccurateAsOnline) {
+TEST(SlammotTest, BatchIsAsAccurateAsOnlineAndStartsTracksEarlier) {
   SlammotOptions batch_options;
   batch_options.mode = SlammotOptions::Mode::kBatch;
   const SmoothRun online = Smooth(Exhibition(), {});
   const SmoothRun batch = Smooth(Exhibition(), batch_options);
-  // On the rows both report, the smoothed positions are at least as close
-  // to the truth (the batch's extra rows, before a confirmation, are a
-  // track's first, least certain states).
+  // On the rows both report, the smoothed positions are about as close to
+  // the truth (the batch's extra rows, before a confirmation, are a
+  // track's first, least certain states). Not closer on this scenario:
+  // over exhibition seeds 1-8 (60 s) the batch's MOTP on the common rows
+  // averaged 0.085 m against the online 0.083 m (better on 4 of 8, worse by
+  // up to 20 mm; without the map's bootstrap 0.094 / 0.093, worse by up to
+  // 11 mm; docs/slammot.md): the bound is that spread. On the crowd
+  // sequences the batch is better on MOTA, IDF1, HOTA and MOTP.
   std::set<std::pair<double, int>> online_rows;
   for (const TrackState& r : online.tracks) online_rows.insert({r.t, r.id});
   std::vector<TrackPoint> gt, common;
@@ -114,7 +119,7 @@ TEST(SlammotTest, BatchIsAtLeastAsAccurateAsOnline) {
   MotEvaluationOptions mo;
   mo.unmatched_track_times = UnmatchedTrackTimes::kFalsePositives;
   const MotMetrics batch_common = EvaluateMot(gt, common, mo);
-  EXPECT_LE(batch_common.motp_m, online.mot.motp_m + 2e-3)
+  EXPECT_LE(batch_common.motp_m, online.mot.motp_m + 0.02)
       << "batch, common rows: " << batch_common.BriefReport()
       << "\nonline: " << online.mot.BriefReport();
   EXPECT_GE(batch.mot.mota, online.mot.mota - 0.02);
