@@ -256,10 +256,11 @@ std::string Row(const StageTime& t) {
   return os.str();
 }
 
-// CPU time of the process so far (user + system), s: all the work runs on
-// the main thread (a library's second thread stays idle, 0 ticks in
-// /proc/PID/task), so this is its time on one core, whatever else the
-// machine runs.
+// CPU time of the process so far (user + system), s: its time on one
+// core, whatever else the machine runs. The work runs on the main thread
+// (the per-stage table gives that thread's CPU time); a library's helper
+// thread adds a little (the process's CPU time exceeded the wall time by
+// 0.1 s of 32 s in a run on an idle machine).
 double ProcessCpuSeconds() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -336,6 +337,9 @@ int Run(const Args& a) {
   // obstructor the robot first sees standing still be mapped as structure
   // within seconds, and its track is lost).
   sopt.walked_min_m = 0.0;
+  // The robot starts at its post in an empty room, turning: the map
+  // bootstraps from its first scans (docs/slammot.md, step 2).
+  sopt.mapper.bootstrap_from_unconfirmed = true;
   est::Slammot slammot(simulator.Header("tour_guide"), sopt);
 
   // Body behavior: the GRU-DHN, loaded or trained on the simulator's
@@ -597,7 +601,8 @@ int RunLog(const Args& a) {
       }
     }
   }
-  sopt.walked_min_m = 0.0;  // as the simulator run
+  sopt.walked_min_m = 0.0;                        // as the simulator run
+  sopt.mapper.bootstrap_from_unconfirmed = true;  // as the simulator run
   est::LogReader reader(a.log);
   const est::LogHeader& header = reader.header();
   if (!header.camera) {

@@ -144,7 +144,6 @@ TEST(OnlineMapperTest, PeopleBeamsAreDynamicAndExcludedBeamsStayOut) {
 TEST(OnlineMapperTest, TransientReturnsNeedMinHits) {
   OnlineMapper::Options options = NoSpan();
   options.min_hits = 3;
-  options.bootstrap_from_unconfirmed = false;
   OnlineMapper mapper(options);
   const Pose2 T(2, 2, 0);
   mapper.Insert(Cast(T * kBaseLaser), kBaseLaser, T);
@@ -215,7 +214,9 @@ TEST(OnlineMapperTest, BootstrapMatchesTheFirstScansBeforeAnythingIsStatic) {
     }
   }
   // Once a voxel is static, only static voxels are matched against.
-  OnlineMapper mapper(NoSpan());
+  OnlineMapper::Options options = NoSpan();
+  options.bootstrap_from_unconfirmed = true;
+  OnlineMapper mapper(options);
   mapper.Insert(first, kBaseLaser, start);
   mapper.Insert(first, kBaseLaser, start);
   ASSERT_FALSE(mapper.empty());

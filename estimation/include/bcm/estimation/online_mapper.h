@@ -65,7 +65,11 @@ class OnlineMapper {
     // placed from the initial pose, anchor the map. Without it the scans of
     // that time are placed by odometry alone and its heading error (0.11
     // rad after one turn of 0.8 rad in one simulated run) stays in the map.
-    bool bootstrap_from_unconfirmed = true;
+    // For a start in an empty place (the tour guide sets it); off by
+    // default: among walkers the first scans' voxels are partly people, and
+    // on the crowd sequences it cost 0.005 MOTA and 0.009 IDF1 on average
+    // (docs/slammot.md).
+    bool bootstrap_from_unconfirmed = false;
     // Mean field score to accept a match (in [0, 1]).
     double min_match_score = 0.35;
     // Floor of the match covariance's standard deviations (m, rad): the
