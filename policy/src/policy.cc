@@ -656,8 +656,11 @@ TickSummary Policy::Tick(const PolicyInput& in) {
                            in.t_s - *target_->lost_since_s <= options_.retarget_grace_s;
       if (waiting) {
         // Driving on to the approach pose; a new track at the person's place
-        // is taken for them (Retarget).
-        if (elapsed > options_.approach_timeout_s) {
+        // is taken for them (Retarget). A more urgent candidate still
+        // pre-empts.
+        if (preempts() && StartApproach(in, *best, best->reason)) {
+          // Pre-empted by a more urgent response.
+        } else if (elapsed > options_.approach_timeout_s) {
           std::ostringstream os;
           os << "approach timeout after " << elapsed << " s (limit " << options_.approach_timeout_s
              << " s), the person's track lost";

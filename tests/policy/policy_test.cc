@@ -243,7 +243,21 @@ TEST(Policy, AMoreUrgentEventPreemptsAndALessUrgentOneDoesNot) {
   EXPECT_EQ(e.to, PolicyState::kApproach);
   EXPECT_NE(e.reason.find("pre-empts offer_help for person 1"), std::string::npos) << e.ToString();
 
-  // Another offer-help event does not pre-empt the ask-to-move.
+  // Another offer-help event does not pre-empt the ask-to-move (below). And
+  // while an offer-help approach waits for its lost target's track (the
+  // retarget grace), an ask-to-move still pre-empts it.
+  {
+    Policy waiting(Room(), kPath);
+    (void)Step(waiting, Input(0.0, kStart, {picking}, {Abnormal(1)}, {Event(1, 0.0)}));
+    ASSERT_EQ(waiting.target_response(), ResponseKind::kOfferHelp);
+    (void)Step(waiting, Input(1.0, kStart, {}));  // the track is gone
+    ASSERT_EQ(waiting.state(), PolicyState::kApproach);
+    const auto w = Step(waiting, Input(2.0, kStart, {blocking}, {}, {Event(2, 2.0)}));
+    EXPECT_EQ(waiting.state(), PolicyState::kApproach);
+    EXPECT_EQ(waiting.target_person(), 2);
+    EXPECT_EQ(waiting.target_response(), ResponseKind::kAskToMove);
+    EXPECT_EQ(Kinds(w), (std::vector<CommandKind>{CommandKind::kGoTo}));
+  }
   TrackedPerson sitting = Person(3, 6.0, 5.0);
   sitting.body_probabilities = {0.0, 1.0, 0.0};
   c = Step(policy, Input(2.0, kStart, {picking, blocking, sitting}, {}, {Event(3, 2.0)}));
