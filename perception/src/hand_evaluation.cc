@@ -57,6 +57,17 @@ bool IsName(const std::string& n) {
 
 }  // namespace
 
+HandEvaluationOptions HandEvaluationOptions::LosoDesign() {
+  HandEvaluationOptions o;
+  o.scale_method = HandScaleMethod::kWithinClass;
+  o.scale_multiplier = 1.5;
+  o.density_method = HandDensityMethod::kLoso;
+  o.density_sum = 2.0;
+  o.library.adaptive_scale_multiplier = 2.0;
+  o.library_speeds = {0.8, 1.25};
+  return o;
+}
+
 bool HandEvaluationOptions::IsValid(std::string* why) const {
   std::string sub;
   std::ostringstream out;

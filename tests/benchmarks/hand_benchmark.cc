@@ -61,16 +61,7 @@ std::vector<LmaInterval> Intervals(const std::vector<StampedSkeleton2D>& frames)
 
 // The defaults (false) or the LOSO design (true).
 HandEvaluationOptions Options(bool loso_design) {
-  HandEvaluationOptions o;
-  if (loso_design) {
-    o.scale_method = HandScaleMethod::kWithinClass;
-    o.scale_multiplier = 1.5;
-    o.density_method = HandDensityMethod::kLoso;
-    o.density_sum = 2.0;
-    o.library.adaptive_scale_multiplier = 2.0;
-    o.library_speeds = {0.8, 1.25};
-  }
-  return o;
+  return loso_design ? HandEvaluationOptions::LosoDesign() : HandEvaluationOptions{};
 }
 
 Fixture MakeFixture(bool loso_design) {

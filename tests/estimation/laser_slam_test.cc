@@ -16,6 +16,7 @@
 #include "bcm/estimation/relations_reader.h"
 #include "bcm/estimation/slam_evaluation.h"
 
+#include "testing/synthetic_scan.h"
 #include "testing/test_data.h"
 
 namespace bcm::estimation {
@@ -103,21 +104,24 @@ TEST(OnlineLaserSlam, RunToTheEndGivesTheBatchResult) {
   EXPECT_GT(map.free_cells, 10 * map.occupied_cells);
 }
 
+// 181 beams over 180 degrees, every one 3 m.
+LaserScan SmallScan() {
+  LaserScan s;
+  s.angle_min_rad = -M_PI / 2;
+  s.angle_increment_rad = M_PI / 180;
+  s.range_min_m = 0.01;
+  s.range_max_m = 50.0;
+  s.ranges_m.assign(181, 3.0);
+  return s;
+}
+
 TEST(OnlineLaserSlam, BadScanThrowsAndChangesNothing) {
   OnlineLaserSlam slam;
   EXPECT_THROW((void)slam.Finish(), InputError);
   EXPECT_THROW((void)slam.CurrentPose(), InputError);
   OccupancyGrid grid;
   EXPECT_THROW((void)slam.BuildMap(&grid), InputError);
-  const LaserScan good = [] {
-    LaserScan s;
-    s.angle_min_rad = -M_PI / 2;
-    s.angle_increment_rad = M_PI / 180;
-    s.range_min_m = 0.01;
-    s.range_max_m = 50.0;
-    s.ranges_m.assign(181, 3.0);
-    return s;
-  }();
+  const LaserScan good = SmallScan();
   (void)slam.AddScan({good, Pose2()});
   (void)slam.AddScan({good, Pose2(0.1, 0.0, 0.0)});
   const std::vector<Pose2> before = slam.poses();
@@ -146,53 +150,26 @@ TEST(OnlineLaserSlam, BadScanThrowsAndChangesNothing) {
   EXPECT_EQ(slam.Finish().T_world_scan.size(), 3u);
 }
 
-struct Segment {
-  Eigen::Vector2d a, b;
-};
+using testing::Wall;
 
 // A 10 m x 7 m room with two boxes: no symmetry.
-std::vector<Segment> Room() {
-  auto box = [](double x0, double y0, double x1, double y1) {
-    return std::vector<Segment>{
-        {{x0, y0}, {x1, y0}}, {{x1, y0}, {x1, y1}}, {{x1, y1}, {x0, y1}}, {{x0, y1}, {x0, y0}}};
-  };
-  std::vector<Segment> room = box(-5.0, -3.5, 5.0, 3.5);
-  for (const Segment& s : box(1.0, 0.8, 2.0, 1.4)) room.push_back(s);
-  for (const Segment& s : box(-3.0, -2.5, -2.6, -1.0)) room.push_back(s);
+std::vector<Wall> Room() {
+  std::vector<Wall> room = testing::Box(-5.0, -3.5, 5.0, 3.5);
+  for (const Wall& s : testing::Box(1.0, 0.8, 2.0, 1.4)) room.push_back(s);
+  for (const Wall& s : testing::Box(-3.0, -2.5, -2.6, -1.0)) room.push_back(s);
   return room;
 }
 
 // A 181-beam scan over 180 degrees from T_world_laser, by ray casting.
-LaserScan Simulate(const std::vector<Segment>& world, const Pose2& T_world_laser, double t) {
-  LaserScan scan;
-  scan.t = t;
-  scan.angle_min_rad = -M_PI / 2;
-  scan.angle_increment_rad = M_PI / 180;
-  scan.range_min_m = 0.01;
-  scan.range_max_m = 50.0;
-  for (int i = 0; i < 181; ++i) {
-    const double a = T_world_laser.theta() + scan.BeamAngle(i);
-    const Eigen::Vector2d o = T_world_laser.translation(), d(std::cos(a), std::sin(a));
-    double best = scan.range_max_m;
-    for (const Segment& s : world) {
-      const Eigen::Vector2d e = s.b - s.a;
-      const double den = d.x() * (-e.y()) - d.y() * (-e.x());
-      if (std::abs(den) < 1e-12) continue;
-      const Eigen::Vector2d w = s.a - o;
-      const double tt = (w.x() * (-e.y()) - w.y() * (-e.x())) / den;
-      const double u = (d.x() * w.y() - d.y() * w.x()) / den;
-      if (tt > 0 && u >= 0 && u <= 1) best = std::min(best, tt);
-    }
-    scan.ranges_m.push_back(best);
-  }
-  return scan;
+LaserScan Simulate(const std::vector<Wall>& world, const Pose2& T_world_laser, double t) {
+  return testing::CastScan(world, T_world_laser, 181, 0.01, 50.0, t);
 }
 
 // Odometry that jumps 80 degrees in heading between two scans (as in the
 // Radish seattle log): beyond the normal search window, found by the wide
 // recovery search, whose step then gets no odometry factor.
 TEST(LaserSlam, RecoverySearchFindsAnOdometryHeadingJump) {
-  const std::vector<Segment> room = Room();
+  const std::vector<Wall> room = Room();
   std::vector<Pose2> truth;
   std::vector<SlamScan> input;
   Pose2 T_world_base(-3.0, 0.5, 0.0), T_odom_base;
@@ -236,7 +213,7 @@ TEST(LaserSlam, RecoverySearchFindsAnOdometryHeadingJump) {
 // first scans, before the first anchor: measured 0.042 rad against 0.45
 // without), and each scan from anchor_gap on gets one.
 TEST(LaserSlam, LocalAnchorsTieEachScanToAnOlderPartOfTheMap) {
-  const std::vector<Segment> room = Room();
+  const std::vector<Wall> room = Room();
   std::vector<Pose2> truth;
   std::vector<SlamScan> input;
   Pose2 T_world_base(-3.0, 0.0, 0.0), T_odom_base;
@@ -277,16 +254,6 @@ TEST(LaserSlam, LocalAnchorsTieEachScanToAnOlderPartOfTheMap) {
   EXPECT_EQ(on.summary.anchors_accepted, n - 4) << on.summary.BriefReport();
   EXPECT_EQ(on.summary.anchors_rejected, 0u);
   EXPECT_LT(max_heading_error(on.T_world_scan), 0.06);
-}
-
-LaserScan SmallScan() {
-  LaserScan s;
-  s.angle_min_rad = -M_PI / 2;
-  s.angle_increment_rad = M_PI / 180;
-  s.range_min_m = 0.01;
-  s.range_max_m = 50.0;
-  s.ranges_m.assign(181, 3.0);
-  return s;
 }
 
 TEST(LaserSlam, BadInputThrowsNamingTheScan) {

@@ -1,7 +1,6 @@
 #include "bcm/estimation/online_mapper.h"
 
 #include <cmath>
-#include <limits>
 #include <optional>
 #include <stdexcept>
 
@@ -10,19 +9,16 @@
 #include "bcm/core/error.h"
 #include "bcm/estimation/scan_matcher.h"
 
+#include "testing/synthetic_scan.h"
+
 namespace bcm::estimation {
 namespace {
 
-struct Segment {
-  Eigen::Vector2d a, b;
-};
-struct Circle {
-  Eigen::Vector2d c;
-  double r;
-};
+using testing::Disc;
+using testing::Wall;
 
-// A 10 m x 8 m room with a pillar, and optional people (circles).
-std::vector<Segment> Room() {
+// A 10 m x 8 m room with a pillar, and optional people (discs).
+std::vector<Wall> Room() {
   const auto P = [](double x, double y) { return Eigen::Vector2d(x, y); };
   return {{P(0, 0), P(10, 0)},
           {P(10, 0), P(10, 8)},
@@ -35,43 +31,8 @@ std::vector<Segment> Room() {
           {P(7, 6), P(8.5, 6.5)}};
 }
 
-double RayHit(const Eigen::Vector2d& o,
-              const Eigen::Vector2d& d,
-              const std::vector<Segment>& walls,
-              const std::vector<Circle>& people) {
-  double best = std::numeric_limits<double>::infinity();
-  for (const Segment& s : walls) {
-    const Eigen::Vector2d e = s.b - s.a;
-    const double den = d.x() * e.y() - d.y() * e.x();
-    if (std::abs(den) < 1e-12) continue;
-    const Eigen::Vector2d w = s.a - o;
-    const double t = (w.x() * e.y() - w.y() * e.x()) / den;
-    const double u = (w.x() * d.y() - w.y() * d.x()) / den;
-    if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
-  }
-  for (const Circle& c : people) {
-    const Eigen::Vector2d w = o - c.c;
-    const double b = w.dot(d), cc = w.squaredNorm() - c.r * c.r;
-    const double disc = b * b - cc;
-    if (disc < 0) continue;
-    const double t = -b - std::sqrt(disc);
-    if (t > 0) best = std::min(best, t);
-  }
-  return best;
-}
-
-LaserScan Cast(const Pose2& T_map_laser, const std::vector<Circle>& people = {}) {
-  LaserScan s;
-  s.angle_min_rad = -M_PI / 2;
-  s.angle_increment_rad = M_PI / 360;
-  s.range_min_m = 0.02;
-  s.range_max_m = 8.0;
-  for (int i = 0; i < 361; ++i) {
-    const double a = T_map_laser.theta() + s.BeamAngle(i);
-    const double r = RayHit(T_map_laser.translation(), {std::cos(a), std::sin(a)}, Room(), people);
-    s.ranges_m.push_back(std::min(r, s.range_max_m));
-  }
-  return s;
+LaserScan Cast(const Pose2& T_map_laser, const std::vector<Disc>& people = {}) {
+  return testing::CastScan(Room(), T_map_laser, 361, 0.02, 8.0, 0.0, people);
 }
 
 const Pose2 kBaseLaser(0.2, 0.0, 0.0);
@@ -112,7 +73,7 @@ TEST(OnlineMapperTest, LocalizesFromAPerturbedPrediction) {
 TEST(OnlineMapperTest, PeopleBeamsAreDynamicAndExcludedBeamsStayOut) {
   OnlineMapper mapper = Mapped();
   const Pose2 T(2.4, 2.2, 0.4);
-  const std::vector<Circle> person{{Eigen::Vector2d(5.0, 4.5), 0.15}};
+  const std::vector<Disc> person{{Eigen::Vector2d(5.0, 4.5), 0.15}};
   const LaserScan scan = Cast(T * kBaseLaser, person);
   const auto loc = mapper.Localize(scan, kBaseLaser, T);
   ASSERT_TRUE(loc.matched) << loc.message;

@@ -13,54 +13,29 @@
 #include "bcm/core/error.h"
 #include "bcm/estimation/carmen_reader.h"
 
+#include "testing/synthetic_scan.h"
 #include "testing/test_data.h"
 
 namespace bcm::estimation {
 namespace {
 
-struct Segment {
-  Eigen::Vector2d a, b;
-};
+using testing::Wall;
 
 // An 8 m x 6 m room with a 1 m x 0.6 m box and a short wall: no symmetry.
-std::vector<Segment> Room() {
-  auto box = [](double x0, double y0, double x1, double y1) {
-    return std::vector<Segment>{
-        {{x0, y0}, {x1, y0}}, {{x1, y0}, {x1, y1}}, {{x1, y1}, {x0, y1}}, {{x0, y1}, {x0, y0}}};
-  };
-  std::vector<Segment> room = box(-4.0, -3.0, 4.0, 3.0);
-  for (const Segment& s : box(1.0, 0.5, 2.0, 1.1)) room.push_back(s);
+std::vector<Wall> Room() {
+  std::vector<Wall> room = testing::Box(-4.0, -3.0, 4.0, 3.0);
+  for (const Wall& s : testing::Box(1.0, 0.5, 2.0, 1.1)) room.push_back(s);
   room.push_back({{-2.0, -3.0}, {-2.0, -1.5}});
   return room;
 }
 
 // A 361-beam scan over 180 degrees from T_world_laser, by ray casting.
-LaserScan Simulate(const std::vector<Segment>& world, const Pose2& T_world_laser) {
-  LaserScan scan;
-  scan.angle_min_rad = -M_PI / 2;
-  scan.angle_increment_rad = M_PI / 360;
-  scan.range_min_m = 0.01;
-  scan.range_max_m = 50.0;
-  for (int i = 0; i < 361; ++i) {
-    const double a = T_world_laser.theta() + scan.BeamAngle(i);
-    const Eigen::Vector2d o = T_world_laser.translation(), d(std::cos(a), std::sin(a));
-    double best = scan.range_max_m;
-    for (const Segment& s : world) {
-      const Eigen::Vector2d e = s.b - s.a;
-      const double den = d.x() * (-e.y()) - d.y() * (-e.x());
-      if (std::abs(den) < 1e-12) continue;
-      const Eigen::Vector2d w = s.a - o;
-      const double t = (w.x() * (-e.y()) - w.y() * (-e.x())) / den;
-      const double u = (d.x() * w.y() - d.y() * w.x()) / den;
-      if (t > 0 && u >= 0 && u <= 1) best = std::min(best, t);
-    }
-    scan.ranges_m.push_back(best);
-  }
-  return scan;
+LaserScan Simulate(const std::vector<Wall>& world, const Pose2& T_world_laser) {
+  return testing::CastScan(world, T_world_laser, 361, 0.01, 50.0);
 }
 
 TEST(ScanMatcher, RecoversAKnownOffsetInASyntheticRoom) {
-  const std::vector<Segment> room = Room();
+  const std::vector<Wall> room = Room();
   const Pose2 T_world_a(-1.0, -0.5, 0.3);
   const Pose2 T_a_b(0.23, -0.17, 0.12);  // the truth
   const PreprocessedScan a = PreprocessScan(Simulate(room, T_world_a), ScanFilterOptions());
@@ -85,7 +60,7 @@ TEST(ScanMatcher, RecoversAKnownOffsetInASyntheticRoom) {
 }
 
 TEST(ScanMatcher, BranchAndBoundFindsTheSameOptimumAsExhaustiveSearch) {
-  const std::vector<Segment> room = Room();
+  const std::vector<Wall> room = Room();
   const Pose2 T_world_a(0.5, 1.0, -2.0), T_a_b(-0.3, 0.12, -0.2);
   const PreprocessedScan a = PreprocessScan(Simulate(room, T_world_a), ScanFilterOptions());
   const PreprocessedScan b = PreprocessScan(Simulate(room, T_world_a * T_a_b), ScanFilterOptions());
@@ -114,7 +89,7 @@ TEST(ScanMatcher, BranchAndBoundFindsTheSameOptimumAsExhaustiveSearch) {
 TEST(ScanMatcher, FarReferencePointsDoNotChangeTheResult) {
   // The field is built only from reference points within reach of the
   // search; points 100 m away must not change anything.
-  const std::vector<Segment> room = Room();
+  const std::vector<Wall> room = Room();
   const Pose2 T_world_a(-1.0, -0.5, 0.3), T_a_b(0.1, 0.05, -0.05);
   const PreprocessedScan a = PreprocessScan(Simulate(room, T_world_a), ScanFilterOptions());
   const PreprocessedScan b = PreprocessScan(Simulate(room, T_world_a * T_a_b), ScanFilterOptions());
@@ -132,8 +107,7 @@ TEST(ScanMatcher, FarReferencePointsDoNotChangeTheResult) {
 
 TEST(ScanMatcher, CovarianceIsLargestAlongACorridor) {
   // Two long parallel walls: the scan fixes y and theta, not x.
-  const std::vector<Segment> corridor = {{{-40.0, -1.0}, {40.0, -1.0}},
-                                         {{-40.0, 1.0}, {40.0, 1.0}}};
+  const std::vector<Wall> corridor = {{{-40.0, -1.0}, {40.0, -1.0}}, {{-40.0, 1.0}, {40.0, 1.0}}};
   const PreprocessedScan a = PreprocessScan(Simulate(corridor, Pose2()), ScanFilterOptions());
   const PreprocessedScan b =
       PreprocessScan(Simulate(corridor, Pose2(0.0, 0.1, 0.02)), ScanFilterOptions());
@@ -153,7 +127,7 @@ TEST(ScanMatcher, CovarianceIsLargestAlongACorridor) {
 TEST(ScanMatcher, BranchAndBoundIsExactWithThePriorTowardTheGuess) {
   // The penalised bound (block bound minus the block's smallest penalty)
   // must still find the exhaustive optimum of the penalised score.
-  const std::vector<Segment> room = Room();
+  const std::vector<Wall> room = Room();
   const Pose2 T_world_a(0.5, 1.0, -2.0), T_a_b(-0.3, 0.12, -0.2);
   const PreprocessedScan a = PreprocessScan(Simulate(room, T_world_a), ScanFilterOptions());
   const PreprocessedScan b = PreprocessScan(Simulate(room, T_world_a * T_a_b), ScanFilterOptions());
@@ -189,8 +163,7 @@ TEST(ScanMatcher, PriorTowardTheGuessDecidesAlongACorridor) {
   // Two parallel walls 80 m long seen from x = 0.3: x is not observable, the
   // scan fits equally well anywhere along the corridor; the prior keeps the
   // guess (the odometry) there.
-  const std::vector<Segment> corridor = {{{-40.0, -1.0}, {40.0, -1.0}},
-                                         {{-40.0, 1.0}, {40.0, 1.0}}};
+  const std::vector<Wall> corridor = {{{-40.0, -1.0}, {40.0, -1.0}}, {{-40.0, 1.0}, {40.0, 1.0}}};
   const PreprocessedScan a = PreprocessScan(Simulate(corridor, Pose2()), ScanFilterOptions());
   const PreprocessedScan b =
       PreprocessScan(Simulate(corridor, Pose2(0.3, 0.1, 0.02)), ScanFilterOptions());
@@ -210,9 +183,8 @@ TEST(ScanMatcher, InformationIsPositiveDefiniteAndGrowsWithStructure) {
   // direction; the corridor leaves x loose. The information (inverse
   // covariance) is positive definite in both, and larger in the room along
   // the corridor's loose direction.
-  const std::vector<Segment> room = Room();
-  const std::vector<Segment> corridor = {{{-40.0, -1.0}, {40.0, -1.0}},
-                                         {{-40.0, 1.0}, {40.0, 1.0}}};
+  const std::vector<Wall> room = Room();
+  const std::vector<Wall> corridor = {{{-40.0, -1.0}, {40.0, -1.0}}, {{-40.0, 1.0}, {40.0, 1.0}}};
   const Pose2 T_a_b(0.1, 0.05, 0.02);
   const PreprocessedScan ra = PreprocessScan(Simulate(room, Pose2()), ScanFilterOptions());
   const PreprocessedScan rb = PreprocessScan(Simulate(room, T_a_b), ScanFilterOptions());

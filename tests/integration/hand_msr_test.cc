@@ -43,18 +43,8 @@ double Loso(const HandEvaluationOptions& options, std::size_t* correct, std::siz
 }
 
 // The LOSO design of docs/hand-behavior.md (opt-in; it won the LOSO but not
-// the held-out split): within-class scales x1.5, LOSO densities scaled to
-// sum 2, adaptive scales m = 2, tempo copies 0.8 and 1.25.
-HandEvaluationOptions LosoDesign() {
-  HandEvaluationOptions o;
-  o.scale_method = HandScaleMethod::kWithinClass;
-  o.scale_multiplier = 1.5;
-  o.density_method = HandDensityMethod::kLoso;
-  o.density_sum = 2.0;
-  o.library.adaptive_scale_multiplier = 2.0;
-  o.library_speeds = {0.8, 1.25};
-  return o;
-}
+// the held-out split).
+HandEvaluationOptions LosoDesign() { return HandEvaluationOptions::LosoDesign(); }
 
 TEST(HandMsrAction3d, Hand5HeldOutSubjectsDefaultsAreDesignD) {
   const auto train = Load({1, 3, 5});

@@ -74,18 +74,8 @@ std::vector<LabelledSkeletonSequence> Set(int per_label, std::uint32_t seed) {
 }
 
 // The leave-one-subject-out design of docs/hand-behavior.md (opt-in; the
-// defaults are design D): within-class scales x1.5, LOSO densities scaled
-// to sum 2, adaptive scales m = 2, tempo copies 0.8 and 1.25.
-HandEvaluationOptions LosoDesign() {
-  HandEvaluationOptions o;
-  o.scale_method = HandScaleMethod::kWithinClass;
-  o.scale_multiplier = 1.5;
-  o.density_method = HandDensityMethod::kLoso;
-  o.density_sum = 2.0;
-  o.library.adaptive_scale_multiplier = 2.0;
-  o.library_speeds = {0.8, 1.25};
-  return o;
-}
+// defaults are design D).
+HandEvaluationOptions LosoDesign() { return HandEvaluationOptions::LosoDesign(); }
 
 TEST(EvaluateHandBehaviors, SeparatesDistinctSyntheticBehaviors) {
   const auto train = Set(4, 1), test = Set(2, 2);

@@ -139,6 +139,10 @@ struct HandEvaluationOptions {
   // Finite, 0 or in (0, 22].
   double density_sum = 3.0;
   bool IsValid(std::string* why) const;
+  // The leave-one-subject-out design of docs/hand-behavior.md (opt-in):
+  // within-class scales x1.5, LOSO densities scaled to sum 2, adaptive
+  // scales m = 2, tempo copies 0.8 and 1.25; the rest the defaults.
+  static HandEvaluationOptions LosoDesign();
 };
 
 struct HandEvaluation {
