@@ -59,6 +59,10 @@ if(BCM_CERES_SHARED AND TARGET Ceres::ceres)
     endif()
   endif()
 endif()
+# CAMD (SuiteSparse, which libceres-dev brings): the constrained ordering of
+# the SLAMMOT window solver (estimation/src/normal_equations.cc).
+find_path(BCM_CAMD_INCLUDE_DIR camd.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(BCM_CAMD_LIBRARY camd REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn videoio)
 find_package(fcl 0.7 REQUIRED)
 

@@ -10,6 +10,7 @@ bcm_add_module(NAME estimation
     src/log.cc
     src/marginalization.cc
     src/mot_evaluation.cc
+    src/normal_equations.cc
     src/occupancy_grid.cc
     src/people_detector.cc
     src/online_mapper.cc
@@ -25,3 +26,5 @@ bcm_add_module(NAME estimation
     src/kalman_tracker.cc
   PUBLIC_DEPS bcm::perception Eigen3::Eigen
   PRIVATE_DEPS Ceres::ceres nlohmann_json::nlohmann_json)
+target_include_directories(bcm_estimation PRIVATE ${BCM_CAMD_INCLUDE_DIR})
+target_link_libraries(bcm_estimation PRIVATE ${BCM_CAMD_LIBRARY})

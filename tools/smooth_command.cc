@@ -40,7 +40,7 @@ namespace est = bcm::estimation;
 using Clock = std::chrono::steady_clock;
 
 struct SmoothArgs {
-  std::string log, out, mode = "online", tracker = "graph";
+  std::string log, out, mode = "online", tracker = "graph", solver = "builtin";
   bool no_people = false;
   bool json = false;
   double window_s = 3.0;
@@ -161,6 +161,13 @@ int RunSmooth(const SmoothArgs& a) {
     options.tracker = est::SlammotOptions::Tracker::kKalman;
   } else {
     throw InputError("--tracker '" + a.tracker + "': must be graph or kalman");
+  }
+  if (a.solver == "builtin") {
+    options.smoother.solver = est::SlammotSmoother::Options::Solver::kBuiltin;
+  } else if (a.solver == "ceres") {
+    options.smoother.solver = est::SlammotSmoother::Options::Solver::kCeres;
+  } else {
+    throw InputError("--solver '" + a.solver + "': must be builtin or ceres");
   }
   if (!(a.window_s > 0.0)) {
     throw InputError("--window " + std::to_string(a.window_s) + ": must be > 0 (s)");
@@ -291,6 +298,7 @@ int RunSmooth(const SmoothArgs& a) {
   j["mode"] = a.mode;
   j["tracker"] = a.tracker;
   j["window_s"] = a.window_s;
+  j["solver"] = a.solver;
   j["map_frame"] = anchor;
   j["scans"] = s.scans;
   j["tracks"] = people;
@@ -371,6 +379,11 @@ void AddSmoothCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--tracker", args->tracker, "graph (SLAMMOT smoother) or kalman (baseline)")
       ->capture_default_str();
   cmd->add_option("--window", args->window_s, "fixed-lag window (s)")->capture_default_str();
+  cmd->add_option("--solver",
+                  args->solver,
+                  "window solver: builtin (Levenberg-Marquardt on the window's normal equations) "
+                  "or ceres (ceres::Solve, the reference)")
+      ->capture_default_str();
   cmd->add_flag("--no-people", args->no_people, "SLAM only: no people in the graph");
   cmd->add_flag("--json", args->json, "print the summary as JSON");
   cmd->add_option("--profile",

@@ -20,6 +20,10 @@
 // H* = V Lambda V^T, keeping only eigenvalues above tolerance * lambda_max
 // (the null directions, e.g. an unobservable gauge, carry no information and
 // would make b blow up): then J^T J = H* and J^T b = g* on the kept subspace.
+// When H_mm or H* is well conditioned (Cholesky's reciprocal condition
+// estimate >= 1e-8, so no eigenvalue is near the cut) its Cholesky factor
+// H = L L^T replaces the eigen-decomposition (J = L^T, b = L^-1 g*): the
+// same quadratic, several times faster on the window's 80-dimensional steps.
 // Robust losses enter with their weight at x0 (r and J scaled by sqrt(rho')).
 //
 // The prior's own linearisation point x0 stays fixed for the prior's life

@@ -20,6 +20,7 @@
 #include "bcm/core/error.h"
 
 #include "marginalization.h"
+#include "normal_equations.h"
 #include "se2_ceres.h"
 #include "slammot_factors.h"
 
@@ -60,6 +61,8 @@ bool SlammotSmoother::Options::IsValid(std::string* why) const {
     out << "max_iterations " << max_iterations << " must be >= 1";
   } else if (!positive_finite(function_tolerance)) {
     out << "function_tolerance " << function_tolerance << " must be finite and > 0";
+  } else if (solver != Solver::kBuiltin && solver != Solver::kCeres) {
+    out << "solver " << static_cast<int>(solver) << " is not a Solver (kBuiltin, kCeres)";
   } else if (num_threads < 1) {
     out << "num_threads " << num_threads << " must be >= 1";
   } else if (!positive_finite(prior_p_sd_m)) {
@@ -121,6 +124,14 @@ struct Factor {
 };
 
 std::string Where(const char* function) { return std::string("SlammotSmoother::") + function; }
+
+// Levenberg-Marquardt starts near Gauss-Newton (damping 1 / radius):
+// warm-started from the previous solution, 1.9 instead of 3.4 iterations
+// per Update (measured, docs/slammot.md).
+constexpr double kInitialTrustRadius = 1e8;
+// The largest relative damping of a final factorisation whose trailing
+// block still serves as the gating covariance.
+constexpr double kMaxReusedDamping = 1e-6;
 
 void CheckFiniteTime(double t, const char* where) {
   if (!std::isfinite(t)) {
@@ -187,6 +198,7 @@ struct SlammotSmoother::Impl {
   internal::Se2Manifold se2_manifold;
   ceres::SubsetManifold fixed_heading_manifold{3, {2}};
   const ceres::Manifold* pose_manifold = nullptr;
+  // The Ceres problem mirrors the factors only with Solver::kCeres.
   std::unique_ptr<ceres::Problem> problem;
 
   std::deque<Step> steps;
@@ -206,6 +218,9 @@ struct SlammotSmoother::Impl {
   mutable std::unique_ptr<internal::CovarianceWorkspace, internal::CovarianceWorkspaceDeleter>
       cov_workspace = internal::MakeCovarianceWorkspace();
   mutable std::vector<internal::FactorRef> cov_factors;
+  // The built-in solver's normal equations and factor list (storage kept).
+  internal::NormalEquations solve_equations;
+  std::vector<internal::FactorRef> solve_factors;
 
   explicit Impl(const Options& o) : options(o) {
     pose_manifold = options.fix_robot_heading
@@ -216,7 +231,7 @@ struct SlammotSmoother::Impl {
     po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.enable_fast_removal = true;
-    problem = std::make_unique<ceres::Problem>(po);
+    if (options.solver == Options::Solver::kCeres) problem = std::make_unique<ceres::Problem>(po);
   }
 
   void Touch() { cov_valid = false; }
@@ -237,15 +252,17 @@ struct SlammotSmoother::Impl {
   }
 
   void AddPoseBlock(Array3* pose) {
-    problem->AddParameterBlock(pose->data(), 3, const_cast<ceres::Manifold*>(pose_manifold));
+    if (problem) {
+      problem->AddParameterBlock(pose->data(), 3, const_cast<ceres::Manifold*>(pose_manifold));
+    }
     block_info[pose->data()] = {pose->data(), 3, pose_manifold};
   }
   void AddPersonBlock(Array4* x) {
-    problem->AddParameterBlock(x->data(), 4);
+    if (problem) problem->AddParameterBlock(x->data(), 4);
     block_info[x->data()] = {x->data(), 4, nullptr};
   }
   void RemoveBlock(double* values) {
-    problem->RemoveParameterBlock(values);
+    if (problem) problem->RemoveParameterBlock(values);
     block_info.erase(values);
     block_factors.erase(values);
   }
@@ -254,7 +271,7 @@ struct SlammotSmoother::Impl {
                          std::unique_ptr<ceres::LossFunction> loss,
                          std::vector<double*> blocks) {
     Factor f;
-    f.id = problem->AddResidualBlock(cost.get(), loss.get(), blocks);
+    if (problem) f.id = problem->AddResidualBlock(cost.get(), loss.get(), blocks);
     f.cost = std::move(cost);
     f.loss = std::move(loss);
     f.blocks = std::move(blocks);
@@ -267,7 +284,7 @@ struct SlammotSmoother::Impl {
   void RemoveFactor(std::int64_t id) {
     auto it = factors.find(id);
     BCM_CHECK(it != factors.end(), "unknown factor " << id);
-    problem->RemoveResidualBlock(it->second.id);
+    if (problem) problem->RemoveResidualBlock(it->second.id);
     for (double* b : it->second.blocks) {
       auto bf = block_factors.find(b);
       if (bf == block_factors.end()) continue;
@@ -376,8 +393,8 @@ struct SlammotSmoother::Impl {
   }
 
   void UpdateBlockCounts() {
-    summary.state_blocks = static_cast<std::size_t>(problem->NumParameterBlocks());
-    summary.residual_blocks = static_cast<std::size_t>(problem->NumResidualBlocks());
+    summary.state_blocks = block_info.size();
+    summary.residual_blocks = factors.size();
     summary.max_state_blocks_in_window =
         std::max(summary.max_state_blocks_in_window, summary.state_blocks);
   }
@@ -441,29 +458,41 @@ struct SlammotSmoother::Impl {
   // the next change (Touch). Tracks ended by EndPerson are left out (their
   // latest states lie back in the window, and ordering them last would add
   // fill) unless `needed`, the block the caller asks for, is one of theirs.
-  void ComputeCovariances(const double* needed) const {
-    if (cov_valid && (!cov_ok || cov.count(needed) != 0)) return;
-    const bool with_ended = cov_valid;
-    cov.clear();
-    cov_valid = true;
-    cov_ok = false;
+  // The blocks whose covariance the gating asks for: the current robot
+  // pose and every track's latest state (ended tracks' too if with_ended).
+  std::vector<internal::BlockRef> WantedBlocks(bool with_ended) const {
     std::vector<internal::BlockRef> wanted;
     wanted.push_back(block_info.at(steps.back().pose->data()));
     for (const auto& [id, track] : tracks) {
       if (track.ended && !with_ended) continue;
       wanted.push_back(block_info.at(StepAt(track.last_step).people.at(id).x->data()));
     }
-    // The factor list is rebuilt in place (its vectors keep their storage).
-    std::vector<internal::FactorRef>& refs = cov_factors;
-    refs.resize(factors.size());
+    return wanted;
+  }
+
+  // All factors as references, rebuilt in place (the vectors keep their
+  // storage).
+  void FactorRefs(std::vector<internal::FactorRef>* refs) const {
+    refs->resize(factors.size());
     std::size_t k = 0;
     for (const auto& [fid, f] : factors) {
-      internal::FactorRef& r = refs[k++];
+      internal::FactorRef& r = (*refs)[k++];
       r.cost = f.cost.get();
       r.loss = f.loss.get();
       r.blocks.clear();
       for (double* b : f.blocks) r.blocks.push_back(block_info.at(b));
     }
+  }
+
+  void ComputeCovariances(const double* needed) const {
+    if (cov_valid && (!cov_ok || cov.count(needed) != 0)) return;
+    const bool with_ended = cov_valid;
+    cov.clear();
+    cov_valid = true;
+    cov_ok = false;
+    const std::vector<internal::BlockRef> wanted = WantedBlocks(with_ended);
+    std::vector<internal::FactorRef>& refs = cov_factors;
+    FactorRefs(&refs);
     std::vector<Eigen::MatrixXd> covariances;
     if (!internal::MarginalCovariances(refs, wanted, &covariances, nullptr, cov_workspace.get())) {
       return;
@@ -476,6 +505,37 @@ struct SlammotSmoother::Impl {
       cov[wanted[w].values] = covariances[w];
     }
     cov_ok = true;
+  }
+
+  void SolveWithCeres() {
+    ceres::Solver::Options so;
+    // Sparse normal equations with a simplicial Cholesky: on these
+    // window-sized problems CXSparse measured about 10 % faster than Eigen's
+    // and 2-3x faster than SuiteSparse's supernodal one (docs/slammot.md).
+    // CXSparse left Ceres in 2.2: Eigen's is the fallback.
+    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+#if CERES_VERSION_MAJOR == 2 && CERES_VERSION_MINOR < 2 && !defined(CERES_NO_CXSPARSE)
+    so.sparse_linear_algebra_library_type = ceres::CX_SPARSE;
+#else
+    so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+#endif
+    so.initial_trust_region_radius = kInitialTrustRadius;
+    so.max_num_iterations = options.max_iterations;
+    so.function_tolerance = options.function_tolerance;
+    // The other two stopping rules follow the function tolerance, so that a
+    // tight function_tolerance converges tightly (Ceres' parameter tolerance
+    // 1e-8 is relative to the whole state vector's norm).
+    so.parameter_tolerance = std::min(1e-8, options.function_tolerance);
+    so.gradient_tolerance = std::min(1e-10, 1e-4 * options.function_tolerance);
+    so.num_threads = options.num_threads;
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    ceres::Solver::Summary cs;
+    ceres::Solve(so, problem.get(), &cs);
+    ++summary.solves;
+    summary.iterations += cs.iterations.empty() ? 0 : cs.iterations.size() - 1;
+    summary.last_message = cs.message;
+    if (cs.termination_type == ceres::FAILURE) ++summary.failed_solves;
   }
 };
 
@@ -612,6 +672,8 @@ void SlammotSmoother::SetPersonMode(int id, PersonMotionMode mode) {
   if (mode != PersonMotionMode::kWalking && mode != PersonMotionMode::kStationary) {
     throw InputError(Where("SetPersonMode") + ": unknown motion mode");
   }
+  // The factors of the current state follow the track's mode already.
+  if (mode == track.mode) return;
   track.mode = mode;
   Step& cur = impl_->steps.back();
   auto found = cur.people.find(id);
@@ -663,44 +725,53 @@ void SlammotSmoother::AttachBodyObservation(int id, const BodyProbabilities& p) 
 
 void SlammotSmoother::EndPerson(int id) {
   impl_->RequireInitialized("EndPerson");
+  // The window's information is unchanged: cached covariances stay valid
+  // (an ended track's covariance is computed anew only if asked for).
   impl_->LiveTrack(id, "EndPerson").ended = true;
-  impl_->Touch();
 }
 
 void SlammotSmoother::Update() {
   impl_->RequireInitialized("Update");
   Impl& m = *impl_;
-  ceres::Solver::Options so;
-  // Sparse normal equations with a simplicial Cholesky: on these
-  // window-sized problems CXSparse measured about 10 % faster than Eigen's
-  // and 2-3x faster than SuiteSparse's supernodal one (docs/slammot.md).
-  // CXSparse left Ceres in 2.2: Eigen's is the fallback.
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-#if CERES_VERSION_MAJOR == 2 && CERES_VERSION_MINOR < 2 && !defined(CERES_NO_CXSPARSE)
-  so.sparse_linear_algebra_library_type = ceres::CX_SPARSE;
-#else
-  so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-#endif
-  // Warm-started from the previous solution: start near Gauss-Newton
-  // (measured: 1.9 instead of 3.4 iterations per Update, docs/slammot.md).
-  so.initial_trust_region_radius = 1e8;
-  so.max_num_iterations = m.options.max_iterations;
-  so.function_tolerance = m.options.function_tolerance;
-  // The other two stopping rules follow the function tolerance, so that a
-  // tight function_tolerance converges tightly (Ceres' parameter tolerance
-  // 1e-8 is relative to the whole state vector's norm).
-  so.parameter_tolerance = std::min(1e-8, m.options.function_tolerance);
-  so.gradient_tolerance = std::min(1e-10, 1e-4 * m.options.function_tolerance);
-  so.num_threads = m.options.num_threads;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  ceres::Solver::Summary cs;
-  ceres::Solve(so, m.problem.get(), &cs);
-  ++m.summary.solves;
-  m.summary.iterations += cs.iterations.empty() ? 0 : cs.iterations.size() - 1;
-  m.summary.last_solve_ms = 1e3 * cs.total_time_in_seconds;
-  m.summary.last_message = cs.message;
-  if (cs.termination_type == ceres::FAILURE) ++m.summary.failed_solves;
+  const auto solve_start = std::chrono::steady_clock::now();
+  // The built-in solver's covariances of the wanted blocks, when its final
+  // factorisation gives them (see below).
+  std::vector<internal::BlockRef> wanted;
+  std::vector<Eigen::MatrixXd> solve_covariances;
+  if (m.options.solver == Options::Solver::kCeres) {
+    m.SolveWithCeres();
+  } else {
+    m.FactorRefs(&m.solve_factors);
+    wanted = m.WantedBlocks(false);
+    std::string why;
+    BCM_CHECK(m.solve_equations.SetStructure(m.solve_factors, wanted, &why),
+              "window structure: " << why);
+    internal::LmOptions lo;
+    lo.max_iterations = m.options.max_iterations;
+    lo.function_tolerance = m.options.function_tolerance;
+    lo.parameter_tolerance = std::min(1e-8, m.options.function_tolerance);
+    lo.gradient_tolerance = std::min(1e-10, 1e-4 * m.options.function_tolerance);
+    lo.initial_radius = kInitialTrustRadius;
+    internal::LmResult result;
+    internal::MinimizeLm(&m.solve_equations, lo, &result);
+    ++m.summary.solves;
+    m.summary.iterations += static_cast<std::size_t>(result.iterations);
+    m.summary.last_message = result.message;
+    if (result.failed) ++m.summary.failed_solves;
+    // The final factorisation serves the gating when it is of H at the
+    // final values, or (converged by a tolerance) at the values one small
+    // accepted step earlier with the damping of a near-Gauss-Newton step:
+    // the covariances then differ from the exact ones at second order in
+    // that step and by the relative damping (<= 1e-6; docs/slammot.md).
+    const double damping = m.solve_equations.factored_damping();
+    const bool reuse = !result.failed && damping >= 0.0 && damping <= kMaxReusedDamping &&
+                       (result.factor_at_final_values || result.converged);
+    if (!reuse || !m.solve_equations.TrailingCovariances(&solve_covariances, nullptr)) {
+      solve_covariances.clear();
+    }
+  }
+  m.summary.last_solve_ms =
+      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - solve_start).count();
   for (Step& s : m.steps) (*s.pose)[2] = WrapAngle((*s.pose)[2]);
   m.UpdateBlockCounts();
 
@@ -712,6 +783,20 @@ void SlammotSmoother::Update() {
       1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   m.UpdateBlockCounts();
   m.Touch();
+  // Marginalisation at the solution leaves the remaining blocks' marginals
+  // as they were (the prior is the Schur complement of the linearisation
+  // there): the solve's covariances of the blocks still in the window are
+  // the window's now.
+  bool all_finite = !solve_covariances.empty();
+  for (const Eigen::MatrixXd& c : solve_covariances) all_finite = all_finite && c.allFinite();
+  if (all_finite) {
+    m.cov.clear();
+    for (std::size_t w = 0; w < wanted.size(); ++w) {
+      if (m.block_info.count(wanted[w].values) != 0) m.cov[wanted[w].values] = solve_covariances[w];
+    }
+    m.cov_valid = true;
+    m.cov_ok = true;
+  }
 }
 
 Pose2 SlammotSmoother::RobotPose() const {

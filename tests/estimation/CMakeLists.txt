@@ -27,3 +27,5 @@ target_include_directories(estimation_slammot_factors_test PRIVATE ${PROJECT_SOU
 bcm_add_test(estimation slammot_smoother SOURCES slammot_smoother_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation slammot_covariance SOURCES slammot_covariance_test.cc DEPS bcm::estimation Ceres::ceres)
 target_include_directories(estimation_slammot_covariance_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
+bcm_add_test(estimation normal_equations SOURCES normal_equations_test.cc DEPS bcm::estimation Ceres::ceres)
+target_include_directories(estimation_normal_equations_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)

@@ -296,6 +296,69 @@ TEST(SlammotSmoother, NonlinearRunOnlineAccurateAndBatchBetter) {
             << online.summary().BriefReport() << "\n";
 }
 
+// The built-in solver (Levenberg-Marquardt on the window's normal
+// equations, gating covariances from its final factorisation) against
+// ceres::Solve and an exact covariance on the same nonlinear run: converged
+// tightly both reach the same estimates and covariances; with the default
+// stopping rule they stop within millimetres of each other (Ceres discards
+// the last step that meets the function tolerance, the built-in solver takes
+// it), far below the 5 cm observation noise, and the covariances from the
+// solve's last factorisation (one small step before the end) are within
+// 1e-3 (relative) of the exact ones.
+TEST(SlammotSmoother, BuiltinSolverMatchesCeres) {
+  SimConfig c;
+  c.steps = 120;
+  c.people = 5;
+  c.turn_rate = 0.3;
+  c.seed = 5;
+  const std::vector<SimStep> sim = Simulate(c);
+  for (const bool tight : {true, false}) {
+    SCOPED_TRACE(tight ? "tight tolerance" : "default tolerance");
+    Options builtin_options;
+    if (tight) {
+      builtin_options.function_tolerance = 1e-14;
+      builtin_options.max_iterations = 50;
+    }
+    Options ceres_options = builtin_options;
+    ceres_options.solver = Options::Solver::kCeres;
+    SlammotSmoother builtin(builtin_options), reference(ceres_options);
+    double max_pose_diff = 0.0, max_person_diff = 0.0, max_cov_rel = 0.0;
+    for (std::size_t i = 0; i < sim.size(); ++i) {
+      Feed(&builtin, c, sim[i], i == 0);
+      Feed(&reference, c, sim[i], i == 0);
+      builtin.Update();
+      reference.Update();
+      const Pose2 a = builtin.RobotPose(), b = reference.RobotPose();
+      max_pose_diff = std::max(max_pose_diff, (a.translation() - b.translation()).norm());
+      max_pose_diff = std::max(max_pose_diff, std::abs(a.theta() - b.theta()));
+      ASSERT_EQ(builtin.Tracks(), reference.Tracks());
+      for (const int id : builtin.Tracks()) {
+        const auto p = builtin.Person(id), q = reference.Person(id);
+        ASSERT_TRUE(p && q);
+        max_person_diff = std::max(max_person_diff, (p->p_map - q->p_map).norm());
+        const auto pp = builtin.PredictPerson(id, p->t + 0.1),
+                   pq = reference.PredictPerson(id, q->t + 0.1);
+        ASSERT_TRUE(pp && pq);
+        max_cov_rel = std::max(
+            max_cov_rel,
+            (pp->second - pq->second).cwiseAbs().maxCoeff() / pq->second.cwiseAbs().maxCoeff());
+      }
+      const Eigen::Matrix3d ra = builtin.RobotCovariance(), rb = reference.RobotCovariance();
+      max_cov_rel =
+          std::max(max_cov_rel, (ra - rb).cwiseAbs().maxCoeff() / rb.cwiseAbs().maxCoeff());
+    }
+    EXPECT_EQ(builtin.summary().failed_solves, 0u);
+    EXPECT_LT(max_pose_diff, tight ? 1e-6 : 5e-3);
+    EXPECT_LT(max_person_diff, tight ? 1e-6 : 5e-3);
+    EXPECT_LT(max_cov_rel, tight ? 1e-5 : 1e-3);
+    std::cout << (tight ? "tight" : "default") << ": max robot difference " << max_pose_diff
+              << ", person " << max_person_diff << " m, covariance (relative) " << max_cov_rel
+              << "; iterations per Update built-in "
+              << double(builtin.summary().iterations) / builtin.summary().solves << ", Ceres "
+              << double(reference.summary().iterations) / reference.summary().solves << "\n";
+  }
+}
+
 // People constrain the robot: with poor odometry and no pose observations,
 // observing standing people keeps the robot close to the truth.
 TEST(SlammotSmoother, PeopleConstrainTheRobot) {
@@ -481,32 +544,41 @@ TEST(SlammotSmoother, PredictPersonExtrapolatesMeanAndGrowsCovariance) {
 // asking for it changes nobody else's (the order of the computation does
 // not matter beyond rounding).
 TEST(SlammotSmoother, EndedTrackCovarianceOnRequestLeavesOthersUnchanged) {
-  SlammotSmoother s;
-  s.Initialize(0.0, Pose2(), Eigen::Matrix3d::Identity() * 1e-4);
-  const Eigen::Matrix2d C = 0.0025 * Eigen::Matrix2d::Identity();
-  for (int i = 1; i <= 10; ++i) {
-    s.AddRobotStep(0.1 * i, Pose2(0.05, 0.0, 0.01), Eigen::Matrix3d::Identity() * 1e-4);
-    for (int id = 0; id < 3; ++id) {
-      if (id == 1 && i > 5) continue;  // track 1 seen until step 5, then ended
-      s.AddPersonObservation(id, Eigen::Vector2d(2.0 + id, 0.1 * i - id), C);
+  // With Ceres every covariance is computed at the final estimate; the
+  // built-in solver's first ones come from its last factorisation, one
+  // small step before the end (BuiltinSolverMatchesCeres).
+  for (const auto solver : {Options::Solver::kCeres, Options::Solver::kBuiltin}) {
+    SCOPED_TRACE(solver == Options::Solver::kCeres ? "Ceres" : "built-in");
+    const double tolerance = solver == Options::Solver::kCeres ? 1e-9 : 1e-3;
+    Options o;
+    o.solver = solver;
+    SlammotSmoother s(o);
+    s.Initialize(0.0, Pose2(), Eigen::Matrix3d::Identity() * 1e-4);
+    const Eigen::Matrix2d C = 0.0025 * Eigen::Matrix2d::Identity();
+    for (int i = 1; i <= 10; ++i) {
+      s.AddRobotStep(0.1 * i, Pose2(0.05, 0.0, 0.01), Eigen::Matrix3d::Identity() * 1e-4);
+      for (int id = 0; id < 3; ++id) {
+        if (id == 1 && i > 5) continue;  // track 1 seen until step 5, then ended
+        s.AddPersonObservation(id, Eigen::Vector2d(2.0 + id, 0.1 * i - id), C);
+      }
+      if (i == 6) s.EndPerson(1);
+      s.Update();
     }
-    if (i == 6) s.EndPerson(1);
-    s.Update();
+    ASSERT_EQ(s.Tracks(), (std::vector<int>{0, 2}));
+    const auto p0 = s.Person(0, true), p2 = s.Person(2, true);
+    const Eigen::Matrix3d robot = s.RobotCovariance();
+    ASSERT_TRUE(p0 && p0->has_covariance && p2 && p2->has_covariance);
+    const auto p1 = s.Person(1, true);  // ended, its latest state at step 5
+    ASSERT_TRUE(p1 && p1->has_covariance);
+    EXPECT_NEAR(p1->t, 0.5, 1e-12);
+    EXPECT_GT(p1->covariance_p.trace(), 0.0);
+    const auto q0 = s.Person(0, true), q2 = s.Person(2, true);
+    const double scale = p0->covariance_p.cwiseAbs().maxCoeff();
+    EXPECT_LT((q0->covariance_p - p0->covariance_p).cwiseAbs().maxCoeff(), tolerance * scale);
+    EXPECT_LT((q2->covariance_p - p2->covariance_p).cwiseAbs().maxCoeff(), tolerance * scale);
+    EXPECT_LT((s.RobotCovariance() - robot).cwiseAbs().maxCoeff(),
+              tolerance * robot.cwiseAbs().maxCoeff());
   }
-  ASSERT_EQ(s.Tracks(), (std::vector<int>{0, 2}));
-  const auto p0 = s.Person(0, true), p2 = s.Person(2, true);
-  const Eigen::Matrix3d robot = s.RobotCovariance();
-  ASSERT_TRUE(p0 && p0->has_covariance && p2 && p2->has_covariance);
-  const auto p1 = s.Person(1, true);  // ended, its latest state at step 5
-  ASSERT_TRUE(p1 && p1->has_covariance);
-  EXPECT_NEAR(p1->t, 0.5, 1e-12);
-  EXPECT_GT(p1->covariance_p.trace(), 0.0);
-  const auto q0 = s.Person(0, true), q2 = s.Person(2, true);
-  const double scale = p0->covariance_p.cwiseAbs().maxCoeff();
-  EXPECT_LT((q0->covariance_p - p0->covariance_p).cwiseAbs().maxCoeff(), 1e-9 * scale);
-  EXPECT_LT((q2->covariance_p - p2->covariance_p).cwiseAbs().maxCoeff(), 1e-9 * scale);
-  EXPECT_LT((s.RobotCovariance() - robot).cwiseAbs().maxCoeff(),
-            1e-9 * robot.cwiseAbs().maxCoeff());
 }
 
 TEST(SlammotSmoother, BodyObservationsTravelWithTheirStep) {
@@ -558,6 +630,7 @@ TEST(SlammotSmootherOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
   add("person_obs_huber_m", [&](Options& o) { o.person_obs_huber_m = 0.0; });
   add("max_iterations", [&](Options& o) { o.max_iterations = 0; });
   add("function_tolerance", [&](Options& o) { o.function_tolerance = nan; });
+  add("solver", [&](Options& o) { o.solver = static_cast<Options::Solver>(7); });
   add("num_threads", [&](Options& o) { o.num_threads = 0; });
   add("prior_p_sd_m", [&](Options& o) { o.prior_p_sd_m = 0.0; });
   add("prior_v_sd", [&](Options& o) { o.prior_v_sd = std::numeric_limits<double>::infinity(); });

@@ -56,6 +56,10 @@ TEST(SmoothCli, BadInputExitsWithUsageErrors) {
   run = testing::RunTool(kTool, "smooth --log '" + log + "' --out '" + dir + "' --tracker magic");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--tracker 'magic'"), std::string::npos) << run.err;
+  run = testing::RunTool(kTool, "smooth --log '" + log + "' --out '" + dir + "' --solver magic");
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("--solver 'magic': must be builtin or ceres"), std::string::npos)
+      << run.err;
 }
 
 // --profile: one CSV row per scan step with its wall and CPU time and the

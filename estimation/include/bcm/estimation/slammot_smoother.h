@@ -93,9 +93,18 @@ class SlammotSmoother {
     // Levenberg-Marquardt iterations per Update (warm-started: about 2 are
     // used on average; the cap bounds the worst case). >= 1.
     int max_iterations = 4;
-    // Ceres function tolerance (relative cost decrease to stop). > 0.
+    // Function tolerance (relative cost decrease to stop). > 0.
     double function_tolerance = 1e-6;
-    // Threads of the Ceres solve. >= 1.
+    // The window solver. kBuiltin: Levenberg-Marquardt on the window's
+    // block-sparse normal equations (one ordering and symbolic analysis per
+    // Update, the current states ordered last so that the final
+    // factorisation also gives their covariances for the gating). kCeres:
+    // ceres::Solve (SPARSE_NORMAL_CHOLESKY), the reference, with the gating
+    // covariances from a separate factorisation. Both stop by the same rules
+    // (max_iterations, function_tolerance); docs/slammot.md, "Solver".
+    enum class Solver { kBuiltin, kCeres };
+    Solver solver = Solver::kBuiltin;
+    // Threads of the Ceres solve (kCeres). >= 1.
     int num_threads = 1;
     // Prior of a new track around its first observation: position standard
     // deviation (m) and velocity standard deviation around 0 (m/s). Finite, > 0.
@@ -123,13 +132,13 @@ class SlammotSmoother {
     std::size_t dropped_prior_directions = 0;  // null directions dropped by marginalisation
     std::size_t solves = 0;                    // Update calls that ran the solver
     std::size_t iterations = 0;                // LM iterations over all solves
-    std::size_t failed_solves = 0;             // Ceres reported failure (estimates kept)
-    double last_solve_ms = 0.0;                // Ceres solve time of the last Update
+    std::size_t failed_solves = 0;             // the solver failed (estimates kept)
+    double last_solve_ms = 0.0;                // solve time (wall) of the last Update
     double last_marginalization_ms = 0.0;
     std::size_t state_blocks = 0;     // parameter blocks now in the problem
     std::size_t residual_blocks = 0;  // residual blocks now in the problem
     std::size_t max_state_blocks_in_window = 0;
-    std::string last_message;  // Ceres' message of the last solve
+    std::string last_message;  // the solver's message of the last solve
     // One line: "120 steps (30 in window), 410 person states, ...".
     std::string BriefReport() const;
   };
