@@ -412,6 +412,8 @@ struct Slammot::Impl {
   // Tracks first seen where the laser had seen through before (a person
   // arrived there, not structure first seen): kept out of the map.
   std::set<int> appeared_in_free_space;
+  // Tracks a camera skeleton was associated with (camera_person_evidence).
+  std::set<int> camera_seen;
   // Batch: journal steps at which a live track was observed but not
   // reported (tentative, or not shown to be a person yet).
   std::map<int, std::vector<std::size_t>> unreported_steps;
@@ -533,11 +535,15 @@ struct Slammot::Impl {
       }
       const Eigen::Matrix3d robot_cov = loc.matched ? loc.covariance : step.odometry_covariance;
       for (const PersonDetection& d : *people) {
-        const MapDetection md = ToMapFrame(d, T_map_base_now, robot_cov);
+        MapDetection md = ToMapFrame(d, T_map_base_now, robot_cov);
         if (options.min_map_clearance_m > 0.0 &&
             std::isfinite(mapper.DistanceToStatic(md.p_map, options.min_map_clearance_m))) {
           ++summary.detections_near_map;  // structure seen anew, not a person
           continue;
+        }
+        if (options.arrival_evidence && options.seen_free_min_scans > 0) {
+          md.person_evidence = free_space.SeenFreeBefore(
+              md.p_map, options.seen_free_min_scans, kArrivalClearRadius, kArrivalMaxHitRatio);
         }
         map_detections.push_back(md);
         detection_returns.push_back(
@@ -617,6 +623,7 @@ struct Slammot::Impl {
         birth_p.erase(id);
         travel.erase(id);
         appeared_in_free_space.erase(id);
+        camera_seen.erase(id);
         unreported_steps.erase(id);
       }
       for (const TrackInfo& info : manager.LiveTracks()) {
@@ -636,7 +643,7 @@ struct Slammot::Impl {
     // Travel is measured on the detections (not the estimates, which a new
     // track's weak prior lets wander): structure does not move.
     const auto walked = [&](int id) {
-      if (appeared_in_free_space.count(id) != 0) return true;
+      if (appeared_in_free_space.count(id) != 0 || camera_seen.count(id) != 0) return true;
       const auto f = travel.find(id);
       return f != travel.end() && f->second >= options.walked_min_m;
     };
@@ -801,6 +808,7 @@ struct Slammot::Impl {
         if (live.count(it->first) == 0) {
           travel.erase(it->first);
           appeared_in_free_space.erase(it->first);
+          camera_seen.erase(it->first);
           it = birth_p.erase(it);
         } else {
           ++it;
@@ -868,18 +876,39 @@ struct Slammot::Impl {
           s, *header.camera, frame.t, &last_scan, laser.T_base_laser, options.camera));
       if (!dets.back()) ++summary.skeletons_unusable;
     }
-    Eigen::MatrixXd cost(dets.size(), live.size());
-    for (std::size_t i = 0; i < dets.size(); ++i) {
-      for (std::size_t j = 0; j < live.size(); ++j) {
-        const double d = dets[i] ? (dets[i]->p_base - track_base[j]).norm() : kForbidden;
-        cost(i, j) = d <= 1.0 ? d : kForbidden;
+    // Confirmed tracks first, then the tentative ones with the skeletons
+    // left (as the track manager's cascade): a skeleton is evidence for the
+    // person's track, not for a second detection of them nearby.
+    std::vector<int> match(dets.size(), -1);
+    for (int stage = 0; stage < 2; ++stage) {
+      Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(dets.size(), live.size(), kForbidden);
+      bool any = false;
+      for (std::size_t i = 0; i < dets.size(); ++i) {
+        if (!dets[i] || match[i] >= 0) continue;
+        for (std::size_t j = 0; j < live.size(); ++j) {
+          if ((live[j].status == TrackStatus::kTentative) != (stage == 1)) continue;
+          if (std::find(match.begin(), match.end(), static_cast<int>(j)) != match.end()) continue;
+          const double d = (dets[i]->p_base - track_base[j]).norm();
+          if (d <= 1.0) {
+            cost(i, j) = d;
+            any = true;
+          }
+        }
+      }
+      if (!any) continue;
+      const std::vector<int> m = SolveAssignment(cost);
+      for (std::size_t i = 0; i < dets.size(); ++i) {
+        if (m[i] >= 0) match[i] = m[i];
       }
     }
-    const std::vector<int> match = SolveAssignment(cost);
     for (std::size_t i = 0; i < dets.size(); ++i) {
       if (match[i] < 0) continue;
       ++summary.skeletons_associated;
       const int id = live[match[i]].id;
+      if (options.camera_person_evidence) {
+        manager.AddPersonEvidence(id, frame.t);
+        camera_seen.insert(id);
+      }
       if (!body_classifier) continue;
       const auto q = body_classifier(id, frame.people[i], frame.t);
       if (!q) continue;

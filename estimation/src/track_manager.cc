@@ -119,6 +119,8 @@ bool TrackManager::Options::IsValid(std::string* why) const {
     out << "max_gate_distance_m " << max_gate_distance_m << " must be finite and > 0";
   } else if (confirm_hits < 1) {
     out << "confirm_hits " << confirm_hits << " must be >= 1";
+  } else if (evidence_confirm_hits < 1) {
+    out << "evidence_confirm_hits " << evidence_confirm_hits << " must be >= 1";
   } else if (!non_negative(confirm_window_s)) {
     out << "confirm_window_s " << confirm_window_s << " must be finite and >= 0";
   } else if (!non_negative(tentative_max_coast_s)) {
@@ -129,6 +131,8 @@ bool TrackManager::Options::IsValid(std::string* why) const {
         << " must be finite and >= tentative_max_coast_s (" << tentative_max_coast_s << ")";
   } else if (!positive(reacquire_min_s)) {
     out << "reacquire_min_s " << reacquire_min_s << " must be finite and > 0";
+  } else if (!non_negative(reacquire_gate_m)) {
+    out << "reacquire_gate_m " << reacquire_gate_m << " must be finite and >= 0";
   } else if (!(min_birth_confidence >= 0.0 && min_birth_confidence <= 1.0)) {
     out << "min_birth_confidence " << min_birth_confidence << " must be in [0, 1]";
   } else if (!non_negative(birth_exclusion_m)) {
@@ -150,9 +154,10 @@ bool TrackManager::Options::IsValid(std::string* why) const {
 std::string TrackManager::Summary::BriefReport() const {
   std::ostringstream out;
   out << steps << " steps, " << detections << " detections: " << matches << " matches, " << births
-      << " births, " << confirmations << " confirmations, deaths " << deaths << " confirmed + "
-      << tentative_deaths << " tentative, " << coasting_steps << " coasting steps, "
-      << reacquisitions << " reacquisitions; " << unmatched
+      << " births, " << confirmations << " confirmations (" << evidence_confirmations
+      << " on person evidence), deaths " << deaths << " confirmed + " << tentative_deaths
+      << " tentative, " << coasting_steps << " coasting steps, " << reacquisitions
+      << " reacquisitions; " << unmatched
       << " unmatched (births refused: " << refused_births_max_tracks << " max_tracks, "
       << refused_births_low_confidence << " low confidence, " << refused_births_camera
       << " camera, " << refused_births_exclusion << " exclusion); " << rejected_detections
@@ -182,6 +187,32 @@ std::vector<TrackInfo> TrackManager::LiveTracks() const {
   out.reserve(live_.size());
   for (const Record& r : live_) out.push_back(r.info);
   return out;
+}
+
+void TrackManager::AddPersonEvidence(int id, double t) {
+  if (!std::isfinite(t)) {
+    throw InputError("TrackManager::AddPersonEvidence: t = " + std::to_string(t) +
+                     " is not finite");
+  }
+  auto it = std::lower_bound(
+      live_.begin(), live_.end(), id, [](const Record& r, int v) { return r.info.id < v; });
+  if (it == live_.end() || it->info.id != id) {
+    throw InputError("TrackManager::AddPersonEvidence: track id " + std::to_string(id) +
+                     " is not a live track");
+  }
+  TrackInfo& info = it->info;
+  info.person_evidence = true;
+  if (info.status != TrackStatus::kTentative) return;
+  const auto recent = std::count_if(it->hit_times.begin(), it->hit_times.end(), [&](double h) {
+    return std::abs(t - h) <= options_.confirm_window_s;
+  });
+  if (recent >= options_.evidence_confirm_hits) {
+    info.status = TrackStatus::kConfirmed;
+    info.ever_confirmed = true;
+    info.confirmed_t = t;
+    ++summary_.confirmations;
+    if (recent < options_.confirm_hits) ++summary_.evidence_confirmations;
+  }
 }
 
 std::optional<TrackInfo> TrackManager::Track(int id) const {
@@ -337,6 +368,44 @@ AssociationResult TrackManager::Step(double t,
     }
   }
 
+  // --- Stage 3: coasting tracks against the detections left, Euclidean. ---
+  std::vector<double> match_cost(n_live, 0.0);
+  for (std::size_t k = 0; k < n_live; ++k) {
+    if (match_of_track[k] >= 0) match_cost[k] = cost(k, match_of_track[k]);
+  }
+  if (o.reacquire_gate_m > 0.0) {
+    std::vector<int> rows, cols;
+    for (std::size_t k = 0; k < n_live; ++k) {
+      if (match_of_track[k] < 0 && live_[k].info.status == TrackStatus::kCoasting) {
+        rows.push_back(static_cast<int>(k));
+      }
+    }
+    for (int v = 0; v < n_valid; ++v) {
+      if (!detection_taken[v]) cols.push_back(v);
+    }
+    if (!rows.empty() && !cols.empty()) {
+      Eigen::MatrixXd sub = Eigen::MatrixXd::Constant(rows.size(), cols.size(), kForbidden);
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        for (std::size_t j = 0; j < cols.size(); ++j) {
+          const double dist =
+              (detections[valid[cols[j]]].p_map - prediction_of[rows[i]]->p_map).norm();
+          if (dist <= o.reacquire_gate_m) sub(i, j) = dist * dist;
+        }
+      }
+      const std::vector<int> col = AssignByComponents(sub);
+      for (std::size_t i = 0; i < rows.size(); ++i) {
+        if (col[i] < 0) continue;
+        const int k = rows[i], v = cols[col[i]];
+        match_of_track[k] = v;
+        detection_taken[v] = 1;
+        const MapDetection& d = detections[valid[v]];
+        const Eigen::Vector2d e = d.p_map - prediction_of[k]->p_map;
+        const Eigen::Matrix2d S = prediction_of[k]->covariance_map + d.covariance_map;
+        match_cost[k] = e.dot(S.ldlt().solve(e));
+      }
+    }
+  }
+
   // --- Decisions for the live tracks (computed on copies, committed below). ---
   Summary summary = summary_;
   summary.steps += 1;
@@ -354,7 +423,7 @@ AssociationResult TrackManager::Step(double t,
     if (match_of_track[k] >= 0) {
       const int j = valid[match_of_track[k]];
       result.matches.emplace_back(info.id, j);
-      result.match_d2.push_back(cost(k, match_of_track[k]));
+      result.match_d2.push_back(match_cost[k]);
       ++summary.matches;
       if (info.ever_confirmed && t - info.last_seen_t >= o.reacquire_min_s) {
         ++summary.reacquisitions;
@@ -362,17 +431,21 @@ AssociationResult TrackManager::Step(double t,
       info.last_seen_t = t;
       info.misses = 0;
       ++info.hits;
+      if (detections[j].person_evidence) info.person_evidence = true;
       r.hit_times.push_back(t);
       r.hit_times.erase(std::remove_if(r.hit_times.begin(),
                                        r.hit_times.end(),
                                        [&](double h) { return t - h > o.confirm_window_s; }),
                         r.hit_times.end());
       if (info.status == TrackStatus::kTentative) {
-        if (static_cast<int>(r.hit_times.size()) >= o.confirm_hits) {
+        const int recent = static_cast<int>(r.hit_times.size());
+        if (recent >= o.confirm_hits ||
+            (info.person_evidence && recent >= o.evidence_confirm_hits)) {
           info.status = TrackStatus::kConfirmed;
           info.ever_confirmed = true;
           info.confirmed_t = t;
           ++summary.confirmations;
+          if (recent < o.confirm_hits) ++summary.evidence_confirmations;
         }
       } else {
         info.status = TrackStatus::kConfirmed;
@@ -448,12 +521,14 @@ AssociationResult TrackManager::Step(double t,
     r.info.born_t = t;
     r.info.last_seen_t = t;
     r.info.hits = 1;
+    r.info.person_evidence = d.person_evidence;
     r.hit_times.push_back(t);
-    if (o.confirm_hits <= 1) {
+    if (o.confirm_hits <= 1 || (r.info.person_evidence && o.evidence_confirm_hits <= 1)) {
       r.info.status = TrackStatus::kConfirmed;
       r.info.ever_confirmed = true;
       r.info.confirmed_t = t;
       ++summary.confirmations;
+      if (o.confirm_hits > 1) ++summary.evidence_confirmations;
     }
     ++summary.births;
     result.births.emplace_back(r.info.id, j);

@@ -25,5 +25,6 @@ bcm_add_test(estimation people_detector SOURCES people_detector_test.cc DEPS bcm
 bcm_add_test(estimation slammot_factors SOURCES slammot_factors_test.cc DEPS bcm::estimation Ceres::ceres)
 target_include_directories(estimation_slammot_factors_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
 bcm_add_test(estimation slammot_smoother SOURCES slammot_smoother_test.cc DEPS bcm::estimation)
+bcm_add_test(estimation slammot SOURCES slammot_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation slammot_covariance SOURCES slammot_covariance_test.cc DEPS bcm::estimation Ceres::ceres)
 target_include_directories(estimation_slammot_covariance_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)

@@ -107,6 +107,8 @@ TEST(TrackManagerOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
       {"max_tracks", [](O& o) { o.max_tracks = 0; }},
       {"max_detection_range_m", [](O& o) { o.max_detection_range_m = 0.0; }},
       {"max_detection_time_offset_s", [](O& o) { o.max_detection_time_offset_s = NAN; }},
+      {"evidence_confirm_hits", [](O& o) { o.evidence_confirm_hits = 0; }},
+      {"reacquire_gate_m", [](O& o) { o.reacquire_gate_m = NAN; }},
   };
   for (const auto& [field, mutate] : bad) {
     O o;
@@ -532,6 +534,159 @@ TEST(TrackManager, SameInputGivesTheSameDecisions) {
     return std::make_pair(all, m.summary().BriefReport());
   };
   EXPECT_EQ(run(), run());
+}
+
+MapDetection Evidence(MapDetection d) {
+  d.person_evidence = true;
+  return d;
+}
+
+TEST(TrackManager, PersonEvidenceConfirmsAtEvidenceConfirmHits) {
+  // confirm_hits 4, evidence_confirm_hits 2 (the defaults): a track whose
+  // detections carry person evidence is confirmed at its second hit, one
+  // without at its fourth.
+  TrackManager m;
+  ASSERT_EQ(m.options().confirm_hits, 4);
+  ASSERT_EQ(m.options().evidence_confirm_hits, 2);
+  ToyEstimator est;
+  AssociationResult r = est.Step(m, 0.0, {Evidence(Det(0.0, 0.0, 0.0)), Det(5.0, 0.0, 0.0)});
+  ASSERT_EQ(r.births.size(), 2u);
+  const int with = r.births[0].second == 0 ? r.births[0].first : r.births[1].first;
+  const int without = r.births[0].second == 0 ? r.births[1].first : r.births[0].first;
+  EXPECT_TRUE(m.Track(with)->person_evidence);
+  EXPECT_FALSE(m.Track(without)->person_evidence);
+  EXPECT_EQ(m.Track(with)->status, TrackStatus::kTentative);  // one hit is not enough
+  // The evidence sticks to the track: later detections need not carry it.
+  est.Step(m, 0.1, {Det(0.0, 0.0, 0.1), Det(5.0, 0.0, 0.1)});
+  EXPECT_EQ(m.Track(with)->status, TrackStatus::kConfirmed);
+  EXPECT_DOUBLE_EQ(m.Track(with)->confirmed_t, 0.1);
+  EXPECT_EQ(m.Track(without)->status, TrackStatus::kTentative);
+  est.Step(m, 0.2, {Det(0.0, 0.0, 0.2), Det(5.0, 0.0, 0.2)});
+  EXPECT_EQ(m.Track(without)->status, TrackStatus::kTentative);
+  est.Step(m, 0.3, {Det(0.0, 0.0, 0.3), Det(5.0, 0.0, 0.3)});
+  EXPECT_EQ(m.Track(without)->status, TrackStatus::kConfirmed);
+  EXPECT_EQ(m.summary().confirmations, 2u);
+  EXPECT_EQ(m.summary().evidence_confirmations, 1u);
+  EXPECT_NE(m.summary().BriefReport().find("1 on person evidence"), std::string::npos);
+}
+
+TEST(TrackManager, EvidenceConfirmHitsAtOrAboveConfirmHitsChangesNothing) {
+  for (const int evidence_hits : {1, 4, 6}) {
+    TrackManager::Options o;
+    o.evidence_confirm_hits = evidence_hits;
+    TrackManager m(o);
+    ToyEstimator est;
+    int confirmed_at = -1;
+    for (int k = 0; k < 6 && confirmed_at < 0; ++k) {
+      est.Step(m, 0.1 * k, {Evidence(Det(1.0, 1.0, 0.1 * k))});
+      if (m.LiveTracks().at(0).status == TrackStatus::kConfirmed) confirmed_at = k + 1;
+    }
+    EXPECT_EQ(confirmed_at, std::min(evidence_hits, 4)) << evidence_hits;
+  }
+}
+
+TEST(TrackManager, AddPersonEvidenceConfirmsATentativeTrackWithEnoughHits) {
+  TrackManager m;
+  ToyEstimator est;
+  const int id = est.Step(m, 0.0, {Det(2.0, 0.0, 0.0)}).births.at(0).first;
+  // One hit: marked, still tentative.
+  m.AddPersonEvidence(id, 0.05);
+  EXPECT_TRUE(m.Track(id)->person_evidence);
+  EXPECT_EQ(m.Track(id)->status, TrackStatus::kTentative);
+  // The next hit confirms it (the evidence is kept).
+  est.Step(m, 0.1, {Det(2.0, 0.0, 0.1)});
+  EXPECT_EQ(m.Track(id)->status, TrackStatus::kConfirmed);
+  EXPECT_EQ(m.summary().evidence_confirmations, 1u);
+
+  // Two hits first, then the evidence: confirmed at once, at its time.
+  TrackManager m2;
+  ToyEstimator est2;
+  const int id2 = est2.Step(m2, 0.0, {Det(2.0, 0.0, 0.0)}).births.at(0).first;
+  est2.Step(m2, 0.1, {Det(2.0, 0.0, 0.1)});
+  ASSERT_EQ(m2.Track(id2)->status, TrackStatus::kTentative);
+  m2.AddPersonEvidence(id2, 0.15);
+  EXPECT_EQ(m2.Track(id2)->status, TrackStatus::kConfirmed);
+  EXPECT_DOUBLE_EQ(m2.Track(id2)->confirmed_t, 0.15);
+  EXPECT_EQ(m2.summary().confirmations, 1u);
+  // Evidence for a confirmed track changes nothing but the mark.
+  m2.AddPersonEvidence(id2, 0.18);
+  EXPECT_EQ(m2.summary().confirmations, 1u);
+}
+
+TEST(TrackManager, AddPersonEvidenceForAnUnknownTrackOrBadTimeThrowsWithoutChange) {
+  TrackManager m;
+  ToyEstimator est;
+  const int id = est.Step(m, 0.0, {Det(2.0, 0.0, 0.0)}).births.at(0).first;
+  est.Step(m, 0.1, {Det(2.0, 0.0, 0.1)});
+  const std::vector<TrackInfo> before = m.LiveTracks();
+  const std::string summary_before = m.summary().BriefReport();
+  try {
+    m.AddPersonEvidence(id + 7, 0.15);
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(std::to_string(id + 7)), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a live track"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(m.AddPersonEvidence(id, NAN), InputError);
+  ExpectSameTracks(m.LiveTracks(), before);
+  EXPECT_FALSE(m.Track(id)->person_evidence);
+  EXPECT_EQ(m.summary().BriefReport(), summary_before);
+}
+
+TEST(TrackManager, ReacquireGateGivesACoastingTrackADriftedPersonBack) {
+  // A person walks along x at 1 m/s, is unseen for 1.1 s and reappears
+  // 1.2 m off the straight-line prediction (they turned). The prediction's
+  // covariance is small (0.01 m^2), so the detection is far outside the
+  // Mahalanobis gate (d^2 = 1.44 / 0.0125 = 115 > 9.21) but within
+  // reacquire_gate_m: a birth without stage 3, the old id with it.
+  for (const double gate_m : {0.0, 1.5}) {
+    TrackManager::Options o;
+    o.reacquire_gate_m = gate_m;
+    TrackManager m(o);
+    int id = -1;
+    for (int k = 0; k <= 5; ++k) {
+      const double t = 0.1 * k;
+      const AssociationResult r =
+          m.Step(t,
+                 id < 0 ? std::vector<TrackPrediction>{} : std::vector{Pred(id, t, 0.0, 0.01)},
+                 {Det(t, 0.0, t)});
+      if (k == 0) id = r.births.at(0).first;
+    }
+    ASSERT_EQ(m.Track(id)->status, TrackStatus::kConfirmed);
+    for (int k = 6; k <= 15; ++k) m.Step(0.1 * k, {Pred(id, 0.1 * k, 0.0, 0.01)}, {});
+    ASSERT_EQ(m.Track(id)->status, TrackStatus::kCoasting);
+    const AssociationResult r = m.Step(1.6, {Pred(id, 1.6, 0.0, 0.01)}, {Det(1.6, 1.2, 1.6)});
+    if (gate_m > 0.0) {
+      ASSERT_EQ(r.matches.size(), 1u);
+      EXPECT_EQ(r.matches[0], std::make_pair(id, 0));
+      EXPECT_NEAR(r.match_d2.at(0), 1.44 / 0.0125, 1e-6);
+      EXPECT_TRUE(r.births.empty());
+      EXPECT_EQ(m.summary().reacquisitions, 1u);
+    } else {
+      EXPECT_TRUE(r.matches.empty());
+      EXPECT_EQ(r.births.size(), 1u);
+    }
+  }
+}
+
+TEST(TrackManager, ReacquireGateNeverTakesADetectionAnotherTrackMatched) {
+  TrackManager::Options o;
+  o.reacquire_gate_m = 3.0;
+  TrackManager m(o);
+  // Track a confirmed and coasting at (0, 0); track b confirmed at (1, 0).
+  for (int k = 0; k < 4; ++k) {
+    const double t = 0.1 * k;
+    std::vector<TrackPrediction> p;
+    if (k > 0) p = {Pred(1, 0.0, 0.0, 0.01), Pred(2, 1.0, 0.0, 0.01)};
+    m.Step(t, p, {Det(0.0, 0.0, t), Det(1.0, 0.0, t)});
+  }
+  m.Step(0.4, {Pred(1, 0.0, 0.0, 0.01), Pred(2, 1.0, 0.0, 0.01)}, {Det(1.0, 0.0, 0.4)});
+  ASSERT_EQ(m.Track(1)->status, TrackStatus::kCoasting);
+  const AssociationResult r =
+      m.Step(0.5, {Pred(1, 0.0, 0.0, 0.01), Pred(2, 1.0, 0.0, 0.01)}, {Det(1.02, 0.0, 0.5)});
+  ASSERT_EQ(r.matches.size(), 1u);
+  EXPECT_EQ(r.matches[0], std::make_pair(2, 0));  // b keeps its own detection
+  EXPECT_EQ(m.Track(1)->status, TrackStatus::kCoasting);
 }
 
 TEST(ToMapFrame, PositionAndFirstOrderCovarianceMatchNumericJacobian) {

@@ -150,6 +150,26 @@ struct SlammotOptions {
   // seen for the first time: its beams are kept out of the static map as
   // if it had walked, so people standing still stay tracked. >= 0; 0 = off.
   int seen_free_min_scans = 30;
+  // A detection at such a place (seen through by seen_free_min_scans scans,
+  // not hit since) is person evidence for the track manager
+  // (MapDetection::person_evidence): a tentative track matched to it is
+  // confirmed at tracking.evidence_confirm_hits hits instead of
+  // tracking.confirm_hits. Someone walking into view arrives where the
+  // laser saw through; structure first seen and a standing person's second,
+  // split detection (hit by that person's beams) do not qualify. Applies to
+  // the Kalman baseline too (the same front end). On the three crowd
+  // sequences (online, docs/slammot.md) it cut the misses of each person's
+  // first scans: MOTA 0.816 -> 0.851 and IDF1 0.778 -> 0.791 on average.
+  bool arrival_evidence = true;
+  // A camera skeleton associated with a live track (Camera frames, within
+  // 1 m) is person evidence: a tentative track is confirmed
+  // (TrackManager::AddPersonEvidence), and the track is known to be a person
+  // for reporting as if it had walked (report_unproven_tracks). Confirmed
+  // tracks take the skeletons first, tentative ones the rest. A small gain
+  // beside arrival_evidence (zara01 MOTA +0.002, IDF1 +0.008; seq_eth and
+  // seq_hotel unchanged): people in the camera's view mostly arrive in
+  // seen-through space already.
+  bool camera_person_evidence = true;
   // false: a confirmed track is reported only once it is known to be a
   // person (walked walked_min_m, or appeared in free space); before, it may
   // be structure seen for the first time. In batch mode its earlier steps

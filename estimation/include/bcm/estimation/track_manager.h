@@ -25,13 +25,19 @@
 //   (kConfirmed and kCoasting) to all detections by SolveAssignment (Hungarian,
 //   within connected components of the gate graph); stage 2 assigns the
 //   tentative tracks to the detections left over. So a confirmed track is
-//   never out-bid by a tentative one, whatever their costs.
+//   never out-bid by a tentative one, whatever their costs. Stage 3
+//   (re-identification, if reacquire_gate_m > 0): the coasting tracks against
+//   the detections still left, by Euclidean distance within reacquire_gate_m,
+//   so that a person whose prediction drifted during an occlusion gets their
+//   id back instead of a new track.
 //
 // Life cycle:
 //   birth (unmatched detection, conf >= min_birth_confidence, not a camera
 //   detection unless allowed, farther than birth_exclusion_m from every live
 //   prediction and every birth of this step, fewer than max_tracks live)
 //     -> kTentative -- confirm_hits hits within confirm_window_s --> kConfirmed
+//        (evidence_confirm_hits hits if the track has person evidence: a
+//        detection marked person_evidence, or AddPersonEvidence)
 //   kTentative unseen for more than tentative_max_coast_s -> kDead
 //   kConfirmed unmatched -> kCoasting; matched again -> kConfirmed (counted as
 //   a reacquisition if it was unseen for >= reacquire_min_s)
@@ -60,6 +66,12 @@ struct MapDetection {
   PersonDetection detection;                                     // as detected, base frame
   Eigen::Vector2d p_map = Eigen::Vector2d::Zero();               // m, map frame
   Eigen::Matrix2d covariance_map = Eigen::Matrix2d::Identity();  // m^2, SPD
+  // Evidence independent of the track's hits that this is a person (the
+  // caller's: SLAMMOT sets it for a detection where the laser had seen
+  // through before, i.e. someone arrived there, not structure seen anew).
+  // A tentative track matched to or born from such a detection is
+  // confirmed at Options::evidence_confirm_hits hits.
+  bool person_evidence = false;
 };
 
 // A live track's predicted position at the step's time, from the caller's
@@ -89,6 +101,8 @@ struct TrackInfo {
   int misses = 0;            // consecutive unmatched steps since last_seen_t
   bool ever_confirmed = false;
   double confirmed_t = 0.0;  // s, the step it was confirmed (if ever_confirmed)
+  // Person evidence seen (a person_evidence detection, AddPersonEvidence).
+  bool person_evidence = false;
 };
 
 struct AssociationResult {
@@ -120,6 +134,14 @@ class TrackManager {
     // confirmation one scan later at 10 Hz.
     int confirm_hits = 4;
     double confirm_window_s = 1.0;
+    // A tentative track with person evidence (MapDetection::person_evidence
+    // on one of its detections, or AddPersonEvidence) is confirmed at this
+    // many hits within confirm_window_s: the evidence, not the hits, rules
+    // out clutter. >= 1; confirm_hits or more turns it off. 2 (measured on
+    // the crowd sequences, docs/slammot.md): at 1 (confirmed at birth) MOTA
+    // was about the same and IDF1 0.015 lower (more duplicates confirmed),
+    // at 3 both lower.
+    int evidence_confirm_hits = 2;
     // A tentative track dies when unseen for more than this (s): at 10 Hz
     // one missed scan is tolerated. >= 0.
     double tentative_max_coast_s = 0.2;
@@ -129,6 +151,13 @@ class TrackManager {
     // A confirmed track matched again after at least this long unseen counts
     // as a reacquisition (an id switch avoided). > 0 s.
     double reacquire_min_s = 0.5;
+    // Stage 3 of the association: a coasting track may take a detection no
+    // other track took within this distance (m) of its prediction, whatever
+    // the Mahalanobis gate says (a prediction that drifted through an
+    // occlusion: without it the person gets a new id). >= 0; 0 = off: at
+    // 2 m the crowd sequences' mean MOTA was 0.003 lower and IDF1 0.018
+    // lower (docs/slammot.md; better on seq_hotel only).
+    double reacquire_gate_m = 0.0;
     // Detections below this confidence never start a track. In [0, 1].
     double min_birth_confidence = 0.5;
     // No birth within this distance (m) of a live track's prediction or of
@@ -156,6 +185,8 @@ class TrackManager {
     std::size_t detections = 0;  // all detections passed in
     std::size_t births = 0;
     std::size_t confirmations = 0;
+    // ... of which with fewer than confirm_hits hits, on person evidence.
+    std::size_t evidence_confirmations = 0;
     std::size_t deaths = 0;            // deaths of confirmed tracks
     std::size_t tentative_deaths = 0;  // deaths of never-confirmed tracks (clutter)
     std::size_t matches = 0;
@@ -191,6 +222,13 @@ class TrackManager {
   AssociationResult Step(double t,
                          const std::vector<TrackPrediction>& predictions,
                          const std::vector<MapDetection>& detections);
+
+  // Person evidence for live track `id` at time t (a camera skeleton
+  // associated with it): the track is marked (TrackInfo::person_evidence),
+  // and a tentative one with at least evidence_confirm_hits hits within
+  // confirm_window_s of t is confirmed now (at t). Throws InputError, with
+  // no change, if id is not a live track or t is not finite.
+  void AddPersonEvidence(int id, double t);
 
   // The live (non-dead) tracks, by increasing id.
   std::vector<TrackInfo> LiveTracks() const;
