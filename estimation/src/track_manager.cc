@@ -464,7 +464,13 @@ AssociationResult TrackManager::Step(double t,
         continue;
       }
     } else {
-      if (unseen_s > o.confirmed_max_coast_s) {
+      // Person evidence speeds up the confirmation (reporting), not the
+      // persistence: until a track has confirm_hits hits in all, it dies
+      // unseen as soon as a tentative one would (a split or ghost detection
+      // confirmed on evidence does not coast for seconds).
+      const double max_coast_s =
+          info.hits < o.confirm_hits ? o.tentative_max_coast_s : o.confirmed_max_coast_s;
+      if (unseen_s > max_coast_s) {
         info.status = TrackStatus::kDead;
         ++summary.deaths;
         result.deaths.push_back(info.id);

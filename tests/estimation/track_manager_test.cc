@@ -570,6 +570,50 @@ TEST(TrackManager, PersonEvidenceConfirmsAtEvidenceConfirmHits) {
   EXPECT_NE(m.summary().BriefReport().find("1 on person evidence"), std::string::npos);
 }
 
+// Evidence speeds up the confirmation, not the persistence: a track
+// confirmed on evidence at 2 hits dies after tentative_max_coast_s (0.2 s)
+// unseen, as a tentative one would, until it has confirm_hits (4) hits in
+// all; from then on it coasts up to confirmed_max_coast_s (4 s).
+TEST(TrackManager, AnEvidenceConfirmedTrackCoastsLikeATentativeOneUntilConfirmHits) {
+  TrackManager m;
+  ToyEstimator est;
+  // Track a: 2 hits with evidence (confirmed at the second), then unseen
+  // from t = 0.2. Track b: 4 hits with evidence, then unseen from t = 0.4.
+  int a = -1, b = -1;
+  for (int k = 0; k < 4; ++k) {
+    std::vector<MapDetection> dets{Evidence(Det(5.0, 0.0, 0.1 * k))};
+    if (k < 2) dets.push_back(Evidence(Det(0.0, 0.0, 0.1 * k)));
+    const AssociationResult r = est.Step(m, 0.1 * k, dets);
+    if (k == 0) {
+      ASSERT_EQ(r.births.size(), 2u);
+      for (const auto& [id, j] : r.births) {
+        if (j == 0) {
+          b = id;
+        } else {
+          a = id;
+        }
+      }
+    }
+    if (k == 1) {
+      EXPECT_EQ(m.Track(a)->status, TrackStatus::kConfirmed);
+      EXPECT_EQ(m.Track(a)->hits, 2);
+    }
+    if (k == 2) {
+      EXPECT_EQ(m.Track(a)->status, TrackStatus::kCoasting);  // unseen 0.1 s
+    }
+  }
+  // By t = 0.3 a is unseen for more than 0.2 s: dead, though confirmed.
+  EXPECT_FALSE(m.Track(a).has_value() && m.Track(a)->status != TrackStatus::kDead);
+  EXPECT_EQ(m.Track(b)->hits, 4);
+  // b, with 4 hits, coasts past the tentative limit.
+  for (int k = 4; k <= 6; ++k) est.Step(m, 0.1 * k, {});
+  ASSERT_TRUE(m.Track(b).has_value());
+  EXPECT_EQ(m.Track(b)->status, TrackStatus::kCoasting);
+  for (int k = 7; k <= 20; ++k) est.Step(m, 0.1 * k, {});
+  ASSERT_TRUE(m.Track(b).has_value());
+  EXPECT_EQ(m.Track(b)->status, TrackStatus::kCoasting);
+}
+
 TEST(TrackManager, EvidenceConfirmHitsAtOrAboveConfirmHitsChangesNothing) {
   for (const int evidence_hits : {1, 4, 6}) {
     TrackManager::Options o;

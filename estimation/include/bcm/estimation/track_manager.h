@@ -140,7 +140,10 @@ class TrackManager {
     // out clutter. >= 1; confirm_hits or more turns it off. 2 (measured on
     // the crowd sequences, docs/slammot.md): at 1 (confirmed at birth) MOTA
     // was about the same and IDF1 0.015 lower (more duplicates confirmed),
-    // at 3 both lower.
+    // at 3 both lower. Until such a track has confirm_hits hits in all, it
+    // dies after tentative_max_coast_s unseen, as a tentative one would
+    // (evidence speeds up the confirmation, not the persistence;
+    // docs/tracking.md).
     int evidence_confirm_hits = 2;
     // A tentative track dies when unseen for more than this (s): at 10 Hz
     // one missed scan is tolerated. >= 0.
