@@ -450,14 +450,6 @@ struct SlammotSmoother::Impl {
     ++summary.marginalized_steps;
   }
 
-  // The marginal covariances of the current robot pose and of every
-  // track's latest state, from the window's information at the current
-  // estimate (all factors, the marginalisation prior included): one sparse
-  // Cholesky with these blocks ordered last (internal::MarginalCovariances;
-  // equal to ceres::Covariance on the window problem, tested). Cached until
-  // the next change (Touch). Tracks ended by EndPerson are left out (their
-  // latest states lie back in the window, and ordering them last would add
-  // fill) unless `needed`, the block the caller asks for, is one of theirs.
   // The blocks whose covariance the gating asks for: the current robot
   // pose and every track's latest state (ended tracks' too if with_ended).
   std::vector<internal::BlockRef> WantedBlocks(bool with_ended) const {
@@ -484,6 +476,14 @@ struct SlammotSmoother::Impl {
     }
   }
 
+  // The marginal covariances of the current robot pose and of every
+  // track's latest state, from the window's information at the current
+  // estimate (all factors, the marginalisation prior included): one sparse
+  // Cholesky with these blocks ordered last (internal::MarginalCovariances;
+  // equal to ceres::Covariance on the window problem, tested). Cached until
+  // the next change (Touch). Tracks ended by EndPerson are left out (their
+  // latest states lie back in the window, and ordering them last would add
+  // fill) unless `needed`, the block the caller asks for, is one of theirs.
   void ComputeCovariances(const double* needed) const {
     if (cov_valid && (!cov_ok || cov.count(needed) != 0)) return;
     const bool with_ended = cov_valid;
