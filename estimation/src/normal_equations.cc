@@ -113,8 +113,12 @@ bool NormalEquations::SetStructure(const std::vector<FactorRef>& factors,
       C[b] = is_last[b] != 0 ? 1 : 0;
     }
     if (Ai.empty()) Ai.push_back(0);  // CAMD refuses a null array (no edges)
-    const int status =
-        camd_order(nb, Ap.data(), Ai.data(), order.data(), nullptr, nullptr, C.data());
+    // CAMD's constraint sets must lie in 0..n-1 (a single block in set 1
+    // is out of range): with every block in one set, no constraint.
+    const int in_last = static_cast<int>(m.last_index.size());
+    const bool constrained = in_last > 0 && in_last < nb;
+    const int status = camd_order(
+        nb, Ap.data(), Ai.data(), order.data(), nullptr, nullptr, constrained ? C.data() : nullptr);
     if (status != CAMD_OK && status != CAMD_OK_BUT_JUMBLED) {
       return Fail(why, "CAMD ordering failed with status " + std::to_string(status));
     }

@@ -199,6 +199,20 @@ TEST(NormalEquations, TrailingCovariancesEqualTheDenseInverse) {
   ASSERT_TRUE(p.se2.PlusJacobian(p.pose, P.data()));
   const Eigen::MatrixXd pose_cov = P * H_inv.block(4, 4, 3, 3) * P.transpose();
   EXPECT_LT((covariances[1] - pose_cov).cwiseAbs().maxCoeff(), 1e-10);
+  // Every block wanted, and a single block wanted alone (CAMD's constraint
+  // sets must lie in 0..n-1): the same marginals.
+  ASSERT_TRUE(ne.SetStructure(p.factors, blocks, &why)) << why;
+  ASSERT_TRUE(ne.Linearize(&why) && ne.Factorize(0.0)) << why;
+  ASSERT_TRUE(ne.TrailingCovariances(&covariances, &why)) << why;
+  ASSERT_EQ(covariances.size(), 3u);
+  EXPECT_LT((covariances[2] - H_inv.block(2, 2, 2, 2)).cwiseAbs().maxCoeff(), 1e-10);
+  double single[2] = {0.3, 0.1};
+  PriorFactor lone(Eigen::Vector2d(1.0, 2.0));
+  const std::vector<FactorRef> one{{&lone, nullptr, {BlockRef{single, 2, nullptr}}}};
+  ASSERT_TRUE(ne.SetStructure(one, {one[0].blocks[0]}, &why)) << why;
+  ASSERT_TRUE(ne.Linearize(&why) && ne.Factorize(0.0)) << why;
+  ASSERT_TRUE(ne.TrailingCovariances(&covariances, &why)) << why;
+  EXPECT_LT((covariances[0] - Eigen::Matrix2d::Identity()).cwiseAbs().maxCoeff(), 1e-12);
   // Refusals: a wanted block in no factor, one wanted twice.
   double lonely[2] = {0, 0};
   EXPECT_FALSE(ne.SetStructure(p.factors, {BlockRef{lonely, 2, nullptr}}, &why));
