@@ -16,16 +16,6 @@ namespace {
 
 using RowMajorXd = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// The tangent-space Jacobian of Plus at x (ambient x tangent).
-RowMajorXd PlusJacobian(const BlockRef& block) {
-  if (block.manifold == nullptr) {
-    return RowMajorXd::Identity(block.ambient_size, block.ambient_size);
-  }
-  RowMajorXd P(block.ambient_size, block.manifold->TangentSize());
-  block.manifold->PlusJacobian(block.values, P.data());
-  return P;
-}
-
 // V diag(f(lambda)) V^T over the eigenvalues above tolerance * lambda_max;
 // returns the number of eigenvalues kept.
 int EigenFilter(const Eigen::MatrixXd& symmetric,
@@ -49,6 +39,15 @@ int EigenFilter(const Eigen::MatrixXd& symmetric,
 }
 
 }  // namespace
+
+RowMajorXd PlusJacobian(const BlockRef& block) {
+  if (block.manifold == nullptr) {
+    return RowMajorXd::Identity(block.ambient_size, block.ambient_size);
+  }
+  RowMajorXd P(block.ambient_size, block.manifold->TangentSize());
+  block.manifold->PlusJacobian(block.values, P.data());
+  return P;
+}
 
 std::vector<double*> MarginalPrior::values() const {
   std::vector<double*> v;

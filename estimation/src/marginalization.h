@@ -62,6 +62,11 @@ struct FactorRef {
   std::vector<BlockRef> blocks;
 };
 
+// The Jacobian of the block's Plus at its current values (ambient x
+// tangent; the identity for a Euclidean block), row-major as Ceres writes it.
+Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> PlusJacobian(
+    const BlockRef& block);
+
 struct MarginalizationOptions {
   // Eigenvalues of H_mm and H* below tolerance * (largest eigenvalue) are
   // treated as zero (pseudo-inverse; the direction is dropped from the prior).

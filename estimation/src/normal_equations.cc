@@ -439,14 +439,8 @@ bool NormalEquations::TrailingCovariances(std::vector<Eigen::MatrixXd>* covarian
     // Column block w of L_ww^-1 is zero above row o (lower triangular).
     const Eigen::MatrixXd column = L_inv.block(o, o, n_wanted - o, t);
     const Eigen::MatrixXd sigma_tangent = column.transpose() * column;
-    const BlockRef& block = blocks_[w];
-    if (block.manifold == nullptr) {
-      covariances->push_back(sigma_tangent);
-    } else {
-      RowMajorXd P(block.ambient_size, block.manifold->TangentSize());
-      block.manifold->PlusJacobian(block.values, P.data());
-      covariances->push_back(P * sigma_tangent * P.transpose());
-    }
+    const RowMajorXd P = PlusJacobian(blocks_[w]);
+    covariances->push_back(P * sigma_tangent * P.transpose());
   }
   return true;
 }

@@ -507,7 +507,22 @@ struct SlammotSmoother::Impl {
     cov_ok = true;
   }
 
+  // The stopping rules of both solvers. The parameter and gradient
+  // tolerances follow the function tolerance, so that a tight
+  // function_tolerance converges tightly (Ceres' parameter tolerance 1e-8
+  // is relative to the whole state vector's norm).
+  internal::LmOptions StopRules() const {
+    internal::LmOptions lo;
+    lo.max_iterations = options.max_iterations;
+    lo.function_tolerance = options.function_tolerance;
+    lo.parameter_tolerance = std::min(1e-8, options.function_tolerance);
+    lo.gradient_tolerance = std::min(1e-10, 1e-4 * options.function_tolerance);
+    lo.initial_radius = kInitialTrustRadius;
+    return lo;
+  }
+
   void SolveWithCeres() {
+    const internal::LmOptions rules = StopRules();
     ceres::Solver::Options so;
     // Sparse normal equations with a simplicial Cholesky: on these
     // window-sized problems CXSparse measured about 10 % faster than Eigen's
@@ -519,14 +534,11 @@ struct SlammotSmoother::Impl {
 #else
     so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
 #endif
-    so.initial_trust_region_radius = kInitialTrustRadius;
-    so.max_num_iterations = options.max_iterations;
-    so.function_tolerance = options.function_tolerance;
-    // The other two stopping rules follow the function tolerance, so that a
-    // tight function_tolerance converges tightly (Ceres' parameter tolerance
-    // 1e-8 is relative to the whole state vector's norm).
-    so.parameter_tolerance = std::min(1e-8, options.function_tolerance);
-    so.gradient_tolerance = std::min(1e-10, 1e-4 * options.function_tolerance);
+    so.initial_trust_region_radius = rules.initial_radius;
+    so.max_num_iterations = rules.max_iterations;
+    so.function_tolerance = rules.function_tolerance;
+    so.parameter_tolerance = rules.parameter_tolerance;
+    so.gradient_tolerance = rules.gradient_tolerance;
     so.num_threads = options.num_threads;
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
@@ -746,14 +758,8 @@ void SlammotSmoother::Update() {
     std::string why;
     BCM_CHECK(m.solve_equations.SetStructure(m.solve_factors, wanted, &why),
               "window structure: " << why);
-    internal::LmOptions lo;
-    lo.max_iterations = m.options.max_iterations;
-    lo.function_tolerance = m.options.function_tolerance;
-    lo.parameter_tolerance = std::min(1e-8, m.options.function_tolerance);
-    lo.gradient_tolerance = std::min(1e-10, 1e-4 * m.options.function_tolerance);
-    lo.initial_radius = kInitialTrustRadius;
     internal::LmResult result;
-    internal::MinimizeLm(&m.solve_equations, lo, &result);
+    internal::MinimizeLm(&m.solve_equations, m.StopRules(), &result);
     ++m.summary.solves;
     m.summary.iterations += static_cast<std::size_t>(result.iterations);
     m.summary.last_message = result.message;
