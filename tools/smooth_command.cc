@@ -44,8 +44,10 @@ struct SmoothArgs {
   bool no_people = false;
   bool json = false;
   double window_s = 3.0;
-  std::string profile;          // --profile: per-step CSV path ("" = none)
-  double profile_bin_s = 60.0;  // --profile-bin: summary.json bin width (s)
+  std::string profile;                   // --profile: per-step CSV path ("" = none)
+  double profile_bin_s = 60.0;           // --profile-bin: summary.json bin width (s)
+  est::TrackManager::Options tracking;   // --confirm-hits, --confirmed-max-coast, ...
+  std::string assignment = "gate-cost";  // tracking.assignment
 };
 
 // One scan step of the profile.
@@ -179,6 +181,23 @@ int RunSmooth(const SmoothArgs& a) {
   }
   options.smoother.window_s = a.window_s;
   options.track_people = !a.no_people;
+  options.tracking = a.tracking;
+  if (a.assignment == "gate-cost") {
+    options.tracking.assignment = est::TrackManager::Options::Assignment::kGateCost;
+  } else if (a.assignment == "most-pairs") {
+    options.tracking.assignment = est::TrackManager::Options::Assignment::kMostPairs;
+  } else {
+    throw InputError("--assignment '" + a.assignment + "': must be gate-cost or most-pairs");
+  }
+  {
+    std::string why;
+    if (!options.tracking.IsValid(&why)) {
+      throw InputError(
+          "track manager options (--confirm-hits, --confirmed-max-coast, "
+          "--max-gate-distance, --reacquire-gate): " +
+          why);
+    }
+  }
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (!std::filesystem::is_directory(a.out)) {
@@ -385,6 +404,27 @@ void AddSmoothCommand(CLI::App& app, CommandAction* action) {
                   "or ceres (ceres::Solve, the reference)")
       ->capture_default_str();
   cmd->add_flag("--no-people", args->no_people, "SLAM only: no people in the graph");
+  // The track manager's life-cycle options most often tuned
+  // (docs/tracking.md, TrackManager::Options); both trackers use them.
+  est::TrackManager::Options& t = args->tracking;
+  cmd->add_option("--confirm-hits", t.confirm_hits, "hits within 1 s that confirm a track")
+      ->capture_default_str();
+  cmd->add_option("--confirmed-max-coast",
+                  t.confirmed_max_coast_s,
+                  "a confirmed track dies when unseen longer (s)")
+      ->capture_default_str();
+  cmd->add_option("--max-gate-distance",
+                  t.max_gate_distance_m,
+                  "Euclidean cap of a track-detection match (m)")
+      ->capture_default_str();
+  cmd->add_option("--assignment",
+                  args->assignment,
+                  "gate-cost (least summed d^2, a miss costing the gate) or most-pairs")
+      ->capture_default_str();
+  cmd->add_option("--reacquire-gate",
+                  t.reacquire_gate_m,
+                  "Euclidean gate of the coasting tracks' re-acquisition stage (m; 0 = off)")
+      ->capture_default_str();
   cmd->add_flag("--json", args->json, "print the summary as JSON");
   cmd->add_option("--profile",
                   args->profile,

@@ -598,6 +598,7 @@ struct Slammot::Impl {
         report.t = t;
         report.T_map_base = T_map_base_now;
         report.detections = map_detections;
+        report.predictions = predictions;
         report.association = assoc;
         report.live = manager.LiveTracks();
         step_observer(report);

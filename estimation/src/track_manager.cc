@@ -63,7 +63,15 @@ std::string MatrixString(const Eigen::Matrix2d& m) {
 // allowed pairs: the optimum (most pairs, then least cost) decomposes over
 // components, and the O(n^3) solver then only sees people that compete for
 // the same detections.
-std::vector<int> AssignByComponents(const Eigen::MatrixXd& cost) {
+//
+// A finite miss_cost changes the objective to "least summed cost, a row
+// left unassigned costing miss_cost": each component's matrix gets one
+// dummy column per row at that cost, so that every row is assigned (to a
+// detection or a dummy) and the solver's cardinality rule no longer forces
+// pairs. A pair is then taken only where it lowers the total, so two
+// near-gate matches do not outvote one close match (a swap between close
+// people). kForbidden: most pairs first.
+std::vector<int> AssignByComponents(const Eigen::MatrixXd& cost, double miss_cost) {
   const int rows = static_cast<int>(cost.rows());
   const int cols = static_cast<int>(cost.cols());
   std::vector<int> result(rows, -1);
@@ -95,13 +103,15 @@ std::vector<int> AssignByComponents(const Eigen::MatrixXd& cost) {
   for (const auto& [root, members] : components) {
     const auto& [rs, cs] = members;
     if (rs.empty() || cs.empty()) continue;
-    Eigen::MatrixXd sub(rs.size(), cs.size());
+    const std::size_t dummies = std::isfinite(miss_cost) ? rs.size() : 0;
+    Eigen::MatrixXd sub(rs.size(), cs.size() + dummies);
     for (std::size_t i = 0; i < rs.size(); ++i) {
       for (std::size_t j = 0; j < cs.size(); ++j) sub(i, j) = cost(rs[i], cs[j]);
     }
+    if (dummies > 0) sub.rightCols(dummies).setConstant(miss_cost);
     const std::vector<int> col = SolveAssignment(sub);
     for (std::size_t i = 0; i < rs.size(); ++i) {
-      if (col[i] >= 0) result[rs[i]] = cs[col[i]];
+      if (col[i] >= 0 && col[i] < static_cast<int>(cs.size())) result[rs[i]] = cs[col[i]];
     }
   }
   return result;
@@ -360,7 +370,8 @@ AssociationResult TrackManager::Step(double t,
     for (std::size_t i = 0; i < rows.size(); ++i) {
       for (std::size_t j = 0; j < cols.size(); ++j) sub(i, j) = cost(rows[i], cols[j]);
     }
-    const std::vector<int> col = AssignByComponents(sub);
+    const std::vector<int> col = AssignByComponents(
+        sub, o.assignment == Options::Assignment::kGateCost ? o.gate_chi2 : kForbidden);
     for (std::size_t i = 0; i < rows.size(); ++i) {
       if (col[i] < 0) continue;
       match_of_track[rows[i]] = cols[col[i]];
@@ -392,7 +403,7 @@ AssociationResult TrackManager::Step(double t,
           if (dist <= o.reacquire_gate_m) sub(i, j) = dist * dist;
         }
       }
-      const std::vector<int> col = AssignByComponents(sub);
+      const std::vector<int> col = AssignByComponents(sub, kForbidden);
       for (std::size_t i = 0; i < rows.size(); ++i) {
         if (col[i] < 0) continue;
         const int k = rows[i], v = cols[col[i]];

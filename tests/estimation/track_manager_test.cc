@@ -39,6 +39,22 @@ TrackPrediction Pred(int id, double x, double y, double var_m2) {
   return {id, Eigen::Vector2d(x, y), var_m2 * Eigen::Matrix2d::Identity()};
 }
 
+// The gated cost matrix the manager solves: d^2 inside the gate, kForbidden
+// outside (no distance cap).
+Eigen::MatrixXd GatedCosts(const std::vector<TrackPrediction>& preds,
+                           const std::vector<MapDetection>& dets,
+                           double gate_chi2) {
+  Eigen::MatrixXd cost(preds.size(), dets.size());
+  for (std::size_t i = 0; i < preds.size(); ++i) {
+    for (std::size_t j = 0; j < dets.size(); ++j) {
+      const Eigen::Vector2d e = dets[j].p_map - preds[i].p_map;
+      const double d2 = e.dot((preds[i].covariance_map + dets[j].covariance_map).inverse() * e);
+      cost(i, j) = d2 <= gate_chi2 ? d2 : kForbidden;
+    }
+  }
+  return cost;
+}
+
 // A minimal estimator for driving the manager in tests: each track predicted
 // at its last detection moved by the velocity between its last two
 // detections, with a standard deviation growing with the time unseen.
@@ -296,15 +312,17 @@ TEST(TrackManager, AssignmentIsGlobalNotGreedy) {
 }
 
 TEST(TrackManager, MatchesAreTheOptimalAssignmentOfTheGatedCosts) {
-  // Random tentative tracks and detections: the manager's matches (solved per
-  // connected component of the gate graph) have as many pairs and the same
-  // total cost as SolveAssignment on the whole gated cost matrix.
+  // Random tentative tracks and detections, kMostPairs: the manager's
+  // matches (solved per connected component of the gate graph) have as many
+  // pairs and the same total cost as SolveAssignment on the whole gated cost
+  // matrix.
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> pos(0.0, 6.0), var(0.01, 0.2);
   for (int trial = 0; trial < 20; ++trial) {
     TrackManager::Options o;
     o.birth_exclusion_m = 0.0;
     o.max_gate_distance_m = 10.0;
+    o.assignment = TrackManager::Options::Assignment::kMostPairs;  // as SolveAssignment
     TrackManager m(o);
     std::vector<MapDetection> first;
     for (int i = 0; i < 15; ++i) first.push_back(Det(pos(rng), pos(rng), 0.0));
@@ -315,14 +333,7 @@ TEST(TrackManager, MatchesAreTheOptimalAssignmentOfTheGatedCosts) {
     }
     std::vector<MapDetection> dets;
     for (int j = 0; j < 18; ++j) dets.push_back(Det(pos(rng), pos(rng), 0.1));
-    Eigen::MatrixXd cost(preds.size(), dets.size());
-    for (std::size_t i = 0; i < preds.size(); ++i) {
-      for (std::size_t j = 0; j < dets.size(); ++j) {
-        const Eigen::Vector2d e = dets[j].p_map - preds[i].p_map;
-        const double d2 = e.dot((preds[i].covariance_map + dets[j].covariance_map).inverse() * e);
-        cost(i, j) = d2 <= o.gate_chi2 ? d2 : kForbidden;
-      }
-    }
+    const Eigen::MatrixXd cost = GatedCosts(preds, dets, o.gate_chi2);
     const std::vector<int> expected = SolveAssignment(cost);
     int expected_pairs = 0;
     double expected_cost = 0.0;
@@ -341,6 +352,83 @@ TEST(TrackManager, MatchesAreTheOptimalAssignmentOfTheGatedCosts) {
     }
     EXPECT_EQ(static_cast<int>(r.matches.size()), expected_pairs) << "trial " << trial;
     EXPECT_NEAR(total, expected_cost, 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(TrackManager, GateCostLetsOneCloseMatchBeatTwoNearGateOnes) {
+  // Tracks at x = 0 and x = 1 (variance 0.2 m^2, S = 0.2025 m^2);
+  // detections at 0.95 (d^2 4.46 to track 1, 0.012 to track 2) and 2.2
+  // (d^2 7.11 to track 2, outside track 1's gate). Most pairs first gives
+  // track 1 the detection next to track 2 and sends track 2 1.2 m away (a
+  // swap); with the gate (9.21) as the cost of a miss the total 0.012 + 9.21
+  // beats 4.46 + 7.11, so track 2 keeps the close detection and track 1
+  // coasts.
+  using A = TrackManager::Options::Assignment;
+  for (const A assignment : {A::kMostPairs, A::kGateCost}) {
+    TrackManager::Options o;
+    o.confirm_hits = 1;
+    o.assignment = assignment;
+    TrackManager m(o);
+    m.Step(0.0, {}, {Det(0.0, 0.0, 0.0), Det(1.0, 0.0, 0.0)});
+    const AssociationResult r = m.Step(0.1,
+                                       {Pred(1, 0.0, 0.0, 0.2), Pred(2, 1.0, 0.0, 0.2)},
+                                       {Det(0.95, 0, 0.1), Det(2.2, 0, 0.1)});
+    if (assignment == A::kMostPairs) {
+      ASSERT_EQ(r.matches.size(), 2u);
+      EXPECT_EQ(r.matches[0], std::make_pair(1, 0));
+      EXPECT_EQ(r.matches[1], std::make_pair(2, 1));
+    } else {
+      ASSERT_EQ(r.matches.size(), 1u);
+      EXPECT_EQ(r.matches[0], std::make_pair(2, 0));
+      EXPECT_EQ(m.Track(1)->status, TrackStatus::kCoasting);
+    }
+  }
+}
+
+TEST(TrackManager, WithGateCostTheMatchesMinimiseCostPlusTheGatePerMiss) {
+  // Random small instances (the default kGateCost, two gates) against brute
+  // force over every partial matching inside the gates: sum of d^2 over the
+  // pairs + gate_chi2 per unmatched track.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> pos(0.0, 2.0), var(0.02, 0.3);
+  for (int trial = 0; trial < 40; ++trial) {
+    TrackManager::Options o;
+    o.birth_exclusion_m = 0.0;
+    o.max_gate_distance_m = 10.0;
+    o.confirm_hits = 1;
+    o.gate_chi2 = trial % 2 == 0 ? 9.21 : 3.0;
+    TrackManager m(o);
+    std::vector<MapDetection> first;
+    for (int i = 0; i < 5; ++i) first.push_back(Det(pos(rng), pos(rng), 0.0));
+    m.Step(0.0, {}, first);
+    std::vector<TrackPrediction> preds;
+    for (const TrackInfo& info : m.LiveTracks()) {
+      preds.push_back(Pred(info.id, pos(rng), pos(rng), var(rng)));
+    }
+    std::vector<MapDetection> dets;
+    for (int j = 0; j < 4; ++j) dets.push_back(Det(pos(rng), pos(rng), 0.1));
+    const Eigen::MatrixXd cost = GatedCosts(preds, dets, o.gate_chi2);
+    std::vector<char> used(dets.size(), 0);
+    std::function<double(std::size_t)> best = [&](std::size_t i) -> double {
+      if (i == preds.size()) return 0.0;
+      double b = o.gate_chi2 + best(i + 1);
+      for (std::size_t j = 0; j < dets.size(); ++j) {
+        if (used[j] || !std::isfinite(cost(i, j))) continue;
+        used[j] = 1;
+        b = std::min(b, cost(i, j) + best(i + 1));
+        used[j] = 0;
+      }
+      return b;
+    };
+    const double expected = best(0);
+    const AssociationResult r = m.Step(0.1, preds, dets);
+    double total = o.gate_chi2 * static_cast<double>(preds.size() - r.matches.size());
+    for (const auto& [id, j] : r.matches) {
+      const auto it = std::find_if(
+          preds.begin(), preds.end(), [id = id](const TrackPrediction& p) { return p.id == id; });
+      total += cost(it - preds.begin(), j);
+    }
+    EXPECT_NEAR(total, expected, 1e-9) << "trial " << trial;
   }
 }
 

@@ -3,6 +3,7 @@
 // slammot.h, against the simulator's truth.
 #include "bcm/estimation/slammot.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -275,8 +276,14 @@ TEST(SlammotTest, ArrivalsInSeenFreeSpaceStayTrackedAndObserverSeesEachStep) {
     indices_valid = indices_valid && r.t > last_t;
     last_t = r.t;
     const int n = static_cast<int>(r.detections.size());
-    for (const auto& [id, j] : r.association.matches)
+    for (const auto& [id, j] : r.association.matches) {
       indices_valid = indices_valid && j >= 0 && j < n;
+      // A matched track was live before the step: it had a prediction.
+      indices_valid =
+          indices_valid && std::any_of(r.predictions.begin(),
+                                       r.predictions.end(),
+                                       [id = id](const TrackPrediction& p) { return p.id == id; });
+    }
     for (const auto& [id, j] : r.association.births)
       indices_valid = indices_valid && j >= 0 && j < n;
   });

@@ -60,6 +60,18 @@ TEST(SmoothCli, BadInputExitsWithUsageErrors) {
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_NE(run.err.find("--solver 'magic': must be builtin or ceres"), std::string::npos)
       << run.err;
+  run = testing::RunTool(
+      kTool, "smooth --log '" + log + "' --out '" + dir + "' --confirmed-max-coast 0.1");
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("confirmed_max_coast_s 0.1 must be finite and >= tentative_max_coast_s"),
+            std::string::npos)
+      << run.err;
+  run =
+      testing::RunTool(kTool, "smooth --log '" + log + "' --out '" + dir + "' --assignment greedy");
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("--assignment 'greedy': must be gate-cost or most-pairs"),
+            std::string::npos)
+      << run.err;
 }
 
 // --profile: one CSV row per scan step with its wall and CPU time and the

@@ -222,11 +222,13 @@ struct SlammotSummary {
 
 // What one scan step saw and decided (factor-graph tracker), for diagnosis
 // (Slammot::SetStepObserver): the detections kept for association (map
-// frame), the association's decisions and the live tracks after the step.
+// frame), the tracks' predictions they were associated with, the
+// association's decisions and the live tracks after the step.
 struct SlammotStepReport {
   double t = 0.0;
   Pose2 T_map_base;  // the pose the detections were mapped with
   std::vector<MapDetection> detections;
+  std::vector<TrackPrediction> predictions;  // of the live tracks before the step
   AssociationResult association;
   std::vector<TrackInfo> live;
 };

@@ -23,7 +23,9 @@
 //   the squared Mahalanobis distance, allowed if d^2 <= gate_chi2 and
 //   |z - p| <= max_gate_distance_m. Stage 1 assigns the confirmed tracks
 //   (kConfirmed and kCoasting) to all detections by SolveAssignment (Hungarian,
-//   within connected components of the gate graph); stage 2 assigns the
+//   within connected components of the gate graph), minimising the summed d^2
+//   plus gate_chi2 per unmatched track (Assignment::kGateCost); stage 2
+//   assigns the
 //   tentative tracks to the detections left over. So a confirmed track is
 //   never out-bid by a tentative one, whatever their costs. Stage 3
 //   (re-identification, if reacquire_gate_m > 0): the coasting tracks against
@@ -124,6 +126,17 @@ class TrackManager {
     // Gate on the squared Mahalanobis distance (chi-square, 2 dof); the
     // default is the 99 % quantile. > 0.
     double gate_chi2 = 9.21;
+    // The assignment's objective. kGateCost: the least summed d^2 of the
+    // pairs plus gate_chi2 for every track left unmatched (the gate is the
+    // cost of a miss), so a pair is made only where it lowers that total:
+    // two pairs at d^2 = 8 lose to one at 0.5, and a track is not pushed onto
+    // its neighbour's person so that the neighbour can take a far detection.
+    // kMostPairs: as many pairs inside the gates as possible, then the least
+    // summed d^2 (the rule before kGateCost). Measured on the crowd sequences
+    // (docs/tracking.md): over 15 logs mean MOTA +0.0023, IDF1 +0.0042 for
+    // kGateCost.
+    enum class Assignment { kGateCost, kMostPairs };
+    Assignment assignment = Assignment::kGateCost;
     // Euclidean cap on a match (m), so that a track coasting with a large
     // covariance does not reach across the room. > 0.
     double max_gate_distance_m = 1.5;
