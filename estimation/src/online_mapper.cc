@@ -31,6 +31,10 @@ bool OnlineMapper::Options::IsValid(std::string* why) const {
     out << "min_match_sigma_m " << min_match_sigma_m << " must be finite and > 0";
   } else if (!(min_match_sigma_rad > 0.0) || !std::isfinite(min_match_sigma_rad)) {
     out << "min_match_sigma_rad " << min_match_sigma_rad << " must be finite and > 0";
+  } else if (!(fallback_match_sigma_m > 0.0) || !std::isfinite(fallback_match_sigma_m)) {
+    out << "fallback_match_sigma_m " << fallback_match_sigma_m << " must be finite and > 0";
+  } else if (!(fallback_match_sigma_rad > 0.0) || !std::isfinite(fallback_match_sigma_rad)) {
+    out << "fallback_match_sigma_rad " << fallback_match_sigma_rad << " must be finite and > 0";
   } else if (!(clear_margin_m >= 0.0) || !std::isfinite(clear_margin_m)) {
     out << "clear_margin_m " << clear_margin_m << " must be finite and >= 0";
   } else if (max_voxels < 1) {
@@ -222,7 +226,12 @@ OnlineMapper::Localization OnlineMapper::Localize(const LaserScan& scan,
       Eigen::Matrix3d J = Eigen::Matrix3d::Identity();
       J(0, 2) = -std::sin(th) * t_lb.x() - std::cos(th) * t_lb.y();
       J(1, 2) = std::cos(th) * t_lb.x() - std::sin(th) * t_lb.y();
-      out.covariance = J * m.covariance * J.transpose();
+      if (m.covariance_from_hessian) {
+        out.covariance = J * m.covariance * J.transpose();
+      } else {
+        const double sm = options_.fallback_match_sigma_m, sr = options_.fallback_match_sigma_rad;
+        out.covariance = Eigen::Vector3d(sm * sm, sm * sm, sr * sr).asDiagonal();
+      }
       out.covariance(0, 0) += options_.min_match_sigma_m * options_.min_match_sigma_m;
       out.covariance(1, 1) += options_.min_match_sigma_m * options_.min_match_sigma_m;
       out.covariance(2, 2) += options_.min_match_sigma_rad * options_.min_match_sigma_rad;

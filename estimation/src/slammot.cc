@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <variant>
 
+#include <Eigen/Cholesky>
+
 #include "bcm/core/error.h"
 #include "bcm/estimation/assignment.h"
 
@@ -401,6 +403,12 @@ struct Slammot::Impl {
   std::optional<Pose2> odometry_at_last_step;  // T_odom_base at the previous scan
   bool initialized = false;
   Pose2 last_robot;  // the robot pose estimated at the previous scan
+  // The robot pose's covariance (map frame, x y theta) that puts this
+  // scan's detections into the map frame for association: a filter over
+  // the odometry steps and map matches (PropagateRobotCovariance,
+  // FuseRobotCovariance), not the match's own covariance, which is
+  // unbounded along a direction the scan does not constrain.
+  Eigen::Matrix3d robot_cov_filter = Eigen::Matrix3d::Zero();
   bool finished = false;
   double last_scan_t = -std::numeric_limits<double>::infinity();
   LaserScan last_scan;
@@ -438,6 +446,32 @@ struct Slammot::Impl {
       k.manager = o.tracking;
       kalman.emplace(k);
     }
+  }
+
+  // P of T_map_base after the odometry step d (covariance Q in the previous
+  // base frame) from the pose T_prev with covariance P: first-order
+  // compounding, A P A^T + B Q B^T.
+  static Eigen::Matrix3d PropagateRobotCovariance(const Eigen::Matrix3d& P,
+                                                  const Pose2& T_prev,
+                                                  const Pose2& d,
+                                                  const Eigen::Matrix3d& Q) {
+    const Eigen::Matrix2d R = T_prev.rotation();
+    const Eigen::Vector2d dt_map = R * d.translation();
+    Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
+    A(0, 2) = -dt_map.y();
+    A(1, 2) = dt_map.x();
+    Eigen::Matrix3d B = Eigen::Matrix3d::Identity();
+    B.topLeftCorner<2, 2>() = R;
+    const Eigen::Matrix3d out = A * P * A.transpose() + B * Q * B.transpose();
+    return 0.5 * (out + out.transpose());
+  }
+  // P fused with a map match of covariance L (the Kalman update with an
+  // identity measurement): P - P (P + L)^-1 P. Stable when L is huge along
+  // a direction (P is kept there) or P is (L is taken).
+  static Eigen::Matrix3d FuseRobotCovariance(const Eigen::Matrix3d& P, const Eigen::Matrix3d& L) {
+    const Eigen::Matrix3d S = P + L;
+    const Eigen::Matrix3d out = P - P * S.ldlt().solve(P);
+    return 0.5 * (out + out.transpose());
   }
 
   Eigen::Matrix3d OdometryCovariance(const Pose2& d) const {
@@ -490,11 +524,14 @@ struct Slammot::Impl {
       if (!kalman) smoother.Initialize(t, T0, cov);
       step.map_pose = std::make_pair(T0, cov);  // the batch replay's prior
       predicted = T0;
+      robot_cov_filter = cov;
       initialized = true;
     } else {
       step.T_prev_curr = odometry_at_last_step->between(odom_now);
       step.odometry_covariance = OdometryCovariance(step.T_prev_curr);
       predicted = last_robot * step.T_prev_curr;
+      robot_cov_filter = PropagateRobotCovariance(
+          robot_cov_filter, last_robot, step.T_prev_curr, step.odometry_covariance);
     }
     odometry_at_last_step = odom_now;
 
@@ -502,6 +539,7 @@ struct Slammot::Impl {
     OnlineMapper::Localization loc = mapper.Localize(scan, laser.T_base_laser, predicted);
     mapper.CountLocalization(loc);
     const Pose2 T_map_base_now = loc.matched ? loc.T_map_base : predicted;
+    if (loc.matched) robot_cov_filter = FuseRobotCovariance(robot_cov_filter, loc.covariance);
 
     // People from the dynamic returns, and their predictions (from the
     // previous step's estimates) for association.
@@ -533,7 +571,7 @@ struct Slammot::Impl {
         ++summary.scans_without_people;
         people.emplace();
       }
-      const Eigen::Matrix3d robot_cov = loc.matched ? loc.covariance : step.odometry_covariance;
+      const Eigen::Matrix3d& robot_cov = robot_cov_filter;
       for (const PersonDetection& d : *people) {
         MapDetection md = ToMapFrame(d, T_map_base_now, robot_cov);
         if (options.min_map_clearance_m > 0.0 &&

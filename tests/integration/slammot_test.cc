@@ -13,6 +13,7 @@
 #include <variant>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "bcm/core/error.h"
@@ -300,6 +301,34 @@ TEST(SlammotTest, ArrivalsInSeenFreeSpaceStayTrackedAndObserverSeesEachStep) {
   EXPECT_LT(with.misses, without.mot.misses)
       << "with: " << with.BriefReport() << "\nwithout: " << without.mot.BriefReport();
   EXPECT_GT(with.mota, without.mot.mota);
+}
+
+TEST(SlammotTest, DetectionsEnterTheMapFrameWithABoundedRobotCovariance) {
+  // The association compares detections and tracks in the map frame, so a
+  // detection's map covariance carries the robot pose's. Most map matches
+  // of this log have a direction the matcher's Hessian does not constrain
+  // (capped at 1e6 m^2): taken as the robot's covariance it made almost
+  // every detection's standard deviation hundreds of metres, and every
+  // track within max_gate_distance_m a match at d^2 ~ 0. The filtered robot
+  // covariance (odometry steps and map matches) keeps them near the
+  // detector's own.
+  const SimulatedLog& log = Exhibition();
+  SlammotOptions options;
+  options.initial_pose = log.truth.begin()->second;
+  Slammot slammot(log.header, options);
+  double max_sd = 0.0;
+  std::size_t detections = 0;
+  slammot.SetStepObserver([&](const SlammotStepReport& r) {
+    for (const MapDetection& d : r.detections) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(d.covariance_map);
+      max_sd = std::max(max_sd, std::sqrt(eig.eigenvalues().maxCoeff()));
+      ++detections;
+    }
+  });
+  for (const LogRecord& r : log.records) slammot.Add(r);
+  slammot.Finish();
+  EXPECT_GT(detections, 500u);
+  EXPECT_LT(max_sd, 0.5) << detections << " detections";
 }
 
 TEST(SlammotTest, StepsWithFewReturnsOnThePersonAreNotReported) {

@@ -76,6 +76,17 @@ class OnlineMapper {
     // matcher's Laplace covariance is optimistic. > 0.
     double min_match_sigma_m = 0.02;
     double min_match_sigma_rad = 0.005;
+    // The match covariance's standard deviations (m, rad) when the
+    // matcher's Hessian is not positive definite
+    // (ScanMatchSummary::covariance_from_hessian false: its Laplace
+    // covariance then has a direction at the matcher's 1e6 m^2 cap, which
+    // took the map out of that direction of the robot pose). As
+    // LaserSlam's match_sigma_*. > 0. Measured on the crowd sequences
+    // (docs/slammot.md): 552 of 590 matches of a 60 s exhibition log and
+    // most crowd-log matches had such a direction; with these sigmas the
+    // robot ATE fell from 0.029 to 0.021 m (seed 1, mean of three).
+    double fallback_match_sigma_m = 0.03;
+    double fallback_match_sigma_rad = 0.01;
     // Free-space clearing: a voxel a beam passes through, farther than
     // clear_margin_m (m, >= 0) before the beam's end, loses a hit and is
     // removed at none.
