@@ -81,10 +81,10 @@ class OnlineMapper {
     // (ScanMatchSummary::covariance_from_hessian false: its Laplace
     // covariance then has a direction at the matcher's 1e6 m^2 cap, which
     // took the map out of that direction of the robot pose). As
-    // LaserSlam's match_sigma_*. > 0. Measured on the crowd sequences
-    // (docs/slammot.md): 552 of 590 matches of a 60 s exhibition log and
-    // most crowd-log matches had such a direction; with these sigmas the
-    // robot ATE fell from 0.029 to 0.021 m (seed 1, mean of three).
+    // LaserSlam's match_sigma_*. > 0. 552 of 590 matches of a 60 s
+    // exhibition log had such a direction; on the crowd sequences these
+    // sigmas took the robot ATE from 0.0286 to 0.0204 m (15 logs,
+    // docs/slammot.md).
     double fallback_match_sigma_m = 0.03;
     double fallback_match_sigma_rad = 0.01;
     // Free-space clearing: a voxel a beam passes through, farther than
