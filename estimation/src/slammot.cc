@@ -404,11 +404,15 @@ struct Slammot::Impl {
   bool initialized = false;
   Pose2 last_robot;  // the robot pose estimated at the previous scan
   // The robot pose's covariance (map frame, x y theta) that puts this
-  // scan's detections into the map frame for association: a filter over
-  // the odometry steps and map matches (PropagateRobotCovariance,
-  // FuseRobotCovariance), not the match's own covariance, which is
-  // unbounded along a direction the scan does not constrain.
-  Eigen::Matrix3d robot_cov_filter = Eigen::Matrix3d::Zero();
+  // scan's detections into the map frame for association: what the pose
+  // gained since the previous scan, when the tracks' predictions were
+  // last tied to the robot (the odometry step, StepCovarianceInMap), fused
+  // with this scan's map match (FuseRobotCovariance).
+  // Not the match's own covariance, which is unbounded along a direction
+  // the scan does not constrain, and not the pose's whole uncertainty:
+  // the tracks were estimated with the same robot, so its drift moves
+  // predictions and detections together (docs/slammot.md).
+  Eigen::Matrix3d robot_cov_step = Eigen::Matrix3d::Zero();
   bool finished = false;
   double last_scan_t = -std::numeric_limits<double>::infinity();
   LaserScan last_scan;
@@ -448,21 +452,13 @@ struct Slammot::Impl {
     }
   }
 
-  // P of T_map_base after the odometry step d (covariance Q in the previous
-  // base frame) from the pose T_prev with covariance P: first-order
-  // compounding, A P A^T + B Q B^T.
-  static Eigen::Matrix3d PropagateRobotCovariance(const Eigen::Matrix3d& P,
-                                                  const Pose2& T_prev,
-                                                  const Pose2& d,
-                                                  const Eigen::Matrix3d& Q) {
-    const Eigen::Matrix2d R = T_prev.rotation();
-    const Eigen::Vector2d dt_map = R * d.translation();
-    Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
-    A(0, 2) = -dt_map.y();
-    A(1, 2) = dt_map.x();
+  // The covariance Q of an odometry step (in the previous base frame, x y
+  // theta) in the map frame, at the previous pose T_prev: B Q B^T with
+  // B = diag(R(theta_prev), 1).
+  static Eigen::Matrix3d StepCovarianceInMap(const Pose2& T_prev, const Eigen::Matrix3d& Q) {
     Eigen::Matrix3d B = Eigen::Matrix3d::Identity();
-    B.topLeftCorner<2, 2>() = R;
-    const Eigen::Matrix3d out = A * P * A.transpose() + B * Q * B.transpose();
+    B.topLeftCorner<2, 2>() = T_prev.rotation();
+    const Eigen::Matrix3d out = B * Q * B.transpose();
     return 0.5 * (out + out.transpose());
   }
   // P fused with a map match of covariance L (the Kalman update with an
@@ -524,14 +520,13 @@ struct Slammot::Impl {
       if (!kalman) smoother.Initialize(t, T0, cov);
       step.map_pose = std::make_pair(T0, cov);  // the batch replay's prior
       predicted = T0;
-      robot_cov_filter = cov;
+      robot_cov_step = cov;
       initialized = true;
     } else {
       step.T_prev_curr = odometry_at_last_step->between(odom_now);
       step.odometry_covariance = OdometryCovariance(step.T_prev_curr);
       predicted = last_robot * step.T_prev_curr;
-      robot_cov_filter = PropagateRobotCovariance(
-          robot_cov_filter, last_robot, step.T_prev_curr, step.odometry_covariance);
+      robot_cov_step = StepCovarianceInMap(last_robot, step.odometry_covariance);
     }
     odometry_at_last_step = odom_now;
 
@@ -539,7 +534,7 @@ struct Slammot::Impl {
     OnlineMapper::Localization loc = mapper.Localize(scan, laser.T_base_laser, predicted);
     mapper.CountLocalization(loc);
     const Pose2 T_map_base_now = loc.matched ? loc.T_map_base : predicted;
-    if (loc.matched) robot_cov_filter = FuseRobotCovariance(robot_cov_filter, loc.covariance);
+    if (loc.matched) robot_cov_step = FuseRobotCovariance(robot_cov_step, loc.covariance);
 
     // People from the dynamic returns, and their predictions (from the
     // previous step's estimates) for association.
@@ -571,7 +566,7 @@ struct Slammot::Impl {
         ++summary.scans_without_people;
         people.emplace();
       }
-      const Eigen::Matrix3d& robot_cov = robot_cov_filter;
+      const Eigen::Matrix3d& robot_cov = robot_cov_step;
       for (const PersonDetection& d : *people) {
         MapDetection md = ToMapFrame(d, T_map_base_now, robot_cov);
         if (options.min_map_clearance_m > 0.0 &&
