@@ -25,13 +25,12 @@
 //   (kConfirmed and kCoasting) to all detections by SolveAssignment (Hungarian,
 //   within connected components of the gate graph), minimising the summed d^2
 //   plus gate_chi2 per unmatched track (Assignment::kGateCost); stage 2
-//   assigns the
-//   tentative tracks to the detections left over. So a confirmed track is
-//   never out-bid by a tentative one, whatever their costs. Stage 3
-//   (re-identification, if reacquire_gate_m > 0): the coasting tracks against
-//   the detections still left, by Euclidean distance within reacquire_gate_m,
-//   so that a person whose prediction drifted during an occlusion gets their
-//   id back instead of a new track.
+//   assigns the tentative tracks to the detections left over. So a confirmed
+//   track is never out-bid by a tentative one, whatever their costs. Stage 3
+//   (re-identification, if reacquire_gate_m > 0): the coasting tracks
+//   against the detections still left, by Euclidean distance within
+//   reacquire_gate_m, so that a person whose prediction drifted during an
+//   occlusion gets their id back instead of a new track.
 //
 // Life cycle:
 //   birth (unmatched detection, conf >= min_birth_confidence, not a camera
