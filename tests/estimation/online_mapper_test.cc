@@ -3,6 +3,7 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -198,6 +199,19 @@ TEST(OnlineMapperTest, BadInputThrowsAndLeavesTheMapUnchanged) {
   OnlineMapper::Options bad;
   bad.voxel_m = 0.0;
   EXPECT_THROW(OnlineMapper{bad}, std::invalid_argument);
+  for (const double sigma : {0.0, -0.01, std::nan("")}) {
+    OnlineMapper::Options o;
+    o.fallback_match_sigma_m = sigma;
+    std::string why;
+    EXPECT_FALSE(o.IsValid(&why));
+    EXPECT_NE(why.find("fallback_match_sigma_m"), std::string::npos) << why;
+    EXPECT_THROW(OnlineMapper{o}, std::invalid_argument);
+    o = OnlineMapper::Options();
+    o.fallback_match_sigma_rad = sigma;
+    why.clear();
+    EXPECT_FALSE(o.IsValid(&why));
+    EXPECT_NE(why.find("fallback_match_sigma_rad"), std::string::npos) << why;
+  }
 }
 
 TEST(OnlineMapperTest, VoxelBoundIsCounted) {
