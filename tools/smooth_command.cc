@@ -146,31 +146,33 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
 
+// The value of a flag that names one of two choices, or InputError
+// "--flag 'value': must be a or b".
+template <typename E>
+E Choice(const std::string& flag,
+         const std::string& value,
+         const char* a,
+         E a_value,
+         const char* b,
+         E b_value) {
+  if (value == a) return a_value;
+  if (value == b) return b_value;
+  throw InputError(flag + " '" + value + "': must be " + a + " or " + b);
+}
+
 int RunSmooth(const SmoothArgs& a) {
   const auto t0 = Clock::now();
   RequireRegularFile(a.log, "log");
   est::SlammotOptions options;
-  if (a.mode == "online") {
-    options.mode = est::SlammotOptions::Mode::kOnline;
-  } else if (a.mode == "batch") {
-    options.mode = est::SlammotOptions::Mode::kBatch;
-  } else {
-    throw InputError("--mode '" + a.mode + "': must be online or batch");
-  }
-  if (a.tracker == "graph") {
-    options.tracker = est::SlammotOptions::Tracker::kFactorGraph;
-  } else if (a.tracker == "kalman") {
-    options.tracker = est::SlammotOptions::Tracker::kKalman;
-  } else {
-    throw InputError("--tracker '" + a.tracker + "': must be graph or kalman");
-  }
-  if (a.solver == "builtin") {
-    options.smoother.solver = est::SlammotSmoother::Options::Solver::kBuiltin;
-  } else if (a.solver == "ceres") {
-    options.smoother.solver = est::SlammotSmoother::Options::Solver::kCeres;
-  } else {
-    throw InputError("--solver '" + a.solver + "': must be builtin or ceres");
-  }
+  using Mode = est::SlammotOptions::Mode;
+  using Tracker = est::SlammotOptions::Tracker;
+  using Solver = est::SlammotSmoother::Options::Solver;
+  using Assignment = est::TrackManager::Options::Assignment;
+  options.mode = Choice("--mode", a.mode, "online", Mode::kOnline, "batch", Mode::kBatch);
+  options.tracker =
+      Choice("--tracker", a.tracker, "graph", Tracker::kFactorGraph, "kalman", Tracker::kKalman);
+  options.smoother.solver =
+      Choice("--solver", a.solver, "builtin", Solver::kBuiltin, "ceres", Solver::kCeres);
   if (!(a.window_s > 0.0)) {
     throw InputError("--window " + std::to_string(a.window_s) + ": must be > 0 (s)");
   }
@@ -182,13 +184,12 @@ int RunSmooth(const SmoothArgs& a) {
   options.smoother.window_s = a.window_s;
   options.track_people = !a.no_people;
   options.tracking = a.tracking;
-  if (a.assignment == "gate-cost") {
-    options.tracking.assignment = est::TrackManager::Options::Assignment::kGateCost;
-  } else if (a.assignment == "most-pairs") {
-    options.tracking.assignment = est::TrackManager::Options::Assignment::kMostPairs;
-  } else {
-    throw InputError("--assignment '" + a.assignment + "': must be gate-cost or most-pairs");
-  }
+  options.tracking.assignment = Choice("--assignment",
+                                       a.assignment,
+                                       "gate-cost",
+                                       Assignment::kGateCost,
+                                       "most-pairs",
+                                       Assignment::kMostPairs);
   {
     std::string why;
     if (!options.tracking.IsValid(&why)) {
