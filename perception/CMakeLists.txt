@@ -12,6 +12,7 @@ bcm_add_module(NAME perception
     src/fuzzy_measure.cc
     src/hand_behavior_library.cc
     src/hand_evaluation.cc
+    src/hand_reference_classifiers.cc
     src/hand_similarity.cc
     src/lma_features.cc
     src/skeleton.cc

@@ -1,8 +1,11 @@
 // `bcm hand eval`: the hand behavior identifier (22 LMA features, per-feature
 // similarity, Sugeno lambda-fuzzy integral) on the MSR Action3D skeletons,
 // trained on some subjects and tested on others (docs/hand-behavior.md).
+// `bcm hand reference`: a generic classifier on the same intervals, the
+// yardstick of what the features allow (hand_reference_classifiers.h).
 //
 //   bcm hand eval --set hand-5 --train s01,s03,s05 --test s07,s09 --json
+//   bcm hand reference --classifier lda --shrinkage 0.1 --json
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -19,6 +22,7 @@
 #include "bcm/core/error.h"
 #include "bcm/perception/fuzzy_measure.h"
 #include "bcm/perception/hand_evaluation.h"
+#include "bcm/perception/hand_reference_classifiers.h"
 #include "bcm/perception/msr_action3d_reader.h"
 
 #include "command.h"
@@ -65,7 +69,9 @@ std::vector<double> ParseSpeeds(const std::string& list) {
 }
 
 // "s01,s03" -> {1, 3}; InputError naming the option for anything else.
-std::vector<int> ParseSubjects(const std::string& list, const std::string& option) {
+std::vector<int> ParseSubjects(const std::string& list,
+                               const std::string& option,
+                               const std::string& command) {
   std::vector<int> out;
   std::stringstream in(list);
   std::string item;
@@ -75,15 +81,15 @@ std::vector<int> ParseSubjects(const std::string& list, const std::string& optio
         std::all_of(item.begin() + 1, item.end(), [](char c) { return c >= '0' && c <= '9'; });
     const int n = ok ? std::atoi(item.c_str() + 1) : 0;
     if (!ok || n < 1 || n > 10) {
-      throw InputError("hand eval: " + option + " '" + list + "': subject '" + item +
+      throw InputError(command + ": " + option + " '" + list + "': subject '" + item +
                        "' is not s01..s10");
     }
     if (std::find(out.begin(), out.end(), n) != out.end()) {
-      throw InputError("hand eval: " + option + " '" + list + "' names '" + item + "' twice");
+      throw InputError(command + ": " + option + " '" + list + "' names '" + item + "' twice");
     }
     out.push_back(n);
   }
-  if (out.empty()) throw InputError("hand eval: " + option + " is empty (give e.g. s01,s03)");
+  if (out.empty()) throw InputError(command + ": " + option + " is empty (give e.g. s01,s03)");
   return out;
 }
 
@@ -97,7 +103,8 @@ std::string SubjectName(int s) {
 perception::MsrAction3dDataset LoadSplit(const std::string& folder,
                                          const std::vector<int>& actions,
                                          const std::vector<int>& subjects,
-                                         const std::string& option) {
+                                         const std::string& option,
+                                         const std::string& command) {
   perception::MsrAction3dOptions o;
   o.actions = actions;
   o.subjects = subjects;
@@ -107,44 +114,62 @@ perception::MsrAction3dDataset LoadSplit(const std::string& folder,
   try {
     data = perception::LoadMsrAction3d(folder, o);
   } catch (const InputError& e) {
-    throw InputError("hand eval: " + option + " " + names + ": " + e.what());
+    throw InputError(command + ": " + option + " " + names + ": " + e.what());
   }
   for (int s : subjects) {
     const bool present = std::any_of(data.sequences.begin(),
                                      data.sequences.end(),
                                      [s](const auto& q) { return q.subject == s; });
     if (!present) {
-      throw InputError("hand eval: " + option + " subject " + SubjectName(s) +
+      throw InputError(command + ": " + option + " subject " + SubjectName(s) +
                        " has no usable skeleton file in '" + folder + "' for this set");
     }
   }
   return data;
 }
 
-int RunHandEval(const HandEvalArgs& args) {
-  const perception::MsrActionSet set = perception::MsrActionSetFromString(args.set);
-  const perception::FuzzyIntegral fusion = perception::FuzzyIntegralFromString(args.fusion);
-  const std::vector<int> train_subjects = ParseSubjects(args.train, "--train");
-  const std::vector<int> test_subjects = ParseSubjects(args.test, "--test");
+struct Split {
+  std::vector<perception::LabelledSkeletonSequence> train, test;
+};
+
+// The MSR Action3D sequences of a set's actions for the training and test
+// subjects (`command` names the command in messages).
+Split LoadTrainTest(const std::string& data,
+                    const std::string& set_name,
+                    const std::string& train_list,
+                    const std::string& test_list,
+                    const std::string& command) {
+  const perception::MsrActionSet set = perception::MsrActionSetFromString(set_name);
+  const std::vector<int> train_subjects = ParseSubjects(train_list, "--train", command);
+  const std::vector<int> test_subjects = ParseSubjects(test_list, "--test", command);
   for (int s : train_subjects) {
     if (std::find(test_subjects.begin(), test_subjects.end(), s) != test_subjects.end()) {
-      throw InputError("hand eval: subject " + SubjectName(s) +
+      throw InputError(command + ": subject " + SubjectName(s) +
                        " is in both --train and --test (the splits must be disjoint)");
     }
   }
-  std::string folder = args.data;
+  std::string folder = data;
   if (folder.empty()) {
     const char* env = std::getenv("BCM_SHARED_DIR");
     folder = std::string(env ? env : BCM_SHARED_DIR_DEFAULT) + "/data/skeletons/msr_action3d";
   }
   if (!std::filesystem::is_directory(folder)) {
-    throw InputError("hand eval: --data '" + folder + "' is not a folder");
+    throw InputError(command + ": --data '" + folder + "' is not a folder");
   }
   const std::vector<int> actions = perception::MsrActionSetActions(set);
-  const auto train =
-      perception::LabelMsrAction3d(LoadSplit(folder, actions, train_subjects, "--train"));
-  const auto test =
-      perception::LabelMsrAction3d(LoadSplit(folder, actions, test_subjects, "--test"));
+  Split split;
+  split.train =
+      perception::LabelMsrAction3d(LoadSplit(folder, actions, train_subjects, "--train", command));
+  split.test =
+      perception::LabelMsrAction3d(LoadSplit(folder, actions, test_subjects, "--test", command));
+  return split;
+}
+
+int RunHandEval(const HandEvalArgs& args) {
+  const perception::FuzzyIntegral fusion = perception::FuzzyIntegralFromString(args.fusion);
+  const Split split = LoadTrainTest(args.data, args.set, args.train, args.test, "hand eval");
+  const auto& train = split.train;
+  const auto& test = split.test;
 
   perception::HandEvaluationOptions options;
   options.library.integral = fusion;
@@ -202,6 +227,73 @@ int RunHandEval(const HandEvalArgs& args) {
   return 0;
 }
 
+struct HandReferenceArgs {
+  std::string data;
+  std::string set = "hand-5";
+  std::string train = "s01,s03,s05";
+  std::string test = "s07,s09";
+  std::string classifier = "knn";
+  perception::IntervalClassifier::Options options;
+  double interval_s = perception::IntervalRecorder::Options{}.interval_s;
+  int samples = perception::IntervalRecorder::Options{}.num_samples;
+  bool json = false;
+};
+
+// `bcm hand reference`: a generic classifier on the same intervals as `bcm
+// hand eval`, to measure what the 22 features of an interval allow.
+int RunHandReference(const HandReferenceArgs& args) {
+  perception::IntervalClassifier::Options c = args.options;
+  c.method = perception::IntervalClassifierMethodFromString(args.classifier);
+  {
+    std::string why;
+    if (!c.IsValid(&why)) throw InputError("hand reference: invalid option: " + why);
+  }
+  perception::HandEvaluationOptions features;
+  features.intervals.interval_s = args.interval_s;
+  features.intervals.num_samples = args.samples;
+  features.library.num_samples = args.samples;
+  {
+    std::string why;
+    if (!features.IsValid(&why)) throw InputError("hand reference: invalid option: " + why);
+  }
+  const Split split = LoadTrainTest(args.data, args.set, args.train, args.test, "hand reference");
+  const perception::IntervalClassifierEvaluation e =
+      perception::EvaluateIntervalClassifier(split.train, split.test, features, c);
+  if (args.json) {
+    nlohmann::json j;
+    j["accuracy"] = e.scores.accuracy;
+    j["sequence_accuracy"] = e.scores.sequence_accuracy;
+    j["intervals"] = e.scores.intervals;
+    j["correct"] = e.scores.correct;
+    j["sequences"] = e.scores.sequences;
+    j["sequences_correct"] = e.scores.sequences_correct;
+    j["confusion"] = e.scores.confusion;
+    j["labels"] = e.labels;
+    j["train_intervals"] = e.train_intervals;
+    j["dimensions"] = e.dimensions_used;
+    j["classifier"] = args.classifier;
+    j["k"] = c.k;
+    j["shrinkage"] = c.shrinkage;
+    j["l2"] = c.l2;
+    j["interval_s"] = args.interval_s;
+    j["samples"] = args.samples;
+    j["set"] = args.set;
+    j["train"] = args.train;
+    j["test"] = args.test;
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::cout << "bcm hand reference: set " << args.set << ", train " << args.train << " ("
+            << split.train.size() << " sequences, " << e.train_intervals << " intervals), test "
+            << args.test << ", classifier " << args.classifier << " (k " << c.k << ", shrinkage "
+            << c.shrinkage << ", l2 " << c.l2 << "), intervals " << args.interval_s << " s x "
+            << args.samples << " samples, " << e.dimensions_used << " dimensions\n"
+            << "accuracy " << e.scores.accuracy << " (" << e.scores.correct << "/"
+            << e.scores.intervals << " intervals), sequence accuracy " << e.scores.sequence_accuracy
+            << " (" << e.scores.sequences_correct << "/" << e.scores.sequences << ")\n";
+  return 0;
+}
+
 }  // namespace
 
 void AddHandCommand(CLI::App& app, CommandAction* action) {
@@ -243,6 +335,27 @@ void AddHandCommand(CLI::App& app, CommandAction* action) {
       ->capture_default_str();
   eval->add_flag("--json", args->json, "print one JSON object");
   eval->callback([args, action]() { *action = [args]() { return RunHandEval(*args); }; });
+
+  auto ref = std::make_shared<HandReferenceArgs>();
+  CLI::App* reference = hand->add_subcommand(
+      "reference",
+      "a generic classifier (k-NN, shrinkage LDA, softmax) on the same intervals as eval: "
+      "what the 22 LMA features of an interval allow");
+  reference->add_option("--data", ref->data, "as for eval");
+  reference->add_option("--set", ref->set, "hand-5 or all-20")->capture_default_str();
+  reference->add_option("--train", ref->train, "training subjects")->capture_default_str();
+  reference->add_option("--test", ref->test, "test subjects")->capture_default_str();
+  reference->add_option("--classifier", ref->classifier, "knn, lda or softmax")
+      ->capture_default_str();
+  reference->add_option("--k", ref->options.k, "knn: neighbours")->capture_default_str();
+  reference->add_option("--shrinkage", ref->options.shrinkage, "lda: covariance shrinkage")
+      ->capture_default_str();
+  reference->add_option("--l2", ref->options.l2, "softmax: weight decay")->capture_default_str();
+  reference->add_option("--interval-s", ref->interval_s, "interval length (s)")
+      ->capture_default_str();
+  reference->add_option("--samples", ref->samples, "samples per interval")->capture_default_str();
+  reference->add_flag("--json", ref->json, "print one JSON object");
+  reference->callback([ref, action]() { *action = [ref]() { return RunHandReference(*ref); }; });
 }
 
 }  // namespace bcm::tools

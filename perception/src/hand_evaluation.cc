@@ -19,12 +19,20 @@ struct Recorded {
   std::size_t sequence = 0;
 };
 
-// Features and sliding intervals of one sequence; counts the intervals that
-// could not be recorded.
-std::vector<LmaInterval> Intervals(const LabelledSkeletonSequence& s,
-                                   const HandEvaluationOptions& o,
-                                   const std::string& role,
-                                   std::size_t* not_recorded) {
+bool IsName(const std::string& n) {
+  if (n.empty()) return false;
+  return std::all_of(n.begin(), n.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+  });
+}
+
+}  // namespace
+
+std::vector<LmaInterval> RecordSequenceIntervals(const LabelledSkeletonSequence& s,
+                                                 const LmaFeatureExtractor::Options& features,
+                                                 const IntervalRecorder::Options& intervals,
+                                                 const std::string& where,
+                                                 std::size_t* not_recorded) {
   std::vector<double> t;
   std::vector<Skeleton2D> sk;
   for (const auto& f : s.frames) {
@@ -33,12 +41,12 @@ std::vector<LmaInterval> Intervals(const LabelledSkeletonSequence& s,
   }
   std::vector<LmaFrame> frames;
   try {
-    frames = ExtractLmaFeatures(t, sk, o.features);
+    frames = ExtractLmaFeatures(t, sk, features);
   } catch (const InputError& e) {
-    throw InputError("EvaluateHandBehaviors: " + role + " sequence '" + s.name + "': " + e.what());
+    throw InputError(where + " sequence '" + s.name + "': " + e.what());
   }
   std::vector<LmaInterval> out;
-  for (auto& r : IntervalRecorder(o.intervals).RecordSliding(frames)) {
+  for (auto& r : IntervalRecorder(intervals).RecordSliding(frames)) {
     if (r.interval && r.interval->NumPresent() > 0) {
       out.push_back(std::move(*r.interval));
     } else {
@@ -48,14 +56,49 @@ std::vector<LmaInterval> Intervals(const LabelledSkeletonSequence& s,
   return out;
 }
 
-bool IsName(const std::string& n) {
-  if (n.empty()) return false;
-  return std::all_of(n.begin(), n.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
-  });
+PredictionTally TallyPredictions(const std::vector<std::vector<int>>& predicted,
+                                 const std::vector<int>& truth,
+                                 std::size_t num_labels) {
+  if (predicted.size() != truth.size()) {
+    throw InputError("TallyPredictions: " + std::to_string(predicted.size()) +
+                     " sequences of predictions but " + std::to_string(truth.size()) + " truths");
+  }
+  const auto in_range = [num_labels](int i) {
+    return i >= 0 && static_cast<std::size_t>(i) < num_labels;
+  };
+  PredictionTally t;
+  t.confusion.assign(num_labels, std::vector<std::size_t>(num_labels, 0));
+  t.unidentified.assign(num_labels, 0);
+  for (std::size_t s = 0; s < truth.size(); ++s) {
+    if (!in_range(truth[s])) {
+      throw InputError("TallyPredictions: sequence " + std::to_string(s) + ": true label " +
+                       std::to_string(truth[s]) + " outside [0, " + std::to_string(num_labels) +
+                       ")");
+    }
+    std::vector<std::size_t> votes(num_labels, 0);
+    for (int p : predicted[s]) {
+      ++t.intervals;
+      if (p == -1) {
+        ++t.unidentified[truth[s]];
+        continue;
+      }
+      if (!in_range(p)) {
+        throw InputError("TallyPredictions: sequence " + std::to_string(s) + ": prediction " +
+                         std::to_string(p) + " outside [0, " + std::to_string(num_labels) +
+                         ") and not -1");
+      }
+      ++t.confusion[truth[s]][p];
+      ++votes[p];
+      if (p == truth[s]) ++t.correct;
+    }
+    ++t.sequences;
+    const auto best = std::max_element(votes.begin(), votes.end());
+    if (best != votes.end() && *best > 0 && best - votes.begin() == truth[s]) ++t.sequences_correct;
+  }
+  t.accuracy = t.intervals ? static_cast<double>(t.correct) / t.intervals : 0.0;
+  t.sequence_accuracy = t.sequences ? static_cast<double>(t.sequences_correct) / t.sequences : 0.0;
+  return t;
 }
-
-}  // namespace
 
 HandEvaluationOptions HandEvaluationOptions::LosoDesign() {
   HandEvaluationOptions o;
@@ -317,7 +360,11 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
   // Training intervals.
   std::vector<Recorded> rec;
   for (std::size_t i = 0; i < train.size(); ++i) {
-    for (auto& in : Intervals(train[i], options, "training", &e.train_intervals_not_recorded)) {
+    for (auto& in : RecordSequenceIntervals(train[i],
+                                            options.features,
+                                            options.intervals,
+                                            "EvaluateHandBehaviors: training",
+                                            &e.train_intervals_not_recorded)) {
       rec.push_back(Recorded{std::move(in), label_index(train[i].label), i});
     }
   }
@@ -328,7 +375,11 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
   }
   std::vector<std::vector<LmaInterval>> test_intervals;
   for (const auto& s : test) {
-    test_intervals.push_back(Intervals(s, options, "test", &e.test_intervals_not_recorded));
+    test_intervals.push_back(RecordSequenceIntervals(s,
+                                                     options.features,
+                                                     options.intervals,
+                                                     "EvaluateHandBehaviors: test",
+                                                     &e.test_intervals_not_recorded));
   }
 
   // Pairs of intervals from different training sequences.
@@ -446,10 +497,11 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
       if (s.frames.size() < 2) continue;  // nothing to play faster or slower
       std::size_t not_recorded = 0;       // too early / gaps in a copy: not a training count
       const std::vector<LmaInterval> copies =
-          Intervals(TimeScaledSequence(s, speed, options.intervals.max_gap_s),
-                    options,
-                    "time-scaled training",
-                    &not_recorded);
+          RecordSequenceIntervals(TimeScaledSequence(s, speed, options.intervals.max_gap_s),
+                                  options.features,
+                                  options.intervals,
+                                  "EvaluateHandBehaviors: time-scaled training",
+                                  &not_recorded);
       for (std::size_t i = 0; i < copies.size(); i += options.library_stride) {
         library.AddRecording(s.label, copies[i]);
         ++e.recordings_time_scaled;
@@ -459,29 +511,24 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
   e.recordings = library.num_recordings();
 
   const std::size_t n = e.labels.size();
-  e.confusion.assign(n, std::vector<std::size_t>(n, 0));
-  e.unidentified.assign(n, 0);
+  std::vector<std::vector<int>> predicted(test.size());
+  std::vector<int> truth(test.size());
   for (std::size_t s = 0; s < test.size(); ++s) {
-    const int truth = label_index(test[s].label);
-    std::vector<std::size_t> votes(n, 0);
+    truth[s] = label_index(test[s].label);
     for (const LmaInterval& in : test_intervals[s]) {
-      ++e.intervals;
       const HandBehaviorLibrary::Match m = library.Identify(in);
-      if (!m.computable) {
-        ++e.unidentified[truth];
-        continue;
-      }
-      const int predicted = label_index(m.behavior);
-      ++e.confusion[truth][predicted];
-      ++votes[predicted];
-      if (predicted == truth) ++e.correct;
+      predicted[s].push_back(m.computable ? label_index(m.behavior) : -1);
     }
-    ++e.sequences;
-    const auto best = std::max_element(votes.begin(), votes.end());
-    if (*best > 0 && best - votes.begin() == truth) ++e.sequences_correct;
   }
-  e.accuracy = e.intervals ? static_cast<double>(e.correct) / e.intervals : 0.0;
-  e.sequence_accuracy = static_cast<double>(e.sequences_correct) / e.sequences;
+  PredictionTally t = TallyPredictions(predicted, truth, n);
+  e.confusion = std::move(t.confusion);
+  e.unidentified = std::move(t.unidentified);
+  e.intervals = t.intervals;
+  e.correct = t.correct;
+  e.accuracy = t.accuracy;
+  e.sequences = t.sequences;
+  e.sequences_correct = t.sequences_correct;
+  e.sequence_accuracy = t.sequence_accuracy;
   return e;
 }
 

@@ -119,5 +119,32 @@ TEST(HandCli, BadUsageExitsTwoWithAMessage) {
   EXPECT_NE(r.err.find("/nonexistent/folder"), std::string::npos) << r.err;
 }
 
+TEST(HandCli, ReferenceClassifierJsonAndBadUsage) {
+  const ToolRun r = RunTool("hand reference " + Data() +
+                            " --set hand-5 --train s01,s03,s05 --test s07,s09 --classifier lda "
+                            "--shrinkage 0.1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("intervals").get<std::size_t>(), 249u);
+  EXPECT_EQ(j.at("correct").get<std::size_t>(), 168u);  // docs/hand-behavior.md
+  EXPECT_EQ(j.at("classifier"), "lda");
+  EXPECT_EQ(j.at("dimensions").get<std::size_t>(), 110u);
+  EXPECT_EQ(j.at("labels").size(), 5u);
+  EXPECT_NEAR(j.at("accuracy").get<double>(), 168.0 / 249.0, 1e-12);
+  struct Case {
+    std::string args, expect;
+  };
+  for (const Case& c : {Case{"--classifier svm", "svm"},
+                        Case{"--k 0", "k = 0"},
+                        Case{"--shrinkage 2", "shrinkage"},
+                        Case{"--samples 1", "num_samples"},
+                        Case{"--train s01 --test s01", "hand reference: subject s01"}}) {
+    const ToolRun b = RunTool("hand reference " + Data() + " " + c.args);
+    EXPECT_EQ(b.exit_code, 2) << c.args << ": " << b.err;
+    EXPECT_NE(b.err.find(c.expect), std::string::npos) << c.args << ": " << b.err;
+    EXPECT_TRUE(b.out.empty()) << b.out;
+  }
+}
+
 }  // namespace
 }  // namespace bcm

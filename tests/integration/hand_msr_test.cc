@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "bcm/perception/hand_evaluation.h"
+#include "bcm/perception/hand_reference_classifiers.h"
 #include "bcm/perception/msr_action3d_reader.h"
 
 #include "testing/test_data.h"
@@ -98,6 +99,40 @@ TEST(HandMsrAction3d, LeaveOneTrainingSubjectOutMatchesTheDocs) {
   EXPECT_EQ(intervals, 389u);
   EXPECT_EQ(correct, 226u) << loso;
   EXPECT_GT(loso, d + 0.08);
+}
+
+TEST(HandMsrAction3d, GenericClassifiersOnTheSameIntervalsDoNoBetterThanTheIdentifier) {
+  // docs/hand-behavior.md, "What the 22 features of a 1 s interval allow":
+  // learnt classifiers on exactly the identifier's intervals (22 features x
+  // 5 samples) reach 0.60-0.69 on the held-out split, the fuzzy integral
+  // (D) 0.695: the representation, not the fusion, holds it below 0.85.
+  const auto train = Load({1, 3, 5});
+  const auto test = Load({7, 9});
+  const HandEvaluation d = EvaluateHandBehaviors(train, test);
+  IntervalClassifier::Options knn;
+  const IntervalClassifierEvaluation n = EvaluateIntervalClassifier(train, test, {}, knn);
+  EXPECT_EQ(n.scores.intervals, d.intervals);  // the same 249 intervals
+  EXPECT_EQ(n.train_intervals, 389u);
+  EXPECT_EQ(n.dimensions_used, 110u);
+  EXPECT_EQ(n.scores.correct, 172u);
+  EXPECT_EQ(n.scores.sequences_correct, 26u);
+  IntervalClassifier::Options lda;
+  lda.method = IntervalClassifierMethod::kShrinkageLda;
+  lda.shrinkage = 0.1;
+  const IntervalClassifierEvaluation l = EvaluateIntervalClassifier(train, test, {}, lda);
+  EXPECT_EQ(l.scores.correct, 168u);
+  IntervalClassifier::Options softmax;
+  softmax.method = IntervalClassifierMethod::kSoftmax;
+  softmax.l2 = 0.01;
+  const IntervalClassifierEvaluation m = EvaluateIntervalClassifier(train, test, {}, softmax);
+  EXPECT_EQ(m.scores.correct, 162u);
+  for (const auto* e : {&n, &l, &m}) {
+    EXPECT_LE(e->scores.accuracy, d.accuracy);
+    std::size_t total = 0;
+    for (const auto& row : e->scores.confusion)
+      total += std::accumulate(row.begin(), row.end(), std::size_t{0});
+    EXPECT_EQ(total, e->scores.intervals);
+  }
 }
 
 }  // namespace

@@ -11,6 +11,7 @@ bcm_add_test(perception lma_features SOURCES lma_features_test.cc DEPS bcm::perc
 bcm_add_test(perception hand_similarity SOURCES hand_similarity_test.cc DEPS bcm::perception)
 bcm_add_test(perception hand_behavior_library SOURCES hand_behavior_library_test.cc DEPS bcm::perception)
 bcm_add_test(perception hand_evaluation SOURCES hand_evaluation_test.cc DEPS bcm::perception)
+bcm_add_test(perception hand_reference_classifiers SOURCES hand_reference_classifiers_test.cc DEPS bcm::perception)
 bcm_add_test(perception keypoint_layout SOURCES keypoint_layout_test.cc DEPS bcm::perception)
 bcm_add_test(perception openpose_json SOURCES openpose_json_test.cc DEPS bcm::perception)
 bcm_add_test(perception paf_decoder SOURCES paf_decoder_test.cc DEPS bcm::perception)

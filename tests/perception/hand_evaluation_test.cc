@@ -451,5 +451,31 @@ TEST(HandEvaluationOptions, DefaultsValidAndBadRejected) {
   EXPECT_THROW((void)EvaluateHandBehaviors(Set(1, 1), Set(1, 1), o), std::invalid_argument);
 }
 
+TEST(TallyPredictionsTest, CountsIntervalsVotesTiesAndUnidentified) {
+  // Sequence 0 (true 1): 1, 1, 0 -> vote 1, right. Sequence 1 (true 0):
+  // 1, 0 -> a tie, the first label (0) wins, right. Sequence 2 (true 2):
+  // -1, -1 -> nothing identified, wrong. Sequence 3 (true 2): no interval.
+  const PredictionTally t = TallyPredictions({{1, 1, 0}, {1, 0}, {-1, -1}, {}}, {1, 0, 2, 2}, 3);
+  EXPECT_EQ(t.intervals, 7u);
+  EXPECT_EQ(t.correct, 3u);
+  EXPECT_DOUBLE_EQ(t.accuracy, 3.0 / 7.0);
+  EXPECT_EQ(t.sequences, 4u);
+  EXPECT_EQ(t.sequences_correct, 2u);
+  EXPECT_DOUBLE_EQ(t.sequence_accuracy, 0.5);
+  EXPECT_EQ(t.confusion[1][1], 2u);
+  EXPECT_EQ(t.confusion[1][0], 1u);
+  EXPECT_EQ(t.confusion[0][1], 1u);
+  EXPECT_EQ(t.unidentified[2], 2u);
+  // A tie won by a wrong first label.
+  EXPECT_EQ(TallyPredictions({{0, 1}}, {1}, 2).sequences_correct, 0u);
+  EXPECT_THROW((void)TallyPredictions({{0}}, {0, 1}, 2), InputError);
+  EXPECT_THROW((void)TallyPredictions({{2}}, {0}, 2), InputError);
+  EXPECT_THROW((void)TallyPredictions({{-2}}, {0}, 2), InputError);
+  EXPECT_THROW((void)TallyPredictions({{0}}, {3}, 2), InputError);
+  const PredictionTally empty = TallyPredictions({}, {}, 2);
+  EXPECT_EQ(empty.accuracy, 0.0);
+  EXPECT_EQ(empty.sequence_accuracy, 0.0);
+}
+
 }  // namespace
 }  // namespace bcm::perception

@@ -194,6 +194,37 @@ LabelledSkeletonSequence TimeScaledSequence(const LabelledSkeletonSequence& sequ
                                             double speed,
                                             double max_gap_s = 0.5);
 
+// The LMA features and sliding intervals of one sequence as the protocol
+// records them: features over the whole sequence, an interval ending at
+// every frame, kept if at least one feature is present; the others are
+// counted in *not_recorded. Throws InputError "<where> sequence '<name>':
+// ..." for bad frames (where: e.g. "EvaluateHandBehaviors: test").
+std::vector<LmaInterval> RecordSequenceIntervals(const LabelledSkeletonSequence& sequence,
+                                                 const LmaFeatureExtractor::Options& features,
+                                                 const IntervalRecorder::Options& intervals,
+                                                 const std::string& where,
+                                                 std::size_t* not_recorded);
+
+// The scores of per-interval predictions: predicted[s][i] is the label
+// index (in [0, num_labels)) given to interval i of test sequence s, or -1
+// if it was not identified (counted wrong); truth[s] the sequence's label
+// index. A sequence's vote is its most frequent prediction (ties: the
+// first label); a sequence without an identified interval counts wrong.
+// Throws InputError if the sizes differ or an index is out of range.
+struct PredictionTally {
+  std::vector<std::vector<std::size_t>> confusion;  // [true][predicted]
+  std::vector<std::size_t> unidentified;            // per true label
+  std::size_t intervals = 0;
+  std::size_t correct = 0;
+  double accuracy = 0.0;  // correct / intervals (0 without intervals)
+  std::size_t sequences = 0;
+  std::size_t sequences_correct = 0;
+  double sequence_accuracy = 0.0;  // 0 without sequences
+};
+PredictionTally TallyPredictions(const std::vector<std::vector<int>>& predicted,
+                                 const std::vector<int>& truth,
+                                 std::size_t num_labels);
+
 // Densities scaled by a common factor to sum to `sum`; one that would
 // exceed 1 is held at 1 (counted in *capped) and the others rescaled to
 // keep the sum. Throws InputError if a density is not finite or outside
