@@ -217,6 +217,9 @@ int RunSlam(const std::string& log_path,
     j["time_regressions"] = in.time_regressions;
     j["matches_accepted"] = s.matches_accepted;
     j["matches_rejected"] = s.matches_rejected;
+    j["matches_recovered"] = s.matches_recovered;
+    j["anchors_accepted"] = s.anchors_accepted;
+    j["anchors_rejected"] = s.anchors_rejected;
     j["loop_candidates"] = s.loop_candidates;
     j["loops_accepted"] = s.loops_accepted;
     j["loops_rejected"] = s.loops_rejected;
@@ -237,10 +240,15 @@ int RunSlam(const std::string& log_path,
     std::cout << j.dump() << "\n";
   } else {
     std::printf("log: %s (%s): %s\n", log_path.c_str(), in.format.c_str(), in.read_report.c_str());
-    std::printf("scans: %zu (scan matches %zu accepted, %zu rejected)\n",
-                s.scans,
-                s.matches_accepted,
-                s.matches_rejected);
+    std::printf(
+        "scans: %zu (scan matches %zu accepted, %zu of them by the recovery search; %zu "
+        "rejected)\n",
+        s.scans,
+        s.matches_accepted,
+        s.matches_recovered,
+        s.matches_rejected);
+    std::printf(
+        "local anchors: %zu accepted, %zu rejected\n", s.anchors_accepted, s.anchors_rejected);
     std::printf("loops: %zu accepted, %zu rejected of %zu candidates; %zu solves\n",
                 s.loops_accepted,
                 s.loops_rejected,

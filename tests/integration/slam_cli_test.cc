@@ -50,6 +50,10 @@ TEST(SlamCli, WritesEveryScanPoseAndTheMapsAndScoresAgainstTheReference) {
   EXPECT_EQ(j.at("scans"), 120);
   EXPECT_EQ(j.at("format"), "carmen");
   EXPECT_EQ(j.at("matches_accepted").get<int>() + j.at("matches_rejected").get<int>(), 119);
+  EXPECT_LE(j.at("matches_recovered").get<int>(), j.at("matches_accepted").get<int>());
+  // Local anchors: every 2nd scan from scan 10 on tries two (docs/slam.md).
+  EXPECT_GT(j.at("anchors_accepted").get<int>(), 0);
+  EXPECT_LE(j.at("anchors_accepted").get<int>() + j.at("anchors_rejected").get<int>(), 2 * 60);
   EXPECT_GT(j.at("wall_s").get<double>(), 0.0);
   EXPECT_GT(j.at("map").at("occupied_cells").get<int>(), 100);
 
