@@ -2,6 +2,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -115,17 +116,22 @@ TEST(CognitiveMapFile, CorruptTruncatedAndOtherVersionFilesAreRefused) {
 }
 
 // A child saves ever larger maps to one path; it is killed with SIGKILL at a
-// random point. Whatever was on disk then must load and be one of the maps
-// the child completed (the one of its last finished save or the next).
+// random point after its first save has completed (it says so through a
+// pipe, so the test does not depend on how fast the machine is). Whatever
+// was on disk then must load and be one of the maps the child completed
+// (the one of its last finished save or the next).
 TEST(CognitiveMapFile, SurvivesAWriterKilledAtRandomPoints) {
   const std::string path = testing::TempDir() + "/crash.bcmmap";
   std::mt19937 rng(1234);
   std::uniform_int_distribution<int> delay_us(0, 40000);
-  int loads = 0;
   for (int round = 0; round < 12; ++round) {
+    std::remove(path.c_str());
+    int ready[2];
+    ASSERT_EQ(pipe(ready), 0);
     const pid_t child = fork();
     ASSERT_GE(child, 0);
     if (child == 0) {
+      close(ready[0]);
       for (int n = 1;; ++n) {
         CognitiveMap map = Scripted(n % 200 + 1);
         try {
@@ -133,22 +139,28 @@ TEST(CognitiveMapFile, SurvivesAWriterKilledAtRandomPoints) {
         } catch (...) {
           _exit(3);
         }
+        if (n == 1) {
+          const char one = 1;
+          if (write(ready[1], &one, 1) != 1) _exit(4);
+          close(ready[1]);
+        }
       }
     }
+    close(ready[1]);
+    char one = 0;
+    ASSERT_EQ(read(ready[0], &one, 1), 1) << "the writer died before its first save";
+    close(ready[0]);
     std::this_thread::sleep_for(std::chrono::microseconds(delay_us(rng)));
     ASSERT_EQ(kill(child, SIGKILL), 0);
     int status = 0;
     ASSERT_EQ(waitpid(child, &status, 0), child);
     ASSERT_TRUE(WIFSIGNALED(status)) << "the writer ended by itself: status " << status;
-    if (access(path.c_str(), F_OK) != 0) continue;         // killed before the first save completed
-    const CognitiveMap loaded = CognitiveMap::Load(path);  // throws if damaged
+    const CognitiveMap loaded = CognitiveMap::Load(path);  // throws if missing or damaged
     const int n = static_cast<int>(loaded.time_s()) + 1;
     ASSERT_GE(n, 1);
     ASSERT_LE(n, 200);
     EXPECT_TRUE(loaded == Scripted(n)) << "round " << round << " n " << n;
-    ++loads;
   }
-  EXPECT_GT(loads, 6);
 }
 
 }  // namespace
