@@ -44,10 +44,11 @@ struct SmoothArgs {
   bool no_people = false;
   bool json = false;
   double window_s = 3.0;
-  std::string profile;                   // --profile: per-step CSV path ("" = none)
-  double profile_bin_s = 60.0;           // --profile-bin: summary.json bin width (s)
-  est::TrackManager::Options tracking;   // --confirm-hits, --confirmed-max-coast, ...
-  std::string assignment = "gate-cost";  // tracking.assignment
+  std::string profile;                          // --profile: per-step CSV path ("" = none)
+  double profile_bin_s = 60.0;                  // --profile-bin: summary.json bin width (s)
+  est::TrackManager::Options tracking;          // --confirm-hits, --confirmed-max-coast, ...
+  std::string assignment = "gate-cost";         // tracking.assignment
+  std::string map_covariance = "cost-hessian";  // mapper.matcher.covariance
 };
 
 // One scan step of the profile.
@@ -184,6 +185,12 @@ int RunSmooth(const SmoothArgs& a) {
   options.smoother.window_s = a.window_s;
   options.track_people = !a.no_people;
   options.tracking = a.tracking;
+  options.mapper.matcher.covariance = Choice("--map-covariance",
+                                             a.map_covariance,
+                                             "cost-hessian",
+                                             est::ScanCovariance::kCostHessian,
+                                             "point-to-line",
+                                             est::ScanCovariance::kPointToLine);
   options.tracking.assignment = Choice("--assignment",
                                        a.assignment,
                                        "gate-cost",
@@ -421,6 +428,12 @@ void AddSmoothCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--assignment",
                   args->assignment,
                   "gate-cost (least summed d^2, a miss costing the gate) or most-pairs")
+      ->capture_default_str();
+  cmd->add_option("--map-covariance",
+                  args->map_covariance,
+                  "covariance of the map matches: cost-hessian (the matcher's Laplace "
+                  "approximation, fixed sigmas where it is not positive definite) or "
+                  "point-to-line (docs/slam.md, \"The matcher's covariance\")")
       ->capture_default_str();
   cmd->add_option("--reacquire-gate",
                   t.reacquire_gate_m,

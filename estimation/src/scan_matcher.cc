@@ -7,7 +7,9 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <unordered_map>
 #include <utility>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <ceres/ceres.h>
@@ -115,6 +117,9 @@ bool ScanMatcher::Options::IsValid(std::string* why) const {
     out << "translation_delta_cost " << translation_delta_cost << " must be finite and >= 0";
   } else if (!(rotation_delta_cost >= 0.0) || !std::isfinite(rotation_delta_cost)) {
     out << "rotation_delta_cost " << rotation_delta_cost << " must be finite and >= 0";
+  } else if (covariance != ScanCovariance::kCostHessian &&
+             covariance != ScanCovariance::kPointToLine) {
+    out << "covariance " << static_cast<int>(covariance) << " is not a ScanCovariance";
   } else {
     return true;
   }
@@ -257,6 +262,78 @@ double MeanInterpolated(const Interpolator& field,
     sum += v;
   }
   return sum / points.size();
+}
+
+// ScanCovariance::kPointToLine (scan_matcher.h).
+void PointToLineCovariance(const std::vector<Eigen::Vector2d>& reference,
+                           const std::vector<Eigen::Vector2d>& points,
+                           const Pose2& T,
+                           double sigma,
+                           double resolution,
+                           double max_variance,
+                           ScanMatchSummary* s) {
+  const double radius = 3.0 * sigma;
+  // Reference points hashed by cells of size `radius`: the neighbours of q
+  // are in the 3 x 3 cells around q's.
+  auto cell_of = [radius](double v) { return static_cast<std::int64_t>(std::floor(v / radius)); };
+  auto cell_key = [](std::int64_t ix, std::int64_t iy) {
+    return static_cast<std::int64_t>(static_cast<std::uint64_t>(ix) << 32) ^ (iy & 0xffffffffLL);
+  };
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> cells;
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    cells[cell_key(cell_of(reference[i].x()), cell_of(reference[i].y()))].push_back(i);
+  }
+  const double c = std::cos(T.theta()), sn = std::sin(T.theta());
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  double sum_d2 = 0.0;
+  std::size_t lines = 0;
+  std::vector<Eigen::Vector2d> near;
+  for (const auto& p : points) {
+    const Eigen::Vector2d q = T * p;
+    near.clear();
+    const std::int64_t cx = cell_of(q.x()), cy = cell_of(q.y());
+    for (std::int64_t dy = -1; dy <= 1; ++dy) {
+      for (std::int64_t dx = -1; dx <= 1; ++dx) {
+        const auto it = cells.find(cell_key(cx + dx, cy + dy));
+        if (it == cells.end()) continue;
+        for (std::size_t i : it->second) {
+          if ((reference[i] - q).squaredNorm() <= radius * radius) near.push_back(reference[i]);
+        }
+      }
+    }
+    if (near.size() < 3) continue;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& r : near) mean += r;
+    mean /= static_cast<double>(near.size());
+    Eigen::Matrix2d spread = Eigen::Matrix2d::Zero();
+    for (const auto& r : near) spread += (r - mean) * (r - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> e(spread);
+    if (e.info() != Eigen::Success || !(e.eigenvalues()(1) > 0.0) ||
+        e.eigenvalues()(0) > 0.1 * e.eigenvalues()(1)) {
+      continue;  // not a line: a corner, clutter or a single point
+    }
+    const Eigen::Vector2d n = e.eigenvectors().col(0);
+    const double d = n.dot(q - mean);
+    if (std::abs(d) > 2.0 * sigma) continue;
+    // d(q)/d(x, y, theta) = [I, dR/dtheta p].
+    const Eigen::Vector3d j(
+        n.x(), n.y(), n.dot(Eigen::Vector2d(-sn * p.x() - c * p.y(), c * p.x() - sn * p.y())));
+    M += j * j.transpose();
+    sum_d2 += d * d;
+    ++lines;
+  }
+  if (lines < 4 || !M.allFinite()) return;  // the covariance stays at the cap
+  const double s2 =
+      std::max(sum_d2 / static_cast<double>(lines - 3), 0.01 * resolution * resolution);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(M);
+  if (eig.info() != Eigen::Success) return;
+  const double min_info = s2 / max_variance;
+  const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(min_info);
+  const Eigen::Matrix3d V = eig.eigenvectors();
+  const Eigen::Matrix3d cov = s2 * V * lambda.cwiseInverse().asDiagonal() * V.transpose();
+  if (!cov.allFinite()) return;
+  s->covariance = 0.5 * (cov + cov.transpose());
+  s->covariance_from_hessian = (eig.eigenvalues().array() >= min_info).all();
 }
 
 }  // namespace
@@ -468,6 +545,20 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
     s.message = stayed ? "refinement lost score; kept the grid optimum"
                        : "refinement left the search cell; kept the grid optimum";
   }
+  // Each direction's variance is capped at kMaxVariance: a direction the
+  // scan does not constrain (along a corridor) gets the cap, the others keep
+  // their values.
+  constexpr double kMaxVariance = 1e6;
+  if (options_.covariance == ScanCovariance::kPointToLine) {
+    PointToLineCovariance(reference_points,
+                          points,
+                          s.T_ref_scan,
+                          options_.sigma_m,
+                          options_.resolution_m,
+                          kMaxVariance,
+                          &s);
+    return s;
+  }
   // Covariance: the Laplace approximation sigma^2 H^-1 of the cost
   // C = 1/2 sum (1 - F)^2 at the final pose, H its full Hessian by central
   // differences. Not the Gauss-Newton J^T J: on a perfect fit every point
@@ -500,10 +591,6 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
     }
   }
   const double sigma2 = std::max(2.0 * c0 / std::max<double>(1.0, n - 3.0), 1e-6);
-  // Each direction's variance is capped at kMaxVariance: a direction the
-  // scan does not constrain (along a corridor) gets the cap, the others keep
-  // their values.
-  constexpr double kMaxVariance = 1e6;
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(H);
   if (H.allFinite() && eig.info() == Eigen::Success) {
     const Eigen::Vector3d lambda = eig.eigenvalues().cwiseMax(sigma2 / kMaxVariance);

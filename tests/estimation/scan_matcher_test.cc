@@ -3,6 +3,7 @@
 #include <cmath>
 #include <functional>
 #include <iostream>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -212,6 +213,94 @@ TEST(ScanMatcher, InformationIsPositiveDefiniteAndGrowsWithStructure) {
   EXPECT_GT(info_room.trace(), mh.covariance.inverse().trace());
 }
 
+ScanMatcher::Options PointToLine(double resolution_m, double sigma_m) {
+  ScanMatcher::Options o;
+  o.resolution_m = resolution_m;
+  o.sigma_m = sigma_m;
+  o.search_window_m = 0.1;
+  o.search_window_rad = 0.05;
+  o.covariance = ScanCovariance::kPointToLine;
+  return o;
+}
+
+TEST(ScanMatcher, PointToLineCovarianceIsDefinedWhereTheCostHessianIsNot) {
+  // The online mapper's field (0.1 m cells, sigma 0.1 m): on a noise-free
+  // room the cost Hessian by central differences is indefinite (its
+  // covariance has a direction at the cap), the point-to-line form is not.
+  const std::vector<Wall> room = Room();
+  const PreprocessedScan a = PreprocessScan(Simulate(room, Pose2()), ScanFilterOptions());
+  ScanMatcher::Options hessian = PointToLine(0.1, 0.1);
+  hessian.covariance = ScanCovariance::kCostHessian;
+  const Pose2 guess(0.02, -0.01, 0.005);
+  const ScanMatchSummary mh = ScanMatcher(hessian).Match(a.points, a.points, guess);
+  const ScanMatchSummary ml = ScanMatcher(PointToLine(0.1, 0.1)).Match(a.points, a.points, guess);
+  ASSERT_TRUE(mh.ok && ml.ok);
+  EXPECT_EQ(mh.T_ref_scan.x(), ml.T_ref_scan.x());  // the pose does not depend on it
+  EXPECT_EQ(mh.T_ref_scan.theta(), ml.T_ref_scan.theta());
+  EXPECT_FALSE(mh.covariance_from_hessian) << mh.covariance;
+  EXPECT_TRUE(ml.covariance_from_hessian) << ml.covariance;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(ml.covariance);
+  EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+  EXPECT_LT(std::sqrt(ml.covariance(0, 0)), 0.01);
+  EXPECT_LT(std::sqrt(ml.covariance(2, 2)), 0.005);
+}
+
+TEST(ScanMatcher, PointToLineCovarianceMatchesTheScatterOfTheEstimates) {
+  // 40 scans of the room with 1 cm range noise, each matched against the
+  // noise-free scan from the same pose: the predicted standard deviations
+  // agree with the spread of the estimates about their mean within a
+  // factor of 2 (measured: 0.98, 0.99, 0.81 for x, y, theta). The mean
+  // itself is off by a few mm (the voxel filter's centroids of a noisy scan
+  // and the field's ripple), a bias no covariance describes.
+  const std::vector<Wall> room = Room();
+  const LaserScan exact = Simulate(room, Pose2());
+  const PreprocessedScan ref = PreprocessScan(exact, ScanFilterOptions());
+  std::vector<Eigen::Vector3d> estimates;
+  Eigen::Vector3d predicted = Eigen::Vector3d::Zero();
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  const int n = 40;
+  for (int k = 0; k < n; ++k) {
+    LaserScan noisy = exact;
+    for (double& r : noisy.ranges_m) r += noise(rng);
+    const PreprocessedScan b = PreprocessScan(noisy, ScanFilterOptions());
+    const ScanMatchSummary m =
+        ScanMatcher(PointToLine(0.05, 0.05)).Match(ref.points, b.points, Pose2());
+    ASSERT_TRUE(m.ok && m.covariance_from_hessian) << m.BriefReport();
+    estimates.emplace_back(m.T_ref_scan.x(), m.T_ref_scan.y(), m.T_ref_scan.theta());
+    predicted += m.covariance.diagonal() / n;
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& e : estimates) mean += e / n;
+  EXPECT_LT(mean.head<2>().norm(), 0.01);
+  EXPECT_LT(std::abs(mean(2)), 0.002);
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& e : estimates) scatter += (e - mean) * (e - mean).transpose() / (n - 1);
+  for (int i = 0; i < 3; ++i) {
+    const double ratio = std::sqrt(scatter(i, i) / predicted(i));
+    std::cout << "spread / predicted sd, "
+              << "xyt"[i] << ": " << ratio << "\n";
+    EXPECT_GT(ratio, 0.5) << i << " scatter " << scatter(i, i) << " predicted " << predicted(i);
+    EXPECT_LT(ratio, 2.0) << i << " scatter " << scatter(i, i) << " predicted " << predicted(i);
+  }
+}
+
+TEST(ScanMatcher, PointToLineCovarianceIsLooseOnlyAlongACorridor) {
+  const std::vector<Wall> corridor = {{{-40.0, -1.0}, {40.0, -1.0}}, {{-40.0, 1.0}, {40.0, 1.0}}};
+  const PreprocessedScan a = PreprocessScan(Simulate(corridor, Pose2()), ScanFilterOptions());
+  const PreprocessedScan b =
+      PreprocessScan(Simulate(corridor, Pose2(0.0, 0.05, 0.01)), ScanFilterOptions());
+  const ScanMatchSummary m =
+      ScanMatcher(PointToLine(0.05, 0.05)).Match(a.points, b.points, Pose2());
+  ASSERT_TRUE(m.ok) << m.message;
+  EXPECT_NEAR(m.T_ref_scan.y(), 0.05, 0.01);
+  // The walls' normals fix y and theta; nothing fixes x: the cap.
+  EXPECT_FALSE(m.covariance_from_hessian);
+  EXPECT_LT(std::sqrt(m.covariance(1, 1)), 0.01);
+  EXPECT_LT(std::sqrt(m.covariance(2, 2)), 0.005);
+  EXPECT_GT(m.covariance(0, 0), 1e5);
+}
+
 TEST(ScanMatcher, TooFewPointsIsANormalNoMatch) {
   const std::vector<Eigen::Vector2d> few = {{1.0, 0.0}, {0.0, 1.0}};
   const ScanMatchSummary m = ScanMatcher().Match(few, few, Pose2());
@@ -288,6 +377,7 @@ TEST(ScanMatcherOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
       {[](O* o) { o->min_points = 2; }, "min_points"},
       {[](O* o) { o->translation_delta_cost = -1.0; }, "translation_delta_cost"},
       {[](O* o) { o->rotation_delta_cost = NAN; }, "rotation_delta_cost"},
+      {[](O* o) { o->covariance = static_cast<ScanCovariance>(7); }, "covariance"},
   };
   for (const auto& [change, field] : cases) {
     O o;

@@ -40,6 +40,31 @@ TEST(SmoothCli, WritesTrajectoryTracksMapAndSummary) {
   EXPECT_EQ(header.rfind("t,id,x,y,", 0), 0u) << header;
 }
 
+TEST(SmoothCli, MapCovarianceFlagReachesTheMapper) {
+  // The point-to-line covariance of the map matches (docs/slam.md, "The
+  // matcher's covariance") gives a different, still accurate, trajectory.
+  const std::string dir = testing::TempDir() + "/smooth_cli_cov";
+  const auto sim = testing::RunTool(
+      kTool, "simulate --builtin exhibition --seed 2 --duration 20 --out '" + dir + "/sim'");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  std::string trajectory[2];
+  const char* choice[2] = {"cost-hessian", "point-to-line"};
+  for (int k = 0; k < 2; ++k) {
+    const std::string out = dir + "/out-" + choice[k];
+    const auto run = testing::RunTool(kTool,
+                                      "smooth --log '" + dir + "/sim/log.jsonl' --out '" + out +
+                                          "' --no-people --json --map-covariance " + choice[k]);
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_LT(nlohmann::json::parse(run.out)["robot_ate_m"].get<double>(), 0.1) << choice[k];
+    std::ifstream in(out + "/trajectory.tum");
+    std::ostringstream text;
+    text << in.rdbuf();
+    trajectory[k] = text.str();
+  }
+  ASSERT_FALSE(trajectory[0].empty());
+  EXPECT_NE(trajectory[0], trajectory[1]);
+}
+
 TEST(SmoothCli, BadInputExitsWithUsageErrors) {
   const std::string dir = testing::TempDir() + "/smooth_cli_bad";
   auto run =
@@ -70,6 +95,12 @@ TEST(SmoothCli, BadInputExitsWithUsageErrors) {
       testing::RunTool(kTool, "smooth --log '" + log + "' --out '" + dir + "' --assignment greedy");
   EXPECT_EQ(run.exit_code, 2) << run.err;
   EXPECT_NE(run.err.find("--assignment 'greedy': must be gate-cost or most-pairs"),
+            std::string::npos)
+      << run.err;
+  run = testing::RunTool(kTool,
+                         "smooth --log '" + log + "' --out '" + dir + "' --map-covariance icp");
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("--map-covariance 'icp': must be cost-hessian or point-to-line"),
             std::string::npos)
       << run.err;
 }

@@ -71,18 +71,44 @@ struct PreprocessedScan {
 // Throws InputError if the scan is invalid (ValidateScan) or the options are.
 PreprocessedScan PreprocessScan(const LaserScan& scan, const ScanFilterOptions& options);
 
+// How ScanMatcher computes ScanMatchSummary::covariance.
+enum class ScanCovariance : int {
+  // The Laplace approximation sigma^2 H^-1 of the refinement cost
+  // C = 1/2 sum (1 - F)^2, H its Hessian by central differences (steps of
+  // sigma_m and 2 angular steps). C is quartic at a perfect fit and flat
+  // beyond a few sigma, so the diagonal and the cross differences measure
+  // it at different displacements and H can be indefinite: with the online
+  // mapper's field (0.1 m cells, sigma 0.1 m) a noise-free room already
+  // gives a negative eigenvalue (the covariance then has a direction at the
+  // cap and covariance_from_hessian is false).
+  kCostHessian = 0,
+  // Point-to-line: each scan point at the final pose whose reference
+  // neighbours within 3 sigma_m (at least 3) lie on a line (smallest
+  // spread eigenvalue under 0.1 of the largest) and whose distance d to
+  // that line is at most 2 sigma_m contributes J^T n n^T J (n the line's
+  // normal, J = d(point)/d(x, y, theta)); the covariance is
+  // s^2 (sum J^T n n^T J)^-1 with s^2 = sum d^2 / (lines - 3), at least
+  // (resolution_m / 10)^2. Positive semi-definite by construction; loose
+  // only along a direction no line constrains (a corridor's axis), which
+  // gets the cap. Points at corners, on clutter or off the map take no
+  // part.
+  kPointToLine = 1,
+};
+
 struct ScanMatchSummary {
   bool ok = false;   // a pose was found (false: too few points, message says why)
   Pose2 T_ref_scan;  // the scan's pose in the reference frame
-  // Covariance of (x, y, theta) of T_ref_scan (m^2, rad^2): the Laplace
-  // approximation sigma^2 H^-1 of the refinement cost (H its full Hessian by
-  // central differences, sigma^2 the residual variance); optimistic, the
-  // residuals are not independent. The variance in any direction is capped
+  // Covariance of (x, y, theta) of T_ref_scan (m^2, rad^2), by
+  // Options::covariance: the Laplace approximation sigma^2 H^-1 of the
+  // refinement cost (H its full Hessian by central differences, sigma^2 the
+  // residual variance), or the point-to-line form; optimistic either way,
+  // the residuals are not independent. The variance in any direction is capped
   // at 1e6 (an unconstrained direction, e.g. along a corridor, gets the cap);
   // Identity * 1e6 if not computable.
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity() * 1e6;
   // True when every direction of `covariance` came from a positive
-  // curvature of the cost (none capped, none defaulted): the Hessian at the
+  // curvature (none capped, none defaulted): the cost Hessian
+  // (kCostHessian) or the point-to-line information (kPointToLine) at the
   // final pose was positive definite.
   bool covariance_from_hessian = false;
   double correlative_score = 0.0;  // mean field value at the grid optimum, in [0, 1]
@@ -131,6 +157,8 @@ class ScanMatcher {
     // ScanMatchSummary::score stays the plain mean field value.
     double translation_delta_cost = 0.0;
     double rotation_delta_cost = 0.0;
+    // How the covariance of the result is computed (ScanCovariance).
+    ScanCovariance covariance = ScanCovariance::kCostHessian;
 
     bool IsValid(std::string* why) const;
   };
