@@ -49,7 +49,7 @@ std::vector<LmaInterval> RecordSequenceIntervals(const LabelledSkeletonSequence&
   for (auto& r : IntervalRecorder(intervals).RecordSliding(frames)) {
     if (r.interval && r.interval->NumPresent() > 0) {
       out.push_back(std::move(*r.interval));
-    } else {
+    } else if (not_recorded != nullptr) {
       ++*not_recorded;
     }
   }

@@ -451,6 +451,28 @@ TEST(HandEvaluationOptions, DefaultsValidAndBadRejected) {
   EXPECT_THROW((void)EvaluateHandBehaviors(Set(1, 1), Set(1, 1), o), std::invalid_argument);
 }
 
+TEST(RecordSequenceIntervalsTest, OneIntervalPerFrameOnceFiveFramesAreThereAndBadFramesNamed) {
+  std::mt19937 rng(11);
+  const LabelledSkeletonSequence seq = Synthetic("wave", 12, &rng);
+  std::size_t not_recorded = 0;
+  const std::vector<LmaInterval> in = RecordSequenceIntervals(seq, {}, {}, "test", &not_recorded);
+  // 1 s of 5 samples at 5 fps: the intervals ending at frames 4..11.
+  EXPECT_EQ(in.size(), 8u);
+  EXPECT_EQ(not_recorded, 4u);
+  EXPECT_DOUBLE_EQ(in.front().t_end_s, seq.frames[4].t_s);
+  EXPECT_EQ(RecordSequenceIntervals(seq, {}, {}, "test", nullptr).size(), 8u);
+  LabelledSkeletonSequence bad = seq;
+  bad.frames[6].t_s = bad.frames[5].t_s;  // a repeated timestamp
+  try {
+    (void)RecordSequenceIntervals(bad, {}, {}, "EvaluateHandBehaviors: test", &not_recorded);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("EvaluateHandBehaviors: test sequence 'wave_"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(TallyPredictionsTest, CountsIntervalsVotesTiesAndUnidentified) {
   // Sequence 0 (true 1): 1, 1, 0 -> vote 1, right. Sequence 1 (true 0):
   // 1, 0 -> a tie, the first label (0) wins, right. Sequence 2 (true 2):

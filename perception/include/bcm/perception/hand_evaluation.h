@@ -197,7 +197,7 @@ LabelledSkeletonSequence TimeScaledSequence(const LabelledSkeletonSequence& sequ
 // The LMA features and sliding intervals of one sequence as the protocol
 // records them: features over the whole sequence, an interval ending at
 // every frame, kept if at least one feature is present; the others are
-// counted in *not_recorded. Throws InputError "<where> sequence '<name>':
+// counted in *not_recorded (if not null). Throws InputError "<where> sequence '<name>':
 // ..." for bad frames (where: e.g. "EvaluateHandBehaviors: test").
 std::vector<LmaInterval> RecordSequenceIntervals(const LabelledSkeletonSequence& sequence,
                                                  const LmaFeatureExtractor::Options& features,
