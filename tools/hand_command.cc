@@ -30,11 +30,15 @@
 namespace bcm::tools {
 namespace {
 
-struct HandEvalArgs {
+// The data and the subject split, shared by `hand eval` and `hand reference`.
+struct SplitArgs {
   std::string data;
   std::string set = "hand-5";
   std::string train = "s01,s03,s05";
   std::string test = "s07,s09";
+};
+
+struct HandEvalArgs : SplitArgs {
   std::string fusion = "sugeno";
   // The defaults are those of HandEvaluationOptions (design "D" of
   // docs/hand-behavior.md); the LOSO design: --scales within-class
@@ -134,21 +138,17 @@ struct Split {
 
 // The MSR Action3D sequences of a set's actions for the training and test
 // subjects (`command` names the command in messages).
-Split LoadTrainTest(const std::string& data,
-                    const std::string& set_name,
-                    const std::string& train_list,
-                    const std::string& test_list,
-                    const std::string& command) {
-  const perception::MsrActionSet set = perception::MsrActionSetFromString(set_name);
-  const std::vector<int> train_subjects = ParseSubjects(train_list, "--train", command);
-  const std::vector<int> test_subjects = ParseSubjects(test_list, "--test", command);
+Split LoadTrainTest(const SplitArgs& args, const std::string& command) {
+  const perception::MsrActionSet set = perception::MsrActionSetFromString(args.set);
+  const std::vector<int> train_subjects = ParseSubjects(args.train, "--train", command);
+  const std::vector<int> test_subjects = ParseSubjects(args.test, "--test", command);
   for (int s : train_subjects) {
     if (std::find(test_subjects.begin(), test_subjects.end(), s) != test_subjects.end()) {
       throw InputError(command + ": subject " + SubjectName(s) +
                        " is in both --train and --test (the splits must be disjoint)");
     }
   }
-  std::string folder = data;
+  std::string folder = args.data;
   if (folder.empty()) {
     const char* env = std::getenv("BCM_SHARED_DIR");
     folder = std::string(env ? env : BCM_SHARED_DIR_DEFAULT) + "/data/skeletons/msr_action3d";
@@ -167,7 +167,7 @@ Split LoadTrainTest(const std::string& data,
 
 int RunHandEval(const HandEvalArgs& args) {
   const perception::FuzzyIntegral fusion = perception::FuzzyIntegralFromString(args.fusion);
-  const Split split = LoadTrainTest(args.data, args.set, args.train, args.test, "hand eval");
+  const Split split = LoadTrainTest(args, "hand eval");
   const auto& train = split.train;
   const auto& test = split.test;
 
@@ -227,11 +227,7 @@ int RunHandEval(const HandEvalArgs& args) {
   return 0;
 }
 
-struct HandReferenceArgs {
-  std::string data;
-  std::string set = "hand-5";
-  std::string train = "s01,s03,s05";
-  std::string test = "s07,s09";
+struct HandReferenceArgs : SplitArgs {
   std::string classifier = "knn";
   perception::IntervalClassifier::Options options;
   double interval_s = perception::IntervalRecorder::Options{}.interval_s;
@@ -256,7 +252,7 @@ int RunHandReference(const HandReferenceArgs& args) {
     std::string why;
     if (!features.IsValid(&why)) throw InputError("hand reference: invalid option: " + why);
   }
-  const Split split = LoadTrainTest(args.data, args.set, args.train, args.test, "hand reference");
+  const Split split = LoadTrainTest(args, "hand reference");
   const perception::IntervalClassifierEvaluation e =
       perception::EvaluateIntervalClassifier(split.train, split.test, features, c);
   if (args.json) {
@@ -294,6 +290,18 @@ int RunHandReference(const HandReferenceArgs& args) {
   return 0;
 }
 
+// --data, --set, --train, --test.
+void AddSplitOptions(CLI::App* cmd, SplitArgs* args) {
+  cmd->add_option("--data",
+                  args->data,
+                  "folder of aAA_sSS_eEE_skeleton3D.txt files "
+                  "(default: $BCM_SHARED_DIR/data/skeletons/msr_action3d)");
+  cmd->add_option("--set", args->set, "learnt behaviors: hand-5 or all-20")->capture_default_str();
+  cmd->add_option("--train", args->train, "training subjects, e.g. s01,s03,s05")
+      ->capture_default_str();
+  cmd->add_option("--test", args->test, "test subjects, e.g. s07,s09")->capture_default_str();
+}
+
 }  // namespace
 
 void AddHandCommand(CLI::App& app, CommandAction* action) {
@@ -303,14 +311,7 @@ void AddHandCommand(CLI::App& app, CommandAction* action) {
   auto args = std::make_shared<HandEvalArgs>();
   CLI::App* eval = hand->add_subcommand(
       "eval", "train on some MSR Action3D subjects, identify every 1 s interval of the others");
-  eval->add_option("--data",
-                   args->data,
-                   "folder of aAA_sSS_eEE_skeleton3D.txt files "
-                   "(default: $BCM_SHARED_DIR/data/skeletons/msr_action3d)");
-  eval->add_option("--set", args->set, "learnt behaviors: hand-5 or all-20")->capture_default_str();
-  eval->add_option("--train", args->train, "training subjects, e.g. s01,s03,s05")
-      ->capture_default_str();
-  eval->add_option("--test", args->test, "test subjects, e.g. s07,s09")->capture_default_str();
+  AddSplitOptions(eval, args.get());
   eval->add_option("--fusion", args->fusion, "fuzzy integral: sugeno or choquet")
       ->capture_default_str();
   eval->add_option("--scales", args->scales, "feature scales: within-class or pair-quantile")
@@ -341,10 +342,7 @@ void AddHandCommand(CLI::App& app, CommandAction* action) {
       "reference",
       "a generic classifier (k-NN, shrinkage LDA, softmax) on the same intervals as eval: "
       "what the 22 LMA features of an interval allow");
-  reference->add_option("--data", ref->data, "as for eval");
-  reference->add_option("--set", ref->set, "hand-5 or all-20")->capture_default_str();
-  reference->add_option("--train", ref->train, "training subjects")->capture_default_str();
-  reference->add_option("--test", ref->test, "test subjects")->capture_default_str();
+  AddSplitOptions(reference, ref.get());
   reference->add_option("--classifier", ref->classifier, "knn, lda or softmax")
       ->capture_default_str();
   reference->add_option("--k", ref->options.k, "knn: neighbours")->capture_default_str();
