@@ -11,6 +11,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/perception/fuzzy_measure.h"
+#include "bcm/perception/hand_reference_classifiers.h"
 
 namespace bcm::perception {
 namespace {
@@ -471,6 +472,34 @@ TEST(RecordSequenceIntervalsTest, OneIntervalPerFrameOnceFiveFramesAreThereAndBa
               std::string::npos)
         << e.what();
   }
+}
+
+TEST(EvaluateIntervalClassifierTest, SeparatesSyntheticBehaviorsAndRejectsBadInput) {
+  const auto train = Set(3, 21), test = Set(2, 22);
+  const IntervalClassifierEvaluation e = EvaluateIntervalClassifier(train, test, {}, {});
+  EXPECT_EQ(e.labels, (std::vector<std::string>{"clap", "punch", "wave"}));
+  EXPECT_EQ(e.scores.sequences, 6u);
+  EXPECT_GT(e.scores.accuracy, 0.9);
+  EXPECT_THROW((void)EvaluateIntervalClassifier({}, test, {}, {}), InputError);
+  EXPECT_THROW((void)EvaluateIntervalClassifier(train, {}, {}, {}), InputError);
+  std::vector<LabelledSkeletonSequence> one_label(train.begin(), train.begin() + 3);
+  EXPECT_EQ(one_label.back().label, "wave");
+  EXPECT_THROW((void)EvaluateIntervalClassifier(one_label, one_label, {}, {}), InputError);
+  auto untrained = test;
+  untrained[0].label = "jump";
+  try {
+    (void)EvaluateIntervalClassifier(train, untrained, {}, {});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'jump'"), std::string::npos) << e.what();
+  }
+  IntervalClassifier::Options bad;
+  bad.k = 0;
+  EXPECT_THROW((void)EvaluateIntervalClassifier(train, test, {}, bad), std::invalid_argument);
+  HandEvaluationOptions bad_features;
+  bad_features.intervals.num_samples = 1;
+  EXPECT_THROW((void)EvaluateIntervalClassifier(train, test, bad_features, {}),
+               std::invalid_argument);
 }
 
 TEST(TallyPredictionsTest, CountsIntervalsVotesTiesAndUnidentified) {
