@@ -4,7 +4,8 @@ project(bcm VERSION 0.1.0 LANGUAGES CXX)
 # bcm: a behavior cognitive map for service robots. See README.md and
 # docs/architecture.md. Modules form a DAG enforced by the linker:
 #   core -> perception -> estimation -> cognition -> policy
-# simulation, tools, examples and tests sit on top.
+# simulation sits on estimation and perception; evaluation (dataset readers
+# and metrics) on all of them; tools, examples and tests on top.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -60,7 +61,7 @@ if(BCM_CERES_SHARED AND TARGET Ceres::ceres)
   endif()
 endif()
 # CAMD (SuiteSparse, which libceres-dev brings): the constrained ordering of
-# the SLAMMOT window solver (estimation/src/normal_equations.cc).
+# the SLAMMOT window solver (estimation/src/internal/normal_equations.cc).
 find_path(BCM_CAMD_INCLUDE_DIR camd.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(BCM_CAMD_LIBRARY camd REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs dnn videoio)
@@ -72,12 +73,14 @@ add_subdirectory(estimation)
 add_subdirectory(cognition)
 add_subdirectory(policy)
 add_subdirectory(simulation)
+add_subdirectory(evaluation)
 
 add_library(bcm_all INTERFACE)
 add_library(bcm::bcm ALIAS bcm_all)
 set_target_properties(bcm_all PROPERTIES EXPORT_NAME bcm)
 target_link_libraries(bcm_all INTERFACE bcm_core bcm_perception bcm_estimation
-                                    bcm_cognition bcm_policy bcm_simulation)
+                                    bcm_cognition bcm_policy bcm_simulation
+                                    bcm_evaluation)
 
 if(BCM_BUILD_TOOLS)
   find_package(CLI11 REQUIRED)

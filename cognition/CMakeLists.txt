@@ -5,5 +5,5 @@ bcm_add_module(NAME cognition
     src/cognitive_map_io.cc
     src/map_render.cc
     src/response_accumulator.cc
-  PUBLIC_DEPS bcm::estimation
+  PUBLIC_DEPS bcm::perception
   PRIVATE_DEPS ZLIB::ZLIB)

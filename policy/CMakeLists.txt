@@ -7,5 +7,5 @@ bcm_add_module(NAME policy
     src/obstacle_map.cc
     src/policy.cc
     src/tracked_person.cc
-  PUBLIC_DEPS bcm::cognition Eigen3::Eigen
+  PUBLIC_DEPS bcm::cognition bcm::estimation Eigen3::Eigen
   PRIVATE_DEPS fcl)

@@ -14,6 +14,7 @@ add_subdirectory(estimation)
 add_subdirectory(cognition)
 add_subdirectory(policy)
 add_subdirectory(simulation)
+add_subdirectory(evaluation)
 add_subdirectory(integration)
 
 if(BCM_BUILD_BENCHMARKS)

@@ -9,7 +9,6 @@ bcm_add_executable(bcm_tool
     mot_command.cc
     smooth_command.cc
     map_command.cc
-    map_experiment.cc
   DEPS bcm::bcm CLI11::CLI11 nlohmann_json::nlohmann_json)
 # `bcm pose` finds the shared pose model here unless $BCM_SHARED_DIR is set.
 target_compile_definitions(bcm_tool PRIVATE BCM_SHARED_DIR_DEFAULT="${BCM_SHARED_DIR}")
@@ -19,7 +18,7 @@ install(TARGETS bcm_tool RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # Body behavior experiment on UTKinect (docs/body-behavior.md).
 bcm_add_executable(bcm_body_experiment
   SOURCES body_experiment.cc
-  DEPS bcm::perception CLI11::CLI11)
+  DEPS bcm::evaluation CLI11::CLI11)
 set_target_properties(bcm_body_experiment PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # --simulated: the simulated 3-class data set (bcm/simulation/skeleton_dataset.h).
 target_link_libraries(bcm_body_experiment PRIVATE bcm::simulation)

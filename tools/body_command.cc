@@ -13,17 +13,17 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
-#include "bcm/perception/body_evaluation.h"
-#include "bcm/perception/body_network.h"
-#include "bcm/perception/body_trainer.h"
+#include "bcm/evaluation/body/body_evaluation.h"
+#include "bcm/perception/body/body_network.h"
+#include "bcm/perception/body/body_trainer.h"
 
 #include "command.h"
 
 namespace bcm::tools {
 namespace {
 
+using evaluation::UtkinectProtocol;
 using perception::BodyModel;
-using perception::UtkinectProtocol;
 
 struct BodyTrainArgs {
   std::string data;
@@ -67,13 +67,13 @@ std::vector<std::string> SplitSubjects(const std::string& list, const std::strin
   return out;
 }
 
-perception::UtkinectDataset LoadData(const std::string& folder,
+evaluation::UtkinectDataset LoadData(const std::string& folder,
                                      const std::vector<std::string>& subjects,
                                      const std::string& command) {
-  perception::UtkinectOptions options;
+  evaluation::UtkinectOptions options;
   options.subjects = subjects;
   try {
-    return perception::LoadUtkinect(folder, options);
+    return evaluation::LoadUtkinect(folder, options);
   } catch (const ParseError&) {
     throw;
   } catch (const InputError& e) {
@@ -82,7 +82,7 @@ perception::UtkinectDataset LoadData(const std::string& folder,
 }
 
 int RunBodyTrain(const BodyTrainArgs& a) {
-  const UtkinectProtocol protocol = perception::UtkinectProtocolFromString(a.protocol);
+  const UtkinectProtocol protocol = evaluation::UtkinectProtocolFromString(a.protocol);
   const perception::BodyNetworkKind kind = perception::BodyNetworkKindFromString(a.kind);
   if (kind == perception::BodyNetworkKind::kHighway) {
     throw InputError("body train: --kind highway is not offered (gru_dhn or dhn)");
@@ -90,11 +90,11 @@ int RunBodyTrain(const BodyTrainArgs& a) {
   const std::vector<std::string> subjects = SplitSubjects(a.subjects, "train");
   if (subjects.empty()) throw InputError("body train: --subjects is empty (give e.g. s01,s02,s03)");
   const auto data = LoadData(a.data, subjects, "train");
-  perception::UtkinectWindowOptions window_options;
+  evaluation::UtkinectWindowOptions window_options;
   window_options.phases = a.phases;
   std::string why;
   if (!window_options.IsValid(&why)) throw InputError("body train: --phases: " + why);
-  const auto windows = perception::MakeUtkinectWindows(data, protocol, window_options);
+  const auto windows = evaluation::MakeUtkinectWindows(data, protocol, window_options);
   std::cerr << "train " << a.subjects << " (" << a.protocol << ", " << a.phases
             << " phases): " << windows.summary.BriefReport() << "\n";
   if (windows.samples.empty()) {
@@ -137,21 +137,21 @@ int RunBodyTrain(const BodyTrainArgs& a) {
   std::cerr << summary.BriefReport() << "\n";
   SaveBodyModel(model, a.out);
   if (!a.curve.empty()) WriteFileAtomically(a.curve, csv.str());
-  std::cout << "saved " << a.out << " (" << perception::ToString(kind) << ", "
+  std::cout << "saved " << a.out << " (" << evaluation::ToString(kind) << ", "
             << model.network.NumParameters() << " parameters, best epoch " << summary.best_epoch
             << ")\n";
   return 0;
 }
 
 int RunBodyEval(const BodyEvalArgs& a) {
-  const UtkinectProtocol protocol = perception::UtkinectProtocolFromString(a.protocol);
+  const UtkinectProtocol protocol = evaluation::UtkinectProtocolFromString(a.protocol);
   const std::vector<std::string> subjects = SplitSubjects(a.subjects, "eval");
   BodyModel model;
   perception::LoadBodyModel(a.model, &model);
   const auto data = LoadData(a.data, subjects, "eval");
-  perception::UtkinectWindowOptions window_options;
+  evaluation::UtkinectWindowOptions window_options;
   window_options.window_frames = model.network.config().window_frames;
-  const auto windows = perception::MakeUtkinectWindows(data, protocol, window_options);
+  const auto windows = evaluation::MakeUtkinectWindows(data, protocol, window_options);
   if (windows.class_names != model.class_names) {
     std::string model_names, protocol_names;
     for (const auto& n : model.class_names) model_names += " " + n;
@@ -165,7 +165,7 @@ int RunBodyEval(const BodyEvalArgs& a) {
   }
   const auto predicted = perception::PredictBodyClasses(model.network, windows.samples);
   const auto metrics =
-      perception::ComputeClassificationMetrics(windows.Labels(), predicted, windows.class_names);
+      evaluation::ComputeClassificationMetrics(windows.Labels(), predicted, windows.class_names);
   if (a.json) {
     std::cout << metrics.ToJson() << "\n";
   } else {

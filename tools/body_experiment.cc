@@ -30,9 +30,9 @@
 #include "bcm/core/error.h"
 #include "bcm/core/image.h"
 #include "bcm/core/line_reader.h"
-#include "bcm/perception/body_evaluation.h"
-#include "bcm/perception/body_network.h"
-#include "bcm/perception/body_trainer.h"
+#include "bcm/evaluation/body/body_evaluation.h"
+#include "bcm/perception/body/body_network.h"
+#include "bcm/perception/body/body_trainer.h"
 #include "bcm/simulation/skeleton_dataset.h"
 
 namespace {
@@ -244,25 +244,26 @@ int Benchmark() {
 }
 
 int Run(const Args& a) {
-  const UtkinectProtocol protocol = UtkinectProtocolFromString(a.protocol);
-  UtkinectOptions train_load, test_load;
+  const bcm::evaluation::UtkinectProtocol protocol =
+      bcm::evaluation::UtkinectProtocolFromString(a.protocol);
+  bcm::evaluation::UtkinectOptions train_load, test_load;
   train_load.subjects = SplitComma(a.train);
   test_load.subjects = SplitComma(a.test);
-  const auto train_data = LoadUtkinect(a.data, train_load);
-  const auto test_data = LoadUtkinect(a.data, test_load);
-  UtkinectWindowOptions train_windows;
+  const auto train_data = bcm::evaluation::LoadUtkinect(a.data, train_load);
+  const auto test_data = bcm::evaluation::LoadUtkinect(a.data, test_load);
+  bcm::evaluation::UtkinectWindowOptions train_windows;
   train_windows.phases = a.phases;
-  const auto train = MakeUtkinectWindows(train_data, protocol, train_windows);
-  const auto test = MakeUtkinectWindows(test_data, protocol, {});
+  const auto train = bcm::evaluation::MakeUtkinectWindows(train_data, protocol, train_windows);
+  const auto test = bcm::evaluation::MakeUtkinectWindows(test_data, protocol, {});
   std::cout << "protocol " << a.protocol << "\ntrain (" << a.train << ", " << a.phases
             << " phases): " << train.summary.BriefReport() << "\ntest (" << a.test
             << "): " << test.summary.BriefReport() << "\n";
   const int K = static_cast<int>(train.class_names.size());
 
-  NearestClassMean ncm;
+  bcm::evaluation::NearestClassMean ncm;
   ncm.Fit(train.samples, K);
-  const auto ncm_metrics =
-      ComputeClassificationMetrics(test.Labels(), ncm.Predict(test.samples), test.class_names);
+  const auto ncm_metrics = bcm::evaluation::ComputeClassificationMetrics(
+      test.Labels(), ncm.Predict(test.samples), test.class_names);
   std::cout << "\n== nearest class mean\n" << ncm_metrics.ToTable() << ncm_metrics.ToJson() << "\n";
 
   BodyTrainerOptions options;
@@ -301,7 +302,7 @@ int Run(const Args& a) {
     curves.push_back(curve);
     records.push_back(
         {std::string(ToString(kind)), kind == BodyNetworkKind::kGruDhn, summary.epochs});
-    const auto metrics = ComputeClassificationMetrics(
+    const auto metrics = bcm::evaluation::ComputeClassificationMetrics(
         test.Labels(), PredictBodyClasses(model.network, test.samples), test.class_names);
     std::cout << metrics.ToTable() << metrics.ToJson() << "\n";
     if (kind == BodyNetworkKind::kGruDhn && !a.out.empty()) {
@@ -389,12 +390,12 @@ int RunSimulated(const Args& a) {
     std::cout << "\n==== fold " << f + 1 << " of " << a.folds << ": train " << train.size()
               << " windows, test " << test.size() << "\n";
 
-    NearestClassMean ncm;
+    bcm::evaluation::NearestClassMean ncm;
     ncm.Fit(train, K);
     const auto ncm_fold = ncm.Predict(test);
     ncm_pred.insert(ncm_pred.end(), ncm_fold.begin(), ncm_fold.end());
     fold_accuracy[2].push_back(
-        ComputeClassificationMetrics(labels, ncm_fold, class_names).accuracy);
+        bcm::evaluation::ComputeClassificationMetrics(labels, ncm_fold, class_names).accuracy);
     std::cout << "nearest class mean: test accuracy " << fold_accuracy[2].back() << "\n";
 
     for (int k = 0; k < 2; ++k) {
@@ -420,7 +421,7 @@ int RunSimulated(const Args& a) {
       const auto predicted = PredictBodyClasses(net, test);
       pred[k].insert(pred[k].end(), predicted.begin(), predicted.end());
       fold_accuracy[k].push_back(
-          ComputeClassificationMetrics(labels, predicted, class_names).accuracy);
+          bcm::evaluation::ComputeClassificationMetrics(labels, predicted, class_names).accuracy);
       std::cout << summary.BriefReport() << "\ntraining time " << seconds << " s, "
                 << net.NumParameters() << " parameters; test accuracy " << fold_accuracy[k].back()
                 << "\n";
@@ -430,9 +431,12 @@ int RunSimulated(const Args& a) {
     }
   }
 
-  const auto ncm_metrics = ComputeClassificationMetrics(truth, ncm_pred, class_names);
-  const auto gru_metrics = ComputeClassificationMetrics(truth, pred[0], class_names);
-  const auto dhn_metrics = ComputeClassificationMetrics(truth, pred[1], class_names);
+  const auto ncm_metrics =
+      bcm::evaluation::ComputeClassificationMetrics(truth, ncm_pred, class_names);
+  const auto gru_metrics =
+      bcm::evaluation::ComputeClassificationMetrics(truth, pred[0], class_names);
+  const auto dhn_metrics =
+      bcm::evaluation::ComputeClassificationMetrics(truth, pred[1], class_names);
   std::cout << "\n== pooled over the " << a.folds << " folds\n-- nearest class mean\n"
             << ncm_metrics.ToTable() << "-- dhn (training " << train_seconds[1] << " s)\n"
             << dhn_metrics.ToTable() << "-- gru_dhn (training " << train_seconds[0] << " s)\n"

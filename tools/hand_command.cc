@@ -20,10 +20,10 @@
 #include <nlohmann/json.hpp>
 
 #include "bcm/core/error.h"
-#include "bcm/perception/fuzzy_measure.h"
-#include "bcm/perception/hand_evaluation.h"
-#include "bcm/perception/hand_reference_classifiers.h"
-#include "bcm/perception/msr_action3d_reader.h"
+#include "bcm/evaluation/datasets/msr_action3d_reader.h"
+#include "bcm/evaluation/hand/hand_evaluation.h"
+#include "bcm/evaluation/hand/hand_reference_classifiers.h"
+#include "bcm/perception/hand/fuzzy_measure.h"
 
 #include "command.h"
 
@@ -43,10 +43,10 @@ struct HandEvalArgs : SplitArgs {
   // The defaults are those of HandEvaluationOptions (design "D" of
   // docs/hand-behavior.md); the LOSO design: --scales within-class
   // --densities loso --density-sum 2 --adaptive-scale 2 --speeds 0.8,1.25.
-  std::string scales{perception::ToString(perception::HandEvaluationOptions{}.scale_method)};
-  std::string densities{perception::ToString(perception::HandEvaluationOptions{}.density_method)};
-  double density_sum = perception::HandEvaluationOptions{}.density_sum;
-  double adaptive_scale = perception::HandEvaluationOptions{}.library.adaptive_scale_multiplier;
+  std::string scales{evaluation::ToString(evaluation::HandEvaluationOptions{}.scale_method)};
+  std::string densities{evaluation::ToString(evaluation::HandEvaluationOptions{}.density_method)};
+  double density_sum = evaluation::HandEvaluationOptions{}.density_sum;
+  double adaptive_scale = evaluation::HandEvaluationOptions{}.library.adaptive_scale_multiplier;
   std::string speeds = "none";
   int best_recordings = 1;
   bool json = false;
@@ -104,19 +104,19 @@ std::string SubjectName(int s) {
 }
 
 // The sequences of `subjects`; InputError naming a subject with no file.
-perception::MsrAction3dDataset LoadSplit(const std::string& folder,
+evaluation::MsrAction3dDataset LoadSplit(const std::string& folder,
                                          const std::vector<int>& actions,
                                          const std::vector<int>& subjects,
                                          const std::string& option,
                                          const std::string& command) {
-  perception::MsrAction3dOptions o;
+  evaluation::MsrAction3dOptions o;
   o.actions = actions;
   o.subjects = subjects;
   std::string names;
   for (int s : subjects) names += (names.empty() ? "" : ",") + SubjectName(s);
-  perception::MsrAction3dDataset data;
+  evaluation::MsrAction3dDataset data;
   try {
-    data = perception::LoadMsrAction3d(folder, o);
+    data = evaluation::LoadMsrAction3d(folder, o);
   } catch (const InputError& e) {
     throw InputError(command + ": " + option + " " + names + ": " + e.what());
   }
@@ -133,13 +133,13 @@ perception::MsrAction3dDataset LoadSplit(const std::string& folder,
 }
 
 struct Split {
-  std::vector<perception::LabelledSkeletonSequence> train, test;
+  std::vector<evaluation::LabelledSkeletonSequence> train, test;
 };
 
 // The MSR Action3D sequences of a set's actions for the training and test
 // subjects (`command` names the command in messages).
 Split LoadTrainTest(const SplitArgs& args, const std::string& command) {
-  const perception::MsrActionSet set = perception::MsrActionSetFromString(args.set);
+  const evaluation::MsrActionSet set = evaluation::MsrActionSetFromString(args.set);
   const std::vector<int> train_subjects = ParseSubjects(args.train, "--train", command);
   const std::vector<int> test_subjects = ParseSubjects(args.test, "--test", command);
   for (int s : train_subjects) {
@@ -156,12 +156,12 @@ Split LoadTrainTest(const SplitArgs& args, const std::string& command) {
   if (!std::filesystem::is_directory(folder)) {
     throw InputError(command + ": --data '" + folder + "' is not a folder");
   }
-  const std::vector<int> actions = perception::MsrActionSetActions(set);
+  const std::vector<int> actions = evaluation::MsrActionSetActions(set);
   Split split;
   split.train =
-      perception::LabelMsrAction3d(LoadSplit(folder, actions, train_subjects, "--train", command));
+      evaluation::LabelMsrAction3d(LoadSplit(folder, actions, train_subjects, "--train", command));
   split.test =
-      perception::LabelMsrAction3d(LoadSplit(folder, actions, test_subjects, "--test", command));
+      evaluation::LabelMsrAction3d(LoadSplit(folder, actions, test_subjects, "--test", command));
   return split;
 }
 
@@ -171,10 +171,10 @@ int RunHandEval(const HandEvalArgs& args) {
   const auto& train = split.train;
   const auto& test = split.test;
 
-  perception::HandEvaluationOptions options;
+  evaluation::HandEvaluationOptions options;
   options.library.integral = fusion;
-  options.scale_method = perception::HandScaleMethodFromString(args.scales);
-  options.density_method = perception::HandDensityMethodFromString(args.densities);
+  options.scale_method = evaluation::HandScaleMethodFromString(args.scales);
+  options.density_method = evaluation::HandDensityMethodFromString(args.densities);
   options.density_sum = args.density_sum;
   options.library.adaptive_scale_multiplier = args.adaptive_scale;
   options.library.best_recordings = args.best_recordings;
@@ -183,7 +183,7 @@ int RunHandEval(const HandEvalArgs& args) {
     std::string why;
     if (!options.IsValid(&why)) throw InputError("hand eval: invalid option: " + why);
   }
-  const perception::HandEvaluation e = perception::EvaluateHandBehaviors(train, test, options);
+  const evaluation::HandEvaluation e = evaluation::EvaluateHandBehaviors(train, test, options);
 
   if (args.json) {
     nlohmann::json j;
@@ -206,7 +206,7 @@ int RunHandEval(const HandEvalArgs& args) {
     j["best_recordings"] = args.best_recordings;
     std::vector<std::string> names;
     for (int f = 0; f < perception::kNumLmaFeatures; ++f) {
-      names.emplace_back(perception::ToString(static_cast<perception::LmaFeature>(f)));
+      names.emplace_back(evaluation::ToString(static_cast<perception::LmaFeature>(f)));
     }
     j["feature_names"] = names;
     j["set"] = args.set;
@@ -229,7 +229,7 @@ int RunHandEval(const HandEvalArgs& args) {
 
 struct HandReferenceArgs : SplitArgs {
   std::string classifier = "knn";
-  perception::IntervalClassifier::Options options;
+  evaluation::IntervalClassifier::Options options;
   double interval_s = perception::IntervalRecorder::Options{}.interval_s;
   int samples = perception::IntervalRecorder::Options{}.num_samples;
   bool json = false;
@@ -238,13 +238,13 @@ struct HandReferenceArgs : SplitArgs {
 // `bcm hand reference`: a generic classifier on the same intervals as `bcm
 // hand eval`, to measure what the 22 features of an interval allow.
 int RunHandReference(const HandReferenceArgs& args) {
-  perception::IntervalClassifier::Options c = args.options;
-  c.method = perception::IntervalClassifierMethodFromString(args.classifier);
+  evaluation::IntervalClassifier::Options c = args.options;
+  c.method = evaluation::IntervalClassifierMethodFromString(args.classifier);
   {
     std::string why;
     if (!c.IsValid(&why)) throw InputError("hand reference: invalid option: " + why);
   }
-  perception::HandEvaluationOptions features;
+  evaluation::HandEvaluationOptions features;
   features.intervals.interval_s = args.interval_s;
   features.intervals.num_samples = args.samples;
   features.library.num_samples = args.samples;
@@ -253,8 +253,8 @@ int RunHandReference(const HandReferenceArgs& args) {
     if (!features.IsValid(&why)) throw InputError("hand reference: invalid option: " + why);
   }
   const Split split = LoadTrainTest(args, "hand reference");
-  const perception::IntervalClassifierEvaluation e =
-      perception::EvaluateIntervalClassifier(split.train, split.test, features, c);
+  const evaluation::IntervalClassifierEvaluation e =
+      evaluation::EvaluateIntervalClassifier(split.train, split.test, features, c);
   if (args.json) {
     nlohmann::json j;
     j["accuracy"] = e.scores.accuracy;

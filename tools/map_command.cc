@@ -18,9 +18,9 @@
 #include "bcm/cognition/map_render.h"
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/evaluation/map/map_experiment.h"
 
 #include "command.h"
-#include "map_experiment.h"
 
 namespace bcm::tools {
 namespace {
@@ -35,7 +35,7 @@ struct MapArgs {
   std::uint64_t seed = 1;
   double minutes = 30.0;
   std::string save_map;
-  MapExperimentOptions experiment;
+  evaluation::MapExperimentOptions experiment;
 };
 
 // Reads the ROS map_server pair `bcm slam` writes (occupancy_grid.h,
@@ -204,16 +204,16 @@ int RunQuery(const MapArgs& a) {
   j["seen"] = q.seen;
   nlohmann::ordered_json behavior, mass;
   for (int b = 0; b < cognition::kNumBodyBehaviors; ++b) {
-    const std::string name(perception::ToString(static_cast<perception::BodyBehavior>(b)));
+    const std::string name(evaluation::ToString(static_cast<perception::BodyBehavior>(b)));
     behavior[name] = IntervalJson(q.behavior[b]);
     mass[name] = q.mass[b];
   }
   j["behavior"] = behavior;
-  j["most_likely"] = std::string(perception::ToString(q.most_likely));
+  j["most_likely"] = std::string(evaluation::ToString(q.most_likely));
   if (q.frequency_ratio) {
     nlohmann::ordered_json ratio;
     for (int b = 0; b < cognition::kNumBodyBehaviors; ++b) {
-      ratio[std::string(perception::ToString(static_cast<perception::BodyBehavior>(b)))] =
+      ratio[std::string(evaluation::ToString(static_cast<perception::BodyBehavior>(b)))] =
           (*q.frequency_ratio)[b];
     }
     j["frequency_ratio"] = ratio;
@@ -233,7 +233,7 @@ int RunQuery(const MapArgs& a) {
   for (const auto& n : map.MostLikelyNear({a.x, a.y}, a.radius_m, 5)) {
     near.push_back({{"cell", {{"ix", n.cell.ix}, {"iy", n.cell.iy}}},
                     {"center_m", {n.center_m.x(), n.center_m.y()}},
-                    {"behavior", std::string(perception::ToString(n.behavior))},
+                    {"behavior", std::string(evaluation::ToString(n.behavior))},
                     {"probability", n.probability},
                     {"mass_s", n.mass}});
   }
@@ -250,13 +250,13 @@ int RunEval(const MapArgs& a) {
   if (a.builtin != "exhibition") {
     throw InputError("--builtin '" + a.builtin + "': the only builtin scenario is exhibition");
   }
-  MapExperimentOptions o = a.experiment;
+  evaluation::MapExperimentOptions o = a.experiment;
   o.seed = a.seed;
   o.minutes = a.minutes;
   std::string why;
   if (!o.IsValid(&why)) throw InputError(why);
   const auto t0 = std::chrono::steady_clock::now();
-  const MapExperimentResult r = RunMapExperiment(o);
+  const evaluation::MapExperimentResult r = RunMapExperiment(o);
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!a.save_map.empty()) r.map.Save(a.save_map);

@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "bcm/core/error.h"
-#include "bcm/estimation/mot_evaluation.h"
-#include "bcm/estimation/track_csv.h"
+#include "bcm/evaluation/mot/mot_evaluation.h"
+#include "bcm/evaluation/mot/track_csv.h"
 
 #include "command.h"
 
@@ -25,7 +25,7 @@ using Clock = std::chrono::steady_clock;
 struct MotArgs {
   std::string gt, tracks, motchallenge_out;
   std::string unmatched = "refuse";
-  est::MotEvaluationOptions options;
+  evaluation::MotEvaluationOptions options;
   bool json = false;
 };
 
@@ -34,28 +34,29 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 }
 
 int RunEvalMot(const MotArgs& args) {
-  est::MotEvaluationOptions options = args.options;
-  options.unmatched_track_times = est::UnmatchedTrackTimesFromString(args.unmatched);
+  evaluation::MotEvaluationOptions options = args.options;
+  options.unmatched_track_times = evaluation::UnmatchedTrackTimesFromString(args.unmatched);
   std::string why;
   if (!options.IsValid(&why)) throw InputError("bcm eval mot: " + why);
   const Clock::time_point t0 = Clock::now();
-  const est::TrackCsv gt = est::ReadTrackCsv(args.gt);
-  const est::TrackCsv tracks = est::ReadTrackCsv(args.tracks);
+  const evaluation::TrackCsv gt = evaluation::ReadTrackCsv(args.gt);
+  const evaluation::TrackCsv tracks = evaluation::ReadTrackCsv(args.tracks);
   if (gt.points.empty()) {
     throw InputError("'" + args.gt +
                      "': the ground truth has a header but no row: nothing to score "
                      "(MOTA, IDF1 and HOTA are undefined without ground-truth points)");
   }
   const Clock::time_point t_read = Clock::now();
-  est::MotMetrics m;
+  evaluation::MotMetrics m;
   try {
-    m = est::EvaluateMot(gt.points, tracks.points, options);
+    m = evaluation::EvaluateMot(gt.points, tracks.points, options);
   } catch (const InputError& e) {
     throw InputError("'" + args.gt + "' against '" + args.tracks + "': " + e.what());
   }
   const Clock::time_point t_eval = Clock::now();
   if (!args.motchallenge_out.empty()) {
-    est::WriteMotChallengeCsv(args.motchallenge_out, tracks.points, args.options.time_tolerance_s);
+    evaluation::WriteMotChallengeCsv(
+        args.motchallenge_out, tracks.points, args.options.time_tolerance_s);
   }
   if (args.json) {
     nlohmann::ordered_json j;
@@ -84,12 +85,12 @@ int RunEvalMot(const MotArgs& args) {
     j["ignored_hyp_points"] = m.ignored_hyp_points;
     j["hyp_only_frames"] = m.hyp_only_frames;
     j["frames"] = m.frames;
-    j["unmatched_track_times"] = est::ToString(options.unmatched_track_times);
+    j["unmatched_track_times"] = evaluation::ToString(options.unmatched_track_times);
     j["threshold_m"] = args.options.threshold_m;
     j["time_tolerance_s"] = args.options.time_tolerance_s;
     nlohmann::ordered_json alpha = nlohmann::ordered_json::array();
-    for (int a = 0; a < est::kHotaAlphaCount; ++a) {
-      alpha.push_back({{"alpha", est::HotaAlpha(a)},
+    for (int a = 0; a < evaluation::kHotaAlphaCount; ++a) {
+      alpha.push_back({{"alpha", evaluation::HotaAlpha(a)},
                        {"hota", m.hota_alpha[a]},
                        {"deta", m.deta_alpha[a]},
                        {"assa", m.assa_alpha[a]},

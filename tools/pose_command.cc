@@ -24,11 +24,11 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/image.h"
-#include "bcm/perception/keypoint_layout.h"
-#include "bcm/perception/network.h"
-#include "bcm/perception/openpose_json.h"
-#include "bcm/perception/skeleton_drawing.h"
-#include "bcm/perception/video_reader.h"
+#include "bcm/perception/pose/keypoint_layout.h"
+#include "bcm/perception/pose/network.h"
+#include "bcm/perception/pose/openpose_json.h"
+#include "bcm/perception/pose/skeleton_drawing.h"
+#include "bcm/perception/pose/video_reader.h"
 
 #include "command.h"
 

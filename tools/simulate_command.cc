@@ -19,7 +19,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/image.h"
-#include "bcm/estimation/log.h"
+#include "bcm/estimation/log/log.h"
 #include "bcm/simulation/crowd_scenario.h"
 #include "bcm/simulation/render.h"
 #include "bcm/simulation/scenario.h"

@@ -16,13 +16,13 @@
 #include "bcm/core/error.h"
 #include "bcm/core/image.h"
 #include "bcm/core/line_reader.h"
-#include "bcm/estimation/carmen_reader.h"
-#include "bcm/estimation/laser_slam.h"
-#include "bcm/estimation/log.h"
-#include "bcm/estimation/occupancy_grid.h"
-#include "bcm/estimation/relations_reader.h"
-#include "bcm/estimation/slam_evaluation.h"
-#include "bcm/estimation/trajectory_io.h"
+#include "bcm/estimation/log/log.h"
+#include "bcm/estimation/slam/laser_slam.h"
+#include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/evaluation/datasets/carmen_reader.h"
+#include "bcm/evaluation/datasets/relations_reader.h"
+#include "bcm/evaluation/slam/slam_evaluation.h"
+#include "bcm/evaluation/slam/trajectory_io.h"
 
 #include "command.h"
 
@@ -57,13 +57,13 @@ bool IsProjectLog(const std::string& path) {
 }
 
 SlamInput ReadCarmen(const std::string& path) {
-  est::CarmenReader::Options o;
+  evaluation::CarmenReader::Options o;
   o.allow_time_regressions = true;  // counted and reported (Radish intel needs it)
-  const est::CarmenLog log = est::CarmenReader(o).Read(path);
+  const evaluation::CarmenLog log = evaluation::CarmenReader(o).Read(path);
   if (log.scans.empty()) throw ParseError(path, 0, "", "no FLASER scan in the log");
   SlamInput in;
   in.format = "carmen";
-  for (const est::CarmenScan& s : log.scans) in.scans.push_back({s.scan, s.T_odom_base});
+  for (const evaluation::CarmenScan& s : log.scans) in.scans.push_back({s.scan, s.T_odom_base});
   in.time_regressions = log.summary.scan_time_regressions;
   in.read_report = log.summary.BriefReport();
   return in;
@@ -195,7 +195,7 @@ int RunSlam(const std::string& log_path,
     scans.push_back(in.scans[i].scan);
   }
   const std::string dir = out_dir + "/";
-  est::WriteTumTrajectory(dir + "trajectory.tum", t_s, T_world_base);
+  evaluation::WriteTumTrajectory(dir + "trajectory.tum", t_s, T_world_base);
   est::OccupancyGrid::Options grid_options;
   grid_options.resolution_m = resolution_m;
   est::OccupancyGrid grid(grid_options);
@@ -276,12 +276,13 @@ int RunEvalSlam(const std::string& trajectory_path,
   if (relations_path.empty() == reference_path.empty()) {
     throw InputError("bcm eval slam: give exactly one of --relations and --reference");
   }
-  const est::TumTrajectory traj = est::ReadTumTrajectory(trajectory_path);
-  est::RelationsScore score;
+  const evaluation::TumTrajectory traj = evaluation::ReadTumTrajectory(trajectory_path);
+  evaluation::RelationsScore score;
   std::size_t unmatched = 0;
   if (!relations_path.empty()) {
-    const est::RelationsFile file = est::RelationsReader().Read(relations_path);
-    const est::RelationMatching m = est::MatchRelationsToScans(file.relations, traj.t_s);
+    const evaluation::RelationsFile file = evaluation::RelationsReader().Read(relations_path);
+    const evaluation::RelationMatching m =
+        evaluation::MatchRelationsToScans(file.relations, traj.t_s);
     if (m.matched.empty()) {
       throw InputError("'" + relations_path + "': none of its " +
                        std::to_string(file.relations.size()) +
@@ -289,13 +290,13 @@ int RunEvalSlam(const std::string& trajectory_path,
                        "' (" + m.BriefReport() + ")");
     }
     unmatched = m.unmatched;
-    score = est::ScoreRelations(file.relations, m.matched, traj.T_world_base);
+    score = evaluation::ScoreRelations(file.relations, m.matched, traj.T_world_base);
   } else {
     // The reference: the FLASER x y theta of the log (the answer, read here
     // for scoring only), scan by scan in file order like the trajectory.
-    est::CarmenReader::Options o;
+    evaluation::CarmenReader::Options o;
     o.allow_time_regressions = true;
-    const est::CarmenLog log = est::CarmenReader(o).Read(reference_path);
+    const evaluation::CarmenLog log = evaluation::CarmenReader(o).Read(reference_path);
     if (log.scans.size() != traj.t_s.size()) {
       throw InputError("'" + trajectory_path + "' has " + std::to_string(traj.t_s.size()) +
                        " poses but the reference log '" + reference_path + "' has " +
@@ -322,13 +323,14 @@ int RunEvalSlam(const std::string& trajectory_path,
       t_s.push_back(log.scans[i].scan.t);
       ref.push_back(log.scans[i].reference_T_world_base);
     }
-    const est::SampledRelations sampled = est::SampleRelations(t_s, ref, {0.5, 2.0, 8.0, 32.0});
+    const evaluation::SampledRelations sampled =
+        evaluation::SampleRelations(t_s, ref, {0.5, 2.0, 8.0, 32.0});
     if (sampled.matches.empty()) {
       throw InputError("'" + reference_path +
                        "': its trajectory is shorter than 0.5 m of path: "
                        "no relation to sample");
     }
-    score = est::ScoreRelations(sampled.relations, sampled.matches, traj.T_world_base);
+    score = evaluation::ScoreRelations(sampled.relations, sampled.matches, traj.T_world_base);
   }
   if (json) {
     nlohmann::json j;

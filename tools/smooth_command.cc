@@ -25,11 +25,11 @@
 #include "bcm/core/error.h"
 #include "bcm/core/image.h"
 #include "bcm/core/line_reader.h"
-#include "bcm/estimation/log.h"
-#include "bcm/estimation/occupancy_grid.h"
-#include "bcm/estimation/slammot.h"
-#include "bcm/estimation/track_csv.h"
-#include "bcm/estimation/trajectory_io.h"
+#include "bcm/estimation/log/log.h"
+#include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/estimation/slammot/slammot.h"
+#include "bcm/evaluation/mot/track_csv.h"
+#include "bcm/evaluation/slam/trajectory_io.h"
 
 #include "command.h"
 
@@ -281,8 +281,8 @@ int RunSmooth(const SmoothArgs& a) {
   const std::string dir = a.out + "/";
   const auto& times = slammot.robot_times();
   const auto& poses = slammot.robot_poses();
-  est::WriteTumTrajectory(dir + "trajectory.tum", times, poses);
-  est::WriteTracksCsv(dir + "tracks.csv", slammot.tracks());
+  evaluation::WriteTumTrajectory(dir + "trajectory.tum", times, poses);
+  evaluation::WriteTracksCsv(dir + "tracks.csv", slammot.tracks());
   std::vector<est::Pose2> scan_poses;
   const est::Pose2 T_base_laser = reader.header().laser->T_base_laser;
   for (const est::Pose2& T : poses) scan_poses.push_back(T * T_base_laser);
@@ -294,7 +294,7 @@ int RunSmooth(const SmoothArgs& a) {
     WritePng(est::RenderMap(grid), dir + "map.png");
   }
   // Robot ATE against the ground truth at the scan times (within 1 ms).
-  std::optional<est::AteResult> ate;
+  std::optional<evaluation::AteResult> ate;
   if (!truth.empty()) {
     std::vector<est::Pose2> ref, estimate;
     for (std::size_t i = 0; i < times.size(); ++i) {
@@ -304,7 +304,7 @@ int RunSmooth(const SmoothArgs& a) {
         estimate.push_back(poses[i]);
       }
     }
-    if (ref.size() >= 2) ate = est::AbsoluteTrajectoryError(ref, estimate);
+    if (ref.size() >= 2) ate = evaluation::AbsoluteTrajectoryError(ref, estimate);
   }
   const auto t_end = Clock::now();
 

@@ -9,7 +9,7 @@
 
 #include "bcm/cognition/beta_distribution.h"
 #include "bcm/core/error.h"
-#include "bcm/perception/fuzzy_measure.h"
+#include "bcm/perception/hand/fuzzy_measure.h"
 
 namespace bcm::cognition {
 namespace {

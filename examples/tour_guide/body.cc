@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "bcm/core/error.h"
-#include "bcm/perception/body_trainer.h"
-#include "bcm/perception/body_window.h"
+#include "bcm/perception/body/body_trainer.h"
+#include "bcm/perception/body/body_window.h"
 #include "bcm/simulation/skeleton_dataset.h"
 
 namespace bcm::tour_guide {

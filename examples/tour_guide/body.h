@@ -16,10 +16,10 @@
 #include <optional>
 #include <string>
 
-#include "bcm/estimation/person_detection.h"
-#include "bcm/perception/body_classifier.h"
-#include "bcm/perception/body_network.h"
-#include "bcm/perception/lma_features.h"
+#include "bcm/estimation/people/person_detection.h"
+#include "bcm/perception/body/body_classifier.h"
+#include "bcm/perception/body/body_network.h"
+#include "bcm/perception/hand/lma_features.h"
 #include "bcm/simulation/scenario.h"
 
 namespace bcm::tour_guide {

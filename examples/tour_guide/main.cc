@@ -41,7 +41,7 @@
 #include "bcm/cognition/response_accumulator.h"
 #include "bcm/core/error.h"
 #include "bcm/core/image.h"
-#include "bcm/estimation/slammot.h"
+#include "bcm/estimation/slammot/slammot.h"
 #include "bcm/policy/geometry.h"
 #include "bcm/policy/obstacle_map.h"
 #include "bcm/policy/policy.h"

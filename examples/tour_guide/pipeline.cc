@@ -20,9 +20,9 @@ cog::CognitiveMap::Options MapOptions(const simulation::World& world) {
   o.origin_y_m = world.extent_min.y();
   o.width_m = world.extent_max.x() - world.extent_min.x();
   o.height_m = world.extent_max.y() - world.extent_min.y();
-  // As the map experiment (tools/map_experiment.h): an exhibit's cell holds
-  // someone a few per cent of the time it is seen, the default 0.05 calls
-  // the exhibits empty.
+  // As the map experiment (evaluation/include/bcm/evaluation/map/map_experiment.h): an exhibit's
+  // cell holds someone a few per cent of the time it is seen, the default 0.05 calls the exhibits
+  // empty.
   o.occupancy_threshold = 0.01;
   return o;
 }

@@ -12,8 +12,8 @@
 
 #include "bcm/cognition/cognitive_map.h"
 #include "bcm/cognition/response_accumulator.h"
-#include "bcm/estimation/log.h"
-#include "bcm/estimation/slammot.h"
+#include "bcm/estimation/log/log.h"
+#include "bcm/estimation/slammot/slammot.h"
 #include "bcm/perception/behavior.h"
 #include "bcm/policy/obstacle_map.h"
 #include "bcm/policy/policy.h"

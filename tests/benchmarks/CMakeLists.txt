@@ -8,11 +8,11 @@ target_link_libraries(pose_benchmark PRIVATE bcm::perception bcm_testing benchma
 bcm_set_warnings(pose_benchmark)
 
 add_executable(hand_benchmark hand_benchmark.cc)
-target_link_libraries(hand_benchmark PRIVATE bcm::perception bcm_testing benchmark::benchmark_main)
+target_link_libraries(hand_benchmark PRIVATE bcm::evaluation bcm::perception bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(hand_benchmark)
 
 add_executable(body_benchmark body_benchmark.cc)
-target_link_libraries(body_benchmark PRIVATE bcm::perception bcm_testing benchmark::benchmark_main)
+target_link_libraries(body_benchmark PRIVATE bcm::evaluation bcm::perception bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(body_benchmark)
 
 add_executable(cognitive_map_benchmark cognitive_map_benchmark.cc)
@@ -32,7 +32,7 @@ target_link_libraries(kalman_tracker_benchmark PRIVATE bcm::estimation benchmark
 bcm_set_warnings(kalman_tracker_benchmark)
 
 add_executable(people_detector_benchmark people_detector_benchmark.cc)
-target_link_libraries(people_detector_benchmark PRIVATE bcm::estimation bcm_testing benchmark::benchmark_main)
+target_link_libraries(people_detector_benchmark PRIVATE bcm::evaluation bcm::estimation bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(people_detector_benchmark)
 
 add_executable(policy_benchmark policy_benchmark.cc)
@@ -44,5 +44,5 @@ target_link_libraries(online_mapper_benchmark PRIVATE bcm::simulation bcm_testin
 bcm_set_warnings(online_mapper_benchmark)
 
 add_executable(slam_benchmark slam_benchmark.cc)
-target_link_libraries(slam_benchmark PRIVATE bcm::estimation bcm_testing benchmark::benchmark_main)
+target_link_libraries(slam_benchmark PRIVATE bcm::evaluation bcm::estimation bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(slam_benchmark)

@@ -22,10 +22,10 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bcm/perception/body_classifier.h"
-#include "bcm/perception/body_evaluation.h"
-#include "bcm/perception/body_gru_dhn_inference.h"
-#include "bcm/perception/body_network.h"
+#include "bcm/evaluation/body/body_evaluation.h"
+#include "bcm/perception/body/body_classifier.h"
+#include "bcm/perception/body/body_gru_dhn_inference.h"
+#include "bcm/perception/body/body_network.h"
 
 #include "testing/test_data.h"
 
@@ -45,10 +45,10 @@ BodyNetwork PaperNetwork() {
 
 const std::vector<BodySample>& RealWindows() {
   static const std::vector<BodySample> windows = [] {
-    UtkinectOptions o;
+    evaluation::UtkinectOptions o;
     o.subjects = {"s01"};
-    const auto data = LoadUtkinect(testing::SharedData("skeletons/utkinect"), o);
-    auto w = MakeUtkinectWindows(data, UtkinectProtocol::kBody3, {});
+    const auto data = evaluation::LoadUtkinect(testing::SharedData("skeletons/utkinect"), o);
+    auto w = evaluation::MakeUtkinectWindows(data, evaluation::UtkinectProtocol::kBody3, {});
     if (w.samples.empty()) throw std::runtime_error("no UTKinect s01 body-3 windows");
     return w.samples;
   }();

@@ -18,9 +18,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bcm/perception/body_network.h"
-#include "bcm/perception/body_trainer.h"
-#include "bcm/perception/body_window.h"
+#include "bcm/perception/body/body_network.h"
+#include "bcm/perception/body/body_trainer.h"
+#include "bcm/perception/body/body_window.h"
 #include "bcm/simulation/skeleton_dataset.h"
 
 namespace bcm::perception {

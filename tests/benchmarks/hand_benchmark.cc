@@ -20,10 +20,10 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bcm/perception/hand_behavior_library.h"
-#include "bcm/perception/hand_evaluation.h"
-#include "bcm/perception/lma_features.h"
-#include "bcm/perception/msr_action3d_reader.h"
+#include "bcm/evaluation/datasets/msr_action3d_reader.h"
+#include "bcm/evaluation/hand/hand_evaluation.h"
+#include "bcm/perception/hand/hand_behavior_library.h"
+#include "bcm/perception/hand/lma_features.h"
 
 #include "testing/test_data.h"
 
@@ -34,18 +34,19 @@ constexpr int kRecordingsPerBehavior = 50;
 
 struct Fixture {
   HandBehaviorLibrary library;
-  std::vector<StampedSkeleton2D> stream;  // a test sequence (s07)
+  std::vector<evaluation::StampedSkeleton2D> stream;  // a test sequence (s07)
   LmaInterval observed;
 };
 
-std::vector<LabelledSkeletonSequence> Load(const std::vector<int>& subjects) {
-  MsrAction3dOptions o;
-  o.actions = MsrActionSetActions(MsrActionSet::kHand5);
+std::vector<evaluation::LabelledSkeletonSequence> Load(const std::vector<int>& subjects) {
+  evaluation::MsrAction3dOptions o;
+  o.actions = evaluation::MsrActionSetActions(evaluation::MsrActionSet::kHand5);
   o.subjects = subjects;
-  return LabelMsrAction3d(LoadMsrAction3d(bcm::testing::SharedData("skeletons/msr_action3d"), o));
+  return evaluation::LabelMsrAction3d(
+      evaluation::LoadMsrAction3d(bcm::testing::SharedData("skeletons/msr_action3d"), o));
 }
 
-std::vector<LmaInterval> Intervals(const std::vector<StampedSkeleton2D>& frames) {
+std::vector<LmaInterval> Intervals(const std::vector<evaluation::StampedSkeleton2D>& frames) {
   std::vector<double> t;
   std::vector<Skeleton2D> sk;
   for (const auto& f : frames) {
@@ -60,15 +61,16 @@ std::vector<LmaInterval> Intervals(const std::vector<StampedSkeleton2D>& frames)
 }
 
 // The defaults (false) or the LOSO design (true).
-HandEvaluationOptions Options(bool loso_design) {
-  return loso_design ? HandEvaluationOptions::LosoDesign() : HandEvaluationOptions{};
+evaluation::HandEvaluationOptions Options(bool loso_design) {
+  return loso_design ? evaluation::HandEvaluationOptions::LosoDesign()
+                     : evaluation::HandEvaluationOptions{};
 }
 
 Fixture MakeFixture(bool loso_design) {
   const auto train = Load({1, 3, 5});
   const auto test = Load({7});
-  const HandEvaluationOptions options = Options(loso_design);
-  const HandEvaluation e = EvaluateHandBehaviors(train, test, options);
+  const evaluation::HandEvaluationOptions options = Options(loso_design);
+  const evaluation::HandEvaluation e = EvaluateHandBehaviors(train, test, options);
   // The library with the options and learnt densities and scales of
   // EvaluateHandBehaviors, with 50 of the training intervals per behavior.
   Fixture f{HandBehaviorLibrary(options.library), {}, {}};

@@ -20,7 +20,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bcm/estimation/kalman_tracker.h"
+#include "bcm/estimation/people/kalman_tracker.h"
 
 namespace bcm::estimation {
 namespace {

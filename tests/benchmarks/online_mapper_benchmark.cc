@@ -23,9 +23,9 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bcm/estimation/log.h"
-#include "bcm/estimation/online_mapper.h"
-#include "bcm/estimation/scan_matcher.h"
+#include "bcm/estimation/log/log.h"
+#include "bcm/estimation/slam/online_mapper.h"
+#include "bcm/estimation/slam/scan_matcher.h"
 #include "bcm/simulation/crowd_scenario.h"
 #include "bcm/simulation/simulator.h"
 

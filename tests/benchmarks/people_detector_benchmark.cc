@@ -17,10 +17,10 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bcm/estimation/leg_tracker_reader.h"
-#include "bcm/estimation/likelihood_field.h"
-#include "bcm/estimation/occupancy_grid.h"
-#include "bcm/estimation/people_detector.h"
+#include "bcm/estimation/people/people_detector.h"
+#include "bcm/estimation/slam/likelihood_field.h"
+#include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/evaluation/datasets/leg_tracker_reader.h"
 
 #include "testing/test_data.h"
 
@@ -100,7 +100,7 @@ void BM_DetectSyntheticWithMap(benchmark::State& state) {
 BENCHMARK(BM_DetectSyntheticWithMap)->Unit(benchmark::kMicrosecond);
 
 void BM_DetectLegTrackerPositive1(benchmark::State& state) {
-  const LegTrackerScans file = LegTrackerReader().ReadScans(
+  const evaluation::LegTrackerScans file = evaluation::LegTrackerReader().ReadScans(
       testing::SharedData("people/leg_tracker/positive_1_extracted_scans.txt"));
   const PeopleDetector detector;
   std::size_t i = 0;

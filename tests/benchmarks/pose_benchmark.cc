@@ -15,9 +15,9 @@
 #include <benchmark/benchmark.h>
 
 #include "bcm/core/image.h"
-#include "bcm/perception/network.h"
-#include "bcm/perception/paf_decoder.h"
-#include "bcm/perception/paf_render.h"
+#include "bcm/perception/pose/network.h"
+#include "bcm/perception/pose/paf_decoder.h"
+#include "bcm/perception/pose/paf_render.h"
 #include "bcm/perception/skeleton.h"
 
 #include "testing/test_data.h"

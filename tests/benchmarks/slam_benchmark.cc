@@ -18,11 +18,11 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bcm/estimation/carmen_reader.h"
-#include "bcm/estimation/laser_slam.h"
-#include "bcm/estimation/relations_reader.h"
-#include "bcm/estimation/scan_matcher.h"
-#include "bcm/estimation/slam_evaluation.h"
+#include "bcm/estimation/slam/laser_slam.h"
+#include "bcm/estimation/slam/scan_matcher.h"
+#include "bcm/evaluation/datasets/carmen_reader.h"
+#include "bcm/evaluation/datasets/relations_reader.h"
+#include "bcm/evaluation/slam/slam_evaluation.h"
 
 #include "testing/test_data.h"
 
@@ -31,17 +31,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-const CarmenLog& IntelLog() {
-  static const CarmenLog log =
-      CarmenReader().Read(bcm::testing::SharedData("slam/intel/intel_910_flaser_abs_time.log"));
+const evaluation::CarmenLog& IntelLog() {
+  static const evaluation::CarmenLog log = evaluation::CarmenReader().Read(
+      bcm::testing::SharedData("slam/intel/intel_910_flaser_abs_time.log"));
   return log;
 }
 
 void BM_ConsecutiveScanMatch(benchmark::State& state) {
-  const CarmenLog& log = IntelLog();
+  const evaluation::CarmenLog& log = IntelLog();
   const LaserSlam::Options options;
   std::vector<std::vector<Eigen::Vector2d>> points;
-  for (const CarmenScan& s : log.scans) {
+  for (const evaluation::CarmenScan& s : log.scans) {
     points.push_back(PreprocessScan(s.scan, options.filter).points);
   }
   const ScanMatcher matcher(options.matcher);
@@ -65,16 +65,17 @@ void BM_ConsecutiveScanMatch(benchmark::State& state) {
 BENCHMARK(BM_ConsecutiveScanMatch)->Unit(benchmark::kMillisecond);
 
 void BM_OnlineLaserSlamIntel(benchmark::State& state) {
-  const CarmenLog& log = IntelLog();
+  const evaluation::CarmenLog& log = IntelLog();
   std::vector<SlamScan> input;
   std::vector<double> times;
-  for (const CarmenScan& s : log.scans) {
+  for (const evaluation::CarmenScan& s : log.scans) {
     input.push_back({s.scan, s.T_odom_base});
     times.push_back(s.scan.t);
   }
-  const RelationsFile relations =
-      RelationsReader().Read(bcm::testing::SharedData("slam/intel/intel.relations"));
-  const RelationMatching matching = MatchRelationsToScans(relations.relations, times);
+  const evaluation::RelationsFile relations =
+      evaluation::RelationsReader().Read(bcm::testing::SharedData("slam/intel/intel.relations"));
+  const evaluation::RelationMatching matching =
+      evaluation::MatchRelationsToScans(relations.relations, times);
   std::vector<double> update_ms;
   double finish_ms = 0.0;
   LaserSlamResult result;
@@ -91,7 +92,7 @@ void BM_OnlineLaserSlamIntel(benchmark::State& state) {
     finish_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   }
   std::sort(update_ms.begin(), update_ms.end());
-  const RelationsScore score =
+  const evaluation::RelationsScore score =
       ScoreRelations(relations.relations, matching.matched, result.T_world_scan);
   state.counters["update_median_ms"] = update_ms[update_ms.size() / 2];
   state.counters["update_max_ms"] = update_ms.back();

@@ -25,7 +25,7 @@
 
 #include <benchmark/benchmark.h>
 
-#include "bcm/estimation/slammot_smoother.h"
+#include "bcm/estimation/slammot/slammot_smoother.h"
 
 namespace bcm::estimation {
 namespace {

@@ -1,12 +1,12 @@
 # Integration tests: the bcm tool and the modules together on the real data.
 # Hand behavior identification on MSR Action3D (docs/hand-behavior.md).
-bcm_add_test(integration hand_msr SOURCES hand_msr_test.cc DEPS bcm::perception)
+bcm_add_test(integration hand_msr SOURCES hand_msr_test.cc DEPS bcm::evaluation bcm::perception)
 # LaserSlam on the full Intel log against the relations (docs/slam.md).
-bcm_add_test(integration slam_intel SOURCES slam_intel_test.cc DEPS bcm::estimation)
+bcm_add_test(integration slam_intel SOURCES slam_intel_test.cc DEPS bcm::evaluation bcm::estimation)
 # PeopleDetector on the real leg_tracker scans: leg recall / precision (docs/people-detection.md).
-bcm_add_test(integration people_detector_leg_tracker SOURCES people_detector_leg_tracker_test.cc DEPS bcm::estimation)
+bcm_add_test(integration people_detector_leg_tracker SOURCES people_detector_leg_tracker_test.cc DEPS bcm::evaluation bcm::estimation)
 # SLAMMOT end to end on the simulated exhibition (slammot.h, docs/slammot.md).
-bcm_add_test(integration slammot SOURCES slammot_test.cc DEPS bcm::estimation bcm::simulation)
+bcm_add_test(integration slammot SOURCES slammot_test.cc DEPS bcm::evaluation bcm::estimation bcm::simulation)
 if(TARGET bcm_tool)
   # `bcm slam` / `bcm eval slam` on the head of the Intel log.
   bcm_add_test(integration slam_cli SOURCES slam_cli_test.cc DEPS nlohmann_json::nlohmann_json)
@@ -26,7 +26,7 @@ if(TARGET bcm_tool)
   target_compile_definitions(integration_body_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
   add_dependencies(integration_body_cli_test bcm_tool)
   # `bcm eval mot` on two small CSVs: JSON values by hand, bad input (docs/mot-evaluation.md).
-  bcm_add_test(integration mot_cli SOURCES mot_cli_test.cc DEPS bcm::simulation nlohmann_json::nlohmann_json)
+  bcm_add_test(integration mot_cli SOURCES mot_cli_test.cc DEPS bcm::evaluation bcm::simulation nlohmann_json::nlohmann_json)
   target_compile_definitions(integration_mot_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
   add_dependencies(integration_mot_cli_test bcm_tool)
   # `bcm smooth` on a short simulated log, and bad input (docs/slammot.md).
@@ -35,7 +35,7 @@ if(TARGET bcm_tool)
   add_dependencies(integration_smooth_cli_test bcm_tool)
   # `bcm map eval | query | render`: the exhibition experiment (30 simulated
   # minutes, seed 1), a query and a render of its map (docs/cognitive-map.md).
-  bcm_add_test(integration map_cli SOURCES map_cli_test.cc DEPS bcm::core nlohmann_json::nlohmann_json)
+  bcm_add_test(integration map_cli SOURCES map_cli_test.cc DEPS bcm::evaluation bcm::core nlohmann_json::nlohmann_json)
   target_compile_definitions(integration_map_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
   add_dependencies(integration_map_cli_test bcm_tool)
 endif()

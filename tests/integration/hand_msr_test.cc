@@ -10,25 +10,28 @@
 
 #include <gtest/gtest.h>
 
-#include "bcm/perception/hand_evaluation.h"
-#include "bcm/perception/hand_reference_classifiers.h"
-#include "bcm/perception/msr_action3d_reader.h"
+#include "bcm/evaluation/datasets/msr_action3d_reader.h"
+#include "bcm/evaluation/hand/hand_evaluation.h"
+#include "bcm/evaluation/hand/hand_reference_classifiers.h"
 
 #include "testing/test_data.h"
 
 namespace bcm::perception {
 namespace {
 
-std::vector<LabelledSkeletonSequence> Load(const std::vector<int>& subjects) {
-  MsrAction3dOptions o;
-  o.actions = MsrActionSetActions(MsrActionSet::kHand5);
+std::vector<evaluation::LabelledSkeletonSequence> Load(const std::vector<int>& subjects) {
+  evaluation::MsrAction3dOptions o;
+  o.actions = evaluation::MsrActionSetActions(evaluation::MsrActionSet::kHand5);
   o.subjects = subjects;
-  return LabelMsrAction3d(LoadMsrAction3d(bcm::testing::SharedData("skeletons/msr_action3d"), o));
+  return evaluation::LabelMsrAction3d(
+      evaluation::LoadMsrAction3d(bcm::testing::SharedData("skeletons/msr_action3d"), o));
 }
 
 // The pooled leave-one-training-subject-out (LOSO) accuracy over s01, s03,
 // s05 (train on two, test on the third; no test subject used).
-double Loso(const HandEvaluationOptions& options, std::size_t* correct, std::size_t* intervals) {
+double Loso(const evaluation::HandEvaluationOptions& options,
+            std::size_t* correct,
+            std::size_t* intervals) {
   *correct = 0;
   *intervals = 0;
   for (int held : {1, 3, 5}) {
@@ -36,7 +39,7 @@ double Loso(const HandEvaluationOptions& options, std::size_t* correct, std::siz
     for (int s : {1, 3, 5}) {
       if (s != held) rest.push_back(s);
     }
-    const HandEvaluation e = EvaluateHandBehaviors(Load(rest), Load({held}), options);
+    const evaluation::HandEvaluation e = EvaluateHandBehaviors(Load(rest), Load({held}), options);
     *correct += e.correct;
     *intervals += e.intervals;
   }
@@ -45,7 +48,9 @@ double Loso(const HandEvaluationOptions& options, std::size_t* correct, std::siz
 
 // The LOSO design of docs/hand-behavior.md (opt-in; it won the LOSO but not
 // the held-out split).
-HandEvaluationOptions LosoDesign() { return HandEvaluationOptions::LosoDesign(); }
+evaluation::HandEvaluationOptions LosoDesign() {
+  return evaluation::HandEvaluationOptions::LosoDesign();
+}
 
 TEST(HandMsrAction3d, Hand5HeldOutSubjectsDefaultsAreDesignD) {
   const auto train = Load({1, 3, 5});
@@ -53,7 +58,7 @@ TEST(HandMsrAction3d, Hand5HeldOutSubjectsDefaultsAreDesignD) {
   ASSERT_EQ(train.size(), 45u);
   ASSERT_EQ(test.size(), 30u);
   EXPECT_EQ(train.front().group, "s01");
-  const HandEvaluation e = EvaluateHandBehaviors(train, test);
+  const evaluation::HandEvaluation e = EvaluateHandBehaviors(train, test);
   EXPECT_EQ(e.labels, (std::vector<std::string>{"a01", "a03", "a05", "a06", "a10"}));
   EXPECT_EQ(e.intervals, 249u);
   std::size_t counted = 0;
@@ -74,14 +79,14 @@ TEST(HandMsrAction3d, Hand5HeldOutSubjectsDefaultsAreDesignD) {
   EXPECT_EQ(e.sequences, 30u);
 
   // The landed form (scale quantile 0.5, raw F-scores) is far worse: 0.562.
-  HandEvaluationOptions paper;
+  evaluation::HandEvaluationOptions paper;
   paper.scale_quantile = 0.5;
   paper.density_sum = 0.0;
-  const HandEvaluation p = EvaluateHandBehaviors(train, test, paper);
+  const evaluation::HandEvaluation p = EvaluateHandBehaviors(train, test, paper);
   EXPECT_GT(e.accuracy, p.accuracy + 0.08) << p.BriefReport();
 
   // The LOSO design through its options: 0.522 (130/249), 0.667 (20/30).
-  const HandEvaluation l = EvaluateHandBehaviors(train, test, LosoDesign());
+  const evaluation::HandEvaluation l = EvaluateHandBehaviors(train, test, LosoDesign());
   EXPECT_EQ(l.loso_densities.groups, 3u);
   EXPECT_GT(l.recordings_time_scaled, 0u);
   EXPECT_EQ(l.correct, 130u) << l.BriefReport();
@@ -92,7 +97,7 @@ TEST(HandMsrAction3d, LeaveOneTrainingSubjectOutMatchesTheDocs) {
   // docs/hand-behavior.md: the LOSO ranks the LOSO design above D (0.581
   // against 0.460), the held-out split the other way round (above).
   std::size_t correct = 0, intervals = 0;
-  const double d = Loso(HandEvaluationOptions{}, &correct, &intervals);
+  const double d = Loso(evaluation::HandEvaluationOptions{}, &correct, &intervals);
   EXPECT_EQ(intervals, 389u);
   EXPECT_EQ(correct, 179u) << d;
   const double loso = Loso(LosoDesign(), &correct, &intervals);
@@ -108,23 +113,26 @@ TEST(HandMsrAction3d, GenericClassifiersOnTheSameIntervalsDoNoBetterThanTheIdent
   // (D) 0.695: the representation, not the fusion, holds it below 0.85.
   const auto train = Load({1, 3, 5});
   const auto test = Load({7, 9});
-  const HandEvaluation d = EvaluateHandBehaviors(train, test);
-  IntervalClassifier::Options knn;
-  const IntervalClassifierEvaluation n = EvaluateIntervalClassifier(train, test, {}, knn);
+  const evaluation::HandEvaluation d = EvaluateHandBehaviors(train, test);
+  evaluation::IntervalClassifier::Options knn;
+  const evaluation::IntervalClassifierEvaluation n =
+      EvaluateIntervalClassifier(train, test, {}, knn);
   EXPECT_EQ(n.scores.intervals, d.intervals);  // the same 249 intervals
   EXPECT_EQ(n.train_intervals, 389u);
   EXPECT_EQ(n.dimensions_used, 110u);
   EXPECT_EQ(n.scores.correct, 172u);
   EXPECT_EQ(n.scores.sequences_correct, 26u);
-  IntervalClassifier::Options lda;
-  lda.method = IntervalClassifierMethod::kShrinkageLda;
+  evaluation::IntervalClassifier::Options lda;
+  lda.method = evaluation::IntervalClassifierMethod::kShrinkageLda;
   lda.shrinkage = 0.1;
-  const IntervalClassifierEvaluation l = EvaluateIntervalClassifier(train, test, {}, lda);
+  const evaluation::IntervalClassifierEvaluation l =
+      EvaluateIntervalClassifier(train, test, {}, lda);
   EXPECT_EQ(l.scores.correct, 168u);
-  IntervalClassifier::Options softmax;
-  softmax.method = IntervalClassifierMethod::kSoftmax;
+  evaluation::IntervalClassifier::Options softmax;
+  softmax.method = evaluation::IntervalClassifierMethod::kSoftmax;
   softmax.l2 = 0.01;
-  const IntervalClassifierEvaluation m = EvaluateIntervalClassifier(train, test, {}, softmax);
+  const evaluation::IntervalClassifierEvaluation m =
+      EvaluateIntervalClassifier(train, test, {}, softmax);
   EXPECT_EQ(m.scores.correct, 162u);
   for (const auto* e : {&n, &l, &m}) {
     EXPECT_LE(e->scores.accuracy, d.accuracy);

@@ -1,8 +1,8 @@
 // `bcm map eval | query | render` end to end: the exhibition experiment
-// (tools/map_experiment.h) for 30 simulated minutes of seed 1 (a few seconds
-// of wall time), its JSON figures against the bounds, then a query
-// and a render of the map it saved, over a hand-written ROS occupancy map;
-// bad input exits 2 with a message naming the problem.
+// (evaluation/include/bcm/evaluation/map/map_experiment.h) for 30 simulated minutes of seed 1 (a
+// few seconds of wall time), its JSON figures against the bounds, then a query and a render
+// of the map it saved, over a hand-written ROS occupancy map; bad input exits 2 with a message
+// naming the problem.
 #include <filesystem>
 #include <string>
 

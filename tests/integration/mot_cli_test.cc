@@ -9,7 +9,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "bcm/estimation/track_csv.h"
+#include "bcm/evaluation/mot/track_csv.h"
 #include "bcm/simulation/simulator.h"
 
 #include "testing/run_tool.h"
@@ -25,7 +25,7 @@ ToolRun RunTool(const std::string& args) { return testing::RunTool(BCM_TOOL_PATH
 // Two people 3 m apart over t = 0.0 .. 0.5 s (10 Hz, 12 points), written by
 // the simulator's writer; the tracks, written by WriteTracksCsv 0.2 ms off
 // the ground-truth times (matched within the 1 ms tolerance), swap them
-// after t = 0.1 s. By hand (as in tests/estimation/mot_evaluation_test.cc,
+// after t = 0.1 s. By hand (as in tests/evaluation/mot/mot_evaluation_test.cc,
 // SwappedPeople...): 12 matches, 2 ID switches, MOTA = 1 - 2/12;
 // IDTP = 8, IDF1 = 16/24; DetA 1, AssA 0.4, HOTA = sqrt(0.4).
 std::string GroundTruth() {
@@ -54,7 +54,7 @@ std::string SwappedTracks() {
     states.push_back(s);
   }
   const std::string path = testing::TempDir() + "/tracks.csv";
-  estimation::WriteTracksCsv(path, states);
+  evaluation::WriteTracksCsv(path, states);
   return path;
 }
 

@@ -23,12 +23,12 @@
 
 #include <gtest/gtest.h>
 
-#include "bcm/estimation/assignment.h"
-#include "bcm/estimation/laser_scan.h"
-#include "bcm/estimation/leg_tracker_reader.h"
-#include "bcm/estimation/likelihood_field.h"
-#include "bcm/estimation/occupancy_grid.h"
-#include "bcm/estimation/people_detector.h"
+#include "bcm/estimation/log/laser_scan.h"
+#include "bcm/estimation/people/assignment.h"
+#include "bcm/estimation/people/people_detector.h"
+#include "bcm/estimation/slam/likelihood_field.h"
+#include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/evaluation/datasets/leg_tracker_reader.h"
 
 #include "testing/test_data.h"
 
@@ -94,12 +94,12 @@ struct Counts {
 
 Counts Evaluate(const PeopleDetector& detector, const std::string& name, const Arc& arc) {
   const std::string dir = testing::SharedData("people/leg_tracker/");
-  LegTrackerReader reader;
-  const LegTrackerScans scans = reader.ReadScans(dir + name + "_scans.txt");
-  const LegTrackerLegsFile legs = reader.ReadLegs(dir + name + "_legs.txt");
-  const LegPairing pairs = PairScansWithLegs(scans, legs);
+  evaluation::LegTrackerReader reader;
+  const evaluation::LegTrackerScans scans = reader.ReadScans(dir + name + "_scans.txt");
+  const evaluation::LegTrackerLegsFile legs = reader.ReadLegs(dir + name + "_legs.txt");
+  const evaluation::LegPairing pairs = PairScansWithLegs(scans, legs);
   Counts c;
-  for (const LabeledLegScan& s : pairs.scans) {
+  for (const evaluation::LabeledLegScan& s : pairs.scans) {
     const PeopleDetector::Result r = detector.Detect(s.scan, Pose2());
     std::vector<Eigen::Vector2d> detected;
     for (const Eigen::Vector2d& p : r.legs_base) {
@@ -190,13 +190,13 @@ TEST(PeopleDetectorLegTracker, BulgeThresholdTradeOff) {
 // (the passers-by are cleared by the many beams that later pass through
 // their cells) and its likelihood field.
 TEST(PeopleDetectorLegTracker, DemoFileWithAndWithoutTheStaticMap) {
-  LegTrackerReader::Options read;
+  evaluation::LegTrackerReader::Options read;
   read.nan_as_invalid = true;
-  const LegTrackerScans file = LegTrackerReader(read).ReadScans(
+  const evaluation::LegTrackerScans file = evaluation::LegTrackerReader(read).ReadScans(
       testing::SharedData("people/leg_tracker/demo_stationary_simple_environment_scans.txt"));
   ASSERT_EQ(file.scans.size(), 1265u);
   std::vector<LaserScan> scans;
-  for (const LegTrackerScan& s : file.scans) scans.push_back(s.scan);
+  for (const evaluation::LegTrackerScan& s : file.scans) scans.push_back(s.scan);
   OccupancyGrid grid;
   const OccupancyGridSummary built = grid.Build(scans, std::vector<Pose2>(scans.size()));
   const LikelihoodField field(grid);

@@ -18,8 +18,8 @@
 #include <opencv2/videoio.hpp>
 
 #include "bcm/core/image.h"
-#include "bcm/perception/network.h"
-#include "bcm/perception/openpose_json.h"
+#include "bcm/perception/pose/network.h"
+#include "bcm/perception/pose/openpose_json.h"
 #include "bcm/perception/skeleton.h"
 
 #include "testing/run_tool.h"

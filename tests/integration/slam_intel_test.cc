@@ -9,11 +9,11 @@
 
 #include <gtest/gtest.h>
 
-#include "bcm/estimation/carmen_reader.h"
-#include "bcm/estimation/laser_slam.h"
-#include "bcm/estimation/occupancy_grid.h"
-#include "bcm/estimation/relations_reader.h"
-#include "bcm/estimation/slam_evaluation.h"
+#include "bcm/estimation/slam/laser_slam.h"
+#include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/evaluation/datasets/carmen_reader.h"
+#include "bcm/evaluation/datasets/relations_reader.h"
+#include "bcm/evaluation/slam/slam_evaluation.h"
 
 #include "testing/test_data.h"
 
@@ -21,13 +21,13 @@ namespace bcm::estimation {
 namespace {
 
 TEST(SlamIntel, FullLogMeetsTheRelationsBoundAndGivesACleanMap) {
-  const CarmenLog log =
-      CarmenReader().Read(testing::SharedData("slam/intel/intel_910_flaser_abs_time.log"));
+  const evaluation::CarmenLog log = evaluation::CarmenReader().Read(
+      testing::SharedData("slam/intel/intel_910_flaser_abs_time.log"));
   ASSERT_EQ(log.scans.size(), 910u);
   std::vector<SlamScan> input;
   std::vector<double> times;
   std::vector<LaserScan> scans;
-  for (const CarmenScan& s : log.scans) {
+  for (const evaluation::CarmenScan& s : log.scans) {
     input.push_back({s.scan, s.T_odom_base});  // never the reference pose
     times.push_back(s.scan.t);
     scans.push_back(s.scan);
@@ -36,11 +36,11 @@ TEST(SlamIntel, FullLogMeetsTheRelationsBoundAndGivesACleanMap) {
   ASSERT_EQ(r.T_world_scan.size(), 910u);
   EXPECT_GT(r.summary.loops_accepted, 100u) << r.summary.BriefReport();
 
-  const RelationsFile rel =
-      RelationsReader().Read(testing::SharedData("slam/intel/intel.relations"));
-  const RelationMatching m = MatchRelationsToScans(rel.relations, times);
+  const evaluation::RelationsFile rel =
+      evaluation::RelationsReader().Read(testing::SharedData("slam/intel/intel.relations"));
+  const evaluation::RelationMatching m = MatchRelationsToScans(rel.relations, times);
   ASSERT_EQ(m.matched.size(), 97u) << m.BriefReport();
-  const RelationsScore score = ScoreRelations(rel.relations, m.matched, r.T_world_scan);
+  const evaluation::RelationsScore score = ScoreRelations(rel.relations, m.matched, r.T_world_scan);
   std::cout << "intel: " << score.BriefReport() << "; " << r.summary.BriefReport() << "\n";
   EXPECT_LT(score.trans_mean_m, 0.05);
   EXPECT_LT(score.rot_mean_deg, 1.0);

@@ -1,7 +1,7 @@
 // SLAMMOT end to end on simulated logs: the exhibition (people standing,
 // sitting, walking round a robot on its tour) through the pipeline of
 // slammot.h, against the simulator's truth.
-#include "bcm/estimation/slammot.h"
+#include "bcm/estimation/slammot/slammot.h"
 
 #include <algorithm>
 #include <cmath>
@@ -17,8 +17,8 @@
 #include <gtest/gtest.h>
 
 #include "bcm/core/error.h"
-#include "bcm/estimation/mot_evaluation.h"
-#include "bcm/estimation/trajectory_io.h"
+#include "bcm/evaluation/mot/mot_evaluation.h"
+#include "bcm/evaluation/slam/trajectory_io.h"
 #include "bcm/simulation/scenario.h"
 #include "bcm/simulation/simulator.h"
 
@@ -54,7 +54,7 @@ const SimulatedLog& Exhibition() {
 struct SmoothRun {
   std::vector<TrackState> tracks;
   double ate_m = 0.0;
-  MotMetrics mot;
+  evaluation::MotMetrics mot;
   std::size_t steps = 0;
 };
 
@@ -70,15 +70,15 @@ SmoothRun Smooth(const SimulatedLog& log, SlammotOptions options) {
     ref.push_back(log.truth.at(slammot.robot_times()[i]));
     est.push_back(slammot.robot_poses()[i]);
   }
-  run.ate_m = AbsoluteTrajectoryError(ref, est).rmse_m;
+  run.ate_m = evaluation::AbsoluteTrajectoryError(ref, est).rmse_m;
   run.steps = slammot.summary().step_ms.size();
   if (options.track_people) {
-    std::vector<TrackPoint> gt, hyp;
+    std::vector<evaluation::TrackPoint> gt, hyp;
     for (const auto& o : log.observed) gt.push_back({o.t, o.id, o.p_map});
     for (const auto& s : run.tracks) hyp.push_back({s.t, s.id, s.p_map});
-    MotEvaluationOptions mo;
-    mo.unmatched_track_times = UnmatchedTrackTimes::kFalsePositives;
-    run.mot = EvaluateMot(gt, hyp, mo);
+    evaluation::MotEvaluationOptions mo;
+    mo.unmatched_track_times = evaluation::UnmatchedTrackTimes::kFalsePositives;
+    run.mot = evaluation::EvaluateMot(gt, hyp, mo);
   }
   return run;
 }
@@ -115,14 +115,14 @@ TEST(SlammotTest, BatchIsAsAccurateOnTheOnlineRowsAndStartsTracksEarlier) {
   // sequences the batch is better on MOTA, IDF1, HOTA and MOTP.
   std::set<std::pair<double, int>> online_rows;
   for (const TrackState& r : online.tracks) online_rows.insert({r.t, r.id});
-  std::vector<TrackPoint> gt, common;
+  std::vector<evaluation::TrackPoint> gt, common;
   for (const auto& o : Exhibition().observed) gt.push_back({o.t, o.id, o.p_map});
   for (const TrackState& r : batch.tracks) {
     if (online_rows.count({r.t, r.id}) != 0) common.push_back({r.t, r.id, r.p_map});
   }
-  MotEvaluationOptions mo;
-  mo.unmatched_track_times = UnmatchedTrackTimes::kFalsePositives;
-  const MotMetrics batch_common = EvaluateMot(gt, common, mo);
+  evaluation::MotEvaluationOptions mo;
+  mo.unmatched_track_times = evaluation::UnmatchedTrackTimes::kFalsePositives;
+  const evaluation::MotMetrics batch_common = evaluation::EvaluateMot(gt, common, mo);
   EXPECT_GE(batch_common.mota, online.mot.mota - 0.01)
       << "batch, common rows: " << batch_common.BriefReport()
       << "\nonline: " << online.mot.BriefReport();
@@ -292,12 +292,12 @@ TEST(SlammotTest, ArrivalsInSeenFreeSpaceStayTrackedAndObserverSeesEachStep) {
   slammot.Finish();
   EXPECT_EQ(reports, slammot.summary().step_ms.size());
   EXPECT_TRUE(indices_valid);
-  std::vector<TrackPoint> gt, hyp;
+  std::vector<evaluation::TrackPoint> gt, hyp;
   for (const auto& o : log.observed) gt.push_back({o.t, o.id, o.p_map});
   for (const auto& s : slammot.tracks()) hyp.push_back({s.t, s.id, s.p_map});
-  MotEvaluationOptions mo;
-  mo.unmatched_track_times = UnmatchedTrackTimes::kFalsePositives;
-  const MotMetrics with = EvaluateMot(gt, hyp, mo);
+  evaluation::MotEvaluationOptions mo;
+  mo.unmatched_track_times = evaluation::UnmatchedTrackTimes::kFalsePositives;
+  const evaluation::MotMetrics with = evaluation::EvaluateMot(gt, hyp, mo);
   EXPECT_LT(with.misses, without.mot.misses)
       << "with: " << with.BriefReport() << "\nwithout: " << without.mot.BriefReport();
   EXPECT_GT(with.mota, without.mot.mota);

@@ -6,8 +6,8 @@
 #include <gtest/gtest.h>
 
 #include "bcm/core/error.h"
-#include "bcm/estimation/laser_scan.h"
-#include "bcm/estimation/occupancy_grid.h"
+#include "bcm/estimation/log/laser_scan.h"
+#include "bcm/estimation/slam/occupancy_grid.h"
 
 #include "room.h"
 

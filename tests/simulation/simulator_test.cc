@@ -9,7 +9,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/image.h"
-#include "bcm/estimation/log.h"
+#include "bcm/estimation/log/log.h"
 #include "bcm/simulation/render.h"
 
 #include "testing/test_data.h"

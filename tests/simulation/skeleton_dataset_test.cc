@@ -11,9 +11,9 @@
 #include <gtest/gtest.h>
 
 #include "bcm/core/error.h"
-#include "bcm/perception/body_network.h"
-#include "bcm/perception/body_trainer.h"
-#include "bcm/perception/body_window.h"
+#include "bcm/perception/body/body_network.h"
+#include "bcm/perception/body/body_trainer.h"
+#include "bcm/perception/body/body_window.h"
 #include "bcm/simulation/body_model.h"
 
 namespace bcm::simulation {

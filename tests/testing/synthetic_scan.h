@@ -14,7 +14,7 @@
 
 #include <Eigen/Core>
 
-#include "bcm/estimation/laser_scan.h"
+#include "bcm/estimation/log/laser_scan.h"
 #include "bcm/estimation/pose2.h"
 
 namespace bcm::testing {

@@ -145,8 +145,8 @@
 #include <Eigen/Core>
 
 #include "bcm/perception/behavior.h"
-#include "bcm/perception/hand_similarity.h"
-#include "bcm/perception/lma_features.h"
+#include "bcm/perception/hand/hand_similarity.h"
+#include "bcm/perception/hand/lma_features.h"
 
 namespace bcm::cognition {
 

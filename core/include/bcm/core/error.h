@@ -71,8 +71,10 @@ namespace internal {
 
 }  // namespace bcm
 
-// BCM_CHECK(condition) << "context": throws bcm::InvariantError naming the
-// source file and line when condition is false, in every build type.
+// BCM_CHECK(condition, message): throws bcm::InvariantError naming the
+// source file and line, the condition and the message when condition is
+// false, in every build type. The message is streamed, so it may join
+// values: BCM_CHECK(i < n, "index " << i << " of " << n).
 #define BCM_CHECK(condition, message)                                                      \
   do {                                                                                     \
     if (!(condition)) {                                                                    \

@@ -21,7 +21,7 @@
 
 #include <Eigen/Core>
 
-#include "bcm/estimation/occupancy_grid.h"
+#include "bcm/estimation/slam/occupancy_grid.h"
 
 namespace bcm::policy {
 

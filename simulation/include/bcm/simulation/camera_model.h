@@ -27,7 +27,7 @@
 
 #include <Eigen/Core>
 
-#include "bcm/estimation/log.h"
+#include "bcm/estimation/log/log.h"
 #include "bcm/estimation/pose2.h"
 #include "bcm/perception/skeleton.h"
 #include "bcm/simulation/geometry.h"

@@ -18,8 +18,8 @@
 #include <random>
 #include <string>
 
-#include "bcm/estimation/laser_scan.h"
-#include "bcm/estimation/log.h"
+#include "bcm/estimation/log/laser_scan.h"
+#include "bcm/estimation/log/log.h"
 #include "bcm/estimation/pose2.h"
 #include "bcm/simulation/geometry.h"
 

@@ -22,7 +22,7 @@
 
 #include <Eigen/Core>
 
-#include "bcm/estimation/log.h"
+#include "bcm/estimation/log/log.h"
 #include "bcm/estimation/pose2.h"
 #include "bcm/simulation/camera_model.h"
 #include "bcm/simulation/laser_model.h"

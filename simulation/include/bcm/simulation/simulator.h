@@ -30,7 +30,7 @@
 
 #include <Eigen/Core>
 
-#include "bcm/estimation/log.h"
+#include "bcm/estimation/log/log.h"
 #include "bcm/simulation/camera_model.h"
 #include "bcm/simulation/geometry.h"
 #include "bcm/simulation/laser_model.h"

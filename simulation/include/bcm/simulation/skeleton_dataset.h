@@ -55,7 +55,7 @@
 #include <string>
 #include <vector>
 
-#include "bcm/estimation/log.h"
+#include "bcm/estimation/log/log.h"
 #include "bcm/perception/behavior.h"
 #include "bcm/perception/skeleton.h"
 #include "bcm/simulation/camera_model.h"

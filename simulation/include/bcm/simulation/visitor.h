@@ -37,7 +37,7 @@
 
 #include <Eigen/Core>
 
-#include "bcm/estimation/log.h"
+#include "bcm/estimation/log/log.h"
 #include "bcm/estimation/pose2.h"
 #include "bcm/perception/behavior.h"
 #include "bcm/simulation/body_model.h"

@@ -1,0 +1,275 @@
+// 2D laser SLAM over a log, batch or online: the front end (scan
+// preprocessing, scan-to-submap matching for consecutive scans, loop-closure
+// search in a radius around the current estimate verified by the matcher)
+// feeding the pose graph back end (pose_graph.h), solved again whenever loops
+// close and once at the end. It sits between the log readers (carmen_reader.h:
+// scans with raw odometry) and the outputs (trajectory, map, evaluation).
+//
+// Input is deliberately only the ranges and the raw odometry of each scan:
+// the reference pose of a CARMEN FLASER line never enters (it is the answer).
+//
+// Batch:
+//   std::vector<SlamScan> input;
+//   for (const CarmenScan& s : log.scans) input.push_back({s.scan, s.T_odom_base});
+//   LaserSlamResult r = LaserSlam().Run(input);
+//   // r.T_world_scan[i]: the pose of scan i; r.summary.BriefReport()
+// Online (the batch Run is exactly this loop):
+//   OnlineLaserSlam slam;
+//   for (const SlamScan& s : input) {
+//     const KeyframeUpdate u = slam.AddScan(s);  // solves when loops close
+//     Pose2 now = slam.CurrentPose();
+//   }
+//   LaserSlamResult r = slam.Finish();  // the final full solve
+//
+// Every scan is a node (the Radish logs are already sparse keyframe logs).
+// Constraints: odometry between consecutive scans (Options::odometry_*: a
+// base sigma, plus a part growing with the motion, zero by default); the
+// scan match of scan i against a submap of the previous submap_scans scans,
+// when it scores at least min_match_score, with the information the matcher
+// measured (its Laplace covariance, scaled and floored, Options::match_*;
+// the fixed match_sigma_* when that Hessian is not positive definite); and
+// loop closures: scan i against a submap around an older scan j within
+// loop_search_radius_m of the current estimate, accepted if the match scores
+// at least min_loop_score, under the robust loss of PoseGraph::Options. A
+// consecutive match scoring below recovery_below_score is searched again in
+// a wide window (odometry that slipped); a step so recovered gets no
+// odometry factor. Local anchors (Options::anchor_*): scan i also matched
+// against the submaps ending anchor_gap, 2 anchor_gap, ... scans back,
+// added like loop closures.
+//
+// Measured with the defaults on ../shared/data/slam/intel/
+// intel_910_flaser_abs_time.log scored with intel.relations (97 relations):
+// 0.0233 +- 0.0220 m, 0.438 +- 0.766 deg (GMapping reference 0.0360 m /
+// 0.558 deg, raw odometry 3.25 m / 17.1 deg); 324 of 576 loop candidates
+// and 247 of 902 local anchors accepted; 4.6 s user CPU on the 2-core
+// machine (docs/slam.md).
+#ifndef BCM_ESTIMATION_SLAM_LASER_SLAM_H_
+#define BCM_ESTIMATION_SLAM_LASER_SLAM_H_
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "bcm/estimation/log/laser_scan.h"
+#include "bcm/estimation/pose2.h"
+#include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/estimation/slam/pose_graph.h"
+#include "bcm/estimation/slam/scan_matcher.h"
+
+namespace bcm::estimation {
+
+struct SlamScan {
+  LaserScan scan;
+  Pose2 T_odom_base;  // raw odometry at the scan
+};
+
+struct LaserSlamSummary {
+  std::size_t scans = 0;
+  std::size_t matches_accepted = 0;   // consecutive scan-to-submap matches used
+  std::size_t matches_rejected = 0;   // ... below min_match_score (odometry only)
+  std::size_t matches_recovered = 0;  // ... accepted from the wide recovery search
+  std::size_t loop_candidates = 0;    // candidates matched
+  std::size_t loops_accepted = 0;
+  std::size_t loops_rejected = 0;    // matched but below min_loop_score
+  std::size_t anchors_accepted = 0;  // local anchor constraints (Options::anchor_gap)
+  std::size_t anchors_rejected = 0;  // ... matched, below min_loop_score
+  std::size_t solves = 0;
+  PoseGraph::Summary final_solve;
+  std::string BriefReport() const;
+};
+
+struct LaserSlamResult {
+  std::vector<Pose2> T_world_scan;  // one per input scan; scan 0 at the origin
+  LaserSlamSummary summary;
+};
+
+class LaserSlam {
+ public:
+  struct Options {
+    ScanFilterOptions filter;
+    // Consecutive matches: the matcher with a prior toward the odometry
+    // (translation_delta_cost 0.3 / m^2), which decides the directions a
+    // corridor leaves flat. Radish aces, sampled relations: 0.137 m without,
+    // 0.084 m with (with the matcher's information below).
+    ScanMatcher::Options matcher = [] {
+      ScanMatcher::Options m;
+      m.translation_delta_cost = 0.3;
+      return m;
+    }();
+    // Loop closure matches: the same matcher with a wider window.
+    double loop_search_window_m = 1.0;     // >= 0
+    double loop_search_window_rad = 0.35;  // in [0, pi]
+    // Previous scans in the local submap. >= 1.
+    int submap_scans = 10;
+    // Odometry constraint standard deviations: sigma = base + per unit of
+    // motion, (m) + (m/m) * distance and (rad) + (rad/rad) * |rotation|. > 0 and >= 0.
+    double odometry_sigma_m = 0.1;
+    double odometry_sigma_rad = 0.05;
+    double odometry_sigma_m_per_m = 0.0;
+    double odometry_sigma_rad_per_rad = 0.0;
+    // Scan-match and loop-closure information: if match_information_from_matcher,
+    // the matcher's covariance times match_covariance_scale (>= 1: the Laplace
+    // covariance is optimistic, the residuals are not independent), with each
+    // direction's standard deviation at least min_match_sigma_m /
+    // min_match_sigma_rad (> 0); otherwise the fixed sigmas below.
+    bool match_information_from_matcher = true;
+    double match_covariance_scale = 1.0;
+    double min_match_sigma_m = 0.005;
+    double min_match_sigma_rad = 0.001;
+    // Fixed scan-match constraint standard deviations (m, rad). > 0.
+    double match_sigma_m = 0.03;
+    double match_sigma_rad = 0.01;
+    // Fixed loop closure constraint standard deviations (m, rad). > 0.
+    double loop_sigma_m = 0.05;
+    double loop_sigma_rad = 0.02;
+    // Match score (mean field value, [0, 1]) to accept a consecutive match.
+    double min_match_score = 0.3;
+    // A consecutive match scoring below recovery_below_score is searched
+    // again with the wide window below (odometry that slipped: e.g. an
+    // 80 degree heading jump in the Radish seattle log), and the better of
+    // the two is kept. In [0, 1]; 0 = never.
+    double recovery_below_score = 0.45;
+    double recovery_window_m = 1.0;     // >= 0
+    double recovery_window_rad = M_PI;  // in [0, pi]
+    // The recovery result is used only if it scores at least this (in
+    // [0, 1]): a wide search also finds the symmetric fits of corridors
+    // (turned 90 or 180 degrees) at middling scores.
+    double recovery_min_score = 0.6;
+    // Score to accept a loop closure. In [0, 1].
+    double min_loop_score = 0.55;
+    // Loop candidates: older scans at least loop_min_index_gap scans back,
+    // within loop_search_radius_m of the current estimate (m). > 0, >= 1.
+    double loop_search_radius_m = 2.0;
+    int loop_min_index_gap = 30;
+    // Search loops every loop_search_every scans, at most
+    // max_loop_candidates per search (nearest first, one per stretch of
+    // loop_min_index_gap scans). >= 1.
+    int loop_search_every = 2;
+    int max_loop_candidates = 3;
+    // Local anchors: every anchor_every-th scan i is also matched against
+    // the submap of the anchor_submap_scans scans ending at j = i - k *
+    // anchor_gap, for k = 1 .. anchors_per_scan (in j's frame, at the
+    // current estimates; the consecutive matcher with its prior, guessing
+    // the current T_j_i, in the window anchor_window_m / _rad); accepted at
+    // min_loop_score and added like a loop closure (robust loss, the
+    // matcher's information; not counted toward solve_every_loops). They
+    // tie a scan to an older part of the local map, so that heading errors
+    // of the consecutive chain, whose steps each see only the previous
+    // submap, do not add up between loop closures. Radish, mean over the
+    // five target logs and three prior weights (docs/slam.md): off 0.0676
+    // m; gap 5 x 2 every 2nd scan 0.0659 (window 0.5 m / 0.35 rad) and
+    // 0.0661 (0.3 m / 0.2 rad, less CPU); gap 4 x 3 every scan 0.0637, at
+    // 2.4x the CPU of no anchors on Intel. anchor_gap >= 0 (0 = off), the
+    // others >= 1; window >= 0 (m) and in [0, pi] (rad).
+    int anchor_gap = 5;
+    int anchors_per_scan = 2;
+    int anchor_every = 2;
+    int anchor_submap_scans = 10;
+    double anchor_window_m = 0.3;
+    double anchor_window_rad = 0.2;
+    // Solve after this many new loop closures. >= 1.
+    int solve_every_loops = 5;
+    // Budget of each online solve, the one closing loops trigger (warm
+    // started, so a few iterations suffice): wall time (s, > 0), iterations
+    // (>= 1) and function tolerance (> 0). The final solve of Finish runs to
+    // graph's max_iterations / function_tolerance / max_solver_time_s.
+    double online_solve_budget_s = 1.0;
+    int online_max_iterations = 20;
+    double online_function_tolerance = 1e-6;
+    // The back end; Cauchy on loop closures (on Intel: Huber 0.037 m /
+    // 0.50 deg, Cauchy 0.032 m / 0.45 deg with 5-scan submaps).
+    PoseGraph::Options graph = [] {
+      PoseGraph::Options g;
+      g.loop_closure_loss = RobustLoss::kCauchy;
+      return g;
+    }();
+
+    bool IsValid(std::string* why) const;
+  };
+
+  LaserSlam();
+  // Throws std::invalid_argument if the options are invalid.
+  explicit LaserSlam(Options options);
+
+  // Runs SLAM over the scans in order: OnlineLaserSlam::AddScan for each,
+  // then Finish. Throws InputError (before any work) for an empty input, an
+  // invalid scan (ValidateScan) or non-finite odometry, naming the scan index.
+  // `progress`, if set, is called after each scan with (scans done, total)
+  // (for a progress line in tools; the library never prints).
+  using Progress = std::function<void(std::size_t done, std::size_t total)>;
+  LaserSlamResult Run(const std::vector<SlamScan>& scans, const Progress& progress = {}) const;
+
+  const Options& options() const { return options_; }
+
+ private:
+  Options options_;
+};
+
+// What one OnlineLaserSlam::AddScan did.
+struct KeyframeUpdate {
+  std::size_t index = 0;     // the scan's node id (0, 1, ...)
+  bool matched = false;      // the consecutive match was used
+  bool recovered = false;    // ... from the wide recovery search
+  double match_score = 0.0;  // its score (0 for the first scan)
+  // The information of the scan-match constraint as added (zero if none).
+  Eigen::Matrix3d match_information = Eigen::Matrix3d::Zero();
+  std::size_t loop_candidates = 0;
+  std::size_t loops_accepted = 0;
+  // Per candidate matched: the older scan and the match score.
+  std::vector<std::pair<std::size_t, double>> loop_scores;
+  bool solved = false;       // a graph solve ran (loops closed)
+  PoseGraph::Summary solve;  // that solve, when solved
+  Pose2 T_world_scan;        // the scan's pose after the update
+  std::string BriefReport() const;
+};
+
+// Incremental laser SLAM: one keyframe at a time, the graph solved when
+// enough loops have closed (within Options::online_solve_budget_s), the
+// current pose and map available between scans. LaserSlam::Run is this
+// class run to the end, so the two give the same result.
+class OnlineLaserSlam {
+ public:
+  OnlineLaserSlam();
+  // Throws std::invalid_argument if the options are invalid.
+  explicit OnlineLaserSlam(LaserSlam::Options options);
+  ~OnlineLaserSlam();
+  OnlineLaserSlam(OnlineLaserSlam&&) noexcept;
+  OnlineLaserSlam& operator=(OnlineLaserSlam&&) noexcept;
+  OnlineLaserSlam(const OnlineLaserSlam&) = delete;
+  OnlineLaserSlam& operator=(const OnlineLaserSlam&) = delete;
+
+  // Adds the next scan with the raw odometry at it: matches it, searches
+  // loops, solves when they close. Throws InputError, with nothing changed,
+  // for an invalid scan (ValidateScan) or non-finite odometry.
+  [[nodiscard]] KeyframeUpdate AddScan(const SlamScan& scan);
+
+  // Solves the whole graph (graph.max_solver_time_s) and returns every
+  // pose with the summary. More scans may follow. Throws InputError if no
+  // scan was added.
+  LaserSlamResult Finish();
+
+  std::size_t num_scans() const;
+  // The latest scan's pose; throws InputError if no scan was added.
+  Pose2 CurrentPose() const;
+  // Every scan's current pose estimate, in order.
+  const std::vector<Pose2>& poses() const;
+  const LaserSlamSummary& summary() const;
+  // Builds `grid` from the scans at their current poses (OccupancyGrid::Build).
+  // Throws InputError if no scan was added.
+  OccupancyGridSummary BuildMap(OccupancyGrid* grid) const;
+
+  const LaserSlam::Options& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace bcm::estimation
+
+#endif  // BCM_ESTIMATION_SLAM_LASER_SLAM_H_

@@ -1,0 +1,1132 @@
+#include "bcm/estimation/slammot/slammot.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <variant>
+
+#include <Eigen/Cholesky>
+
+#include "bcm/core/error.h"
+#include "bcm/estimation/people/assignment.h"
+
+namespace bcm::estimation {
+
+namespace {
+
+// No beam may have ended this close to a new track's first position since
+// the laser last saw through there (m): about a person's radius.
+constexpr double kArrivalClearRadius = 0.3;
+// ... and at most this many scans ended near it per scan that saw through.
+constexpr double kArrivalMaxHitRatio = 0.2;
+
+bool FiniteNonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
+bool FinitePositive(double v) { return std::isfinite(v) && v > 0.0; }
+Eigen::Vector3d ToVector(const BodyProbabilities& q) { return {q[0], q[1], q[2]}; }
+
+// Where the laser has seen through and where it has hit: per 0.1 m cell of
+// the map plane, the number of scans with a beam passing through it
+// (stopping short of its return by a person's depth) and the last scan that
+// passed through it and that ended in it, in tiles of 64 x 64 cells
+// allocated where beams go (memory bounded by the area seen, not by time).
+class FreeSpace {
+ public:
+  static constexpr double kCell = 0.1;
+  void Insert(const LaserScan& scan, const Pose2& T_map_laser, double stop_short_m, double edge_m) {
+    ++scan_index_;
+    const Eigen::Vector2d o = T_map_laser.translation();
+    const int beams = static_cast<int>(scan.ranges_m.size());
+    for (int i = 0; i < beams; ++i) {
+      const double a = T_map_laser.theta() + scan.BeamAngle(i);
+      const Eigen::Vector2d u(std::cos(a), std::sin(a));
+      const bool hit = scan.IsReturn(i);
+      const double r = hit ? scan.ranges_m[i] : scan.range_max_m - edge_m;
+      if (hit) {
+        Cell& c = At(o + r * u);
+        if (c.last_hit != scan_index_ && c.hit_scans < 0xffff) ++c.hit_scans;
+        c.last_hit = scan_index_;
+      }
+      const double reach = std::min(r, scan.range_max_m - edge_m) - stop_short_m;
+      for (double s = 0.5 * kCell; s < reach; s += 0.5 * kCell) {
+        Cell& c = At(o + s * u);
+        if (c.last_free == scan_index_) continue;
+        c.last_free = scan_index_;
+        if (c.free_scans < 0xffff) ++c.free_scans;
+      }
+    }
+  }
+  // Whether p is a place someone arrived at: seen through by at least
+  // min_scans scans, and each cell within radius_m of it ended in by beams
+  // in at most max_hit_ratio as many scans as seen through (a thin
+  // structure, a table's legs, is hit about as often as the beams beside it
+  // pass through its cells: not a new arrival; a walker passing by hits
+  // a few times).
+  bool SeenFreeBefore(const Eigen::Vector2d& p,
+                      int min_scans,
+                      double radius_m,
+                      double max_hit_ratio) const {
+    const Cell* centre = Find(p);
+    if (centre == nullptr || centre->free_scans < min_scans) return false;
+    const int n = static_cast<int>(std::ceil(radius_m / kCell));
+    for (int dx = -n; dx <= n; ++dx) {
+      for (int dy = -n; dy <= n; ++dy) {
+        const Eigen::Vector2d q = p + kCell * Eigen::Vector2d(dx, dy);
+        if ((q - p).norm() > radius_m) continue;
+        const Cell* c = Find(q);
+        if (c != nullptr && c->hit_scans > max_hit_ratio * c->free_scans) return false;
+      }
+    }
+    return true;
+  }
+
+ private:
+  struct Cell {
+    std::uint32_t last_free = 0;
+    std::uint32_t last_hit = 0;
+    std::uint16_t free_scans = 0;
+    std::uint16_t hit_scans = 0;
+  };
+  using Tile = std::vector<Cell>;
+  static constexpr int kTile = 64;
+  static std::pair<std::int64_t, int> Locate(const Eigen::Vector2d& p) {
+    const auto ix = static_cast<std::int64_t>(std::floor(p.x() / kCell));
+    const auto iy = static_cast<std::int64_t>(std::floor(p.y() / kCell));
+    const std::int64_t tx = ix >= 0 ? ix / kTile : -((-ix + kTile - 1) / kTile);
+    const std::int64_t ty = iy >= 0 ? iy / kTile : -((-iy + kTile - 1) / kTile);
+    const int index = static_cast<int>((iy - ty * kTile) * kTile + (ix - tx * kTile));
+    return {tx * 1000003 + ty, index};
+  }
+  const Cell* Find(const Eigen::Vector2d& p) const {
+    const auto [key, index] = Locate(p);
+    const auto it = tiles_.find(key);
+    return it == tiles_.end() ? nullptr : &it->second[index];
+  }
+  Cell& At(const Eigen::Vector2d& p) {
+    const auto [key, index] = Locate(p);
+    if (key != last_key_ || last_tile_ == nullptr) {
+      Tile& t = tiles_[key];
+      if (t.empty()) t.resize(kTile * kTile);
+      last_tile_ = &t;
+      last_key_ = key;
+    }
+    return (*last_tile_)[index];
+  }
+  std::map<std::int64_t, Tile> tiles_;
+  Tile* last_tile_ = nullptr;
+  std::int64_t last_key_ = 0;
+  std::uint32_t scan_index_ = 0;
+};
+
+// The scan's dynamic returns within a person's reach (0.45 m) of a detection
+// at p_base (base frame). Without a static mask (no map): no limit.
+int DynamicReturnsNear(const LaserScan& scan,
+                       const std::vector<char>& is_static,
+                       const Pose2& T_base_laser,
+                       const Eigen::Vector2d& p_base) {
+  if (is_static.size() != scan.ranges_m.size()) return std::numeric_limits<int>::max();
+  int n = 0;
+  for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
+    if (is_static[i] != 0 || !scan.IsReturn(i)) continue;
+    const double a = scan.BeamAngle(i);
+    const Eigen::Vector2d q = T_base_laser * Eigen::Vector2d(scan.ranges_m[i] * std::cos(a),
+                                                             scan.ranges_m[i] * std::sin(a));
+    if ((q - p_base).norm() <= 0.45) ++n;
+  }
+  return n;
+}
+
+// Whether a point (laser frame) lies in the scan's view and range, with no
+// return of the beams around its bearing nearer than it by more than a
+// person's depth (it would be hidden).
+bool InOpenView(const LaserScan& scan, const Eigen::Vector2d& q, const DynamicPeopleOptions& o) {
+  const double r = q.norm();
+  if (!(r > scan.range_min_m) || r > scan.range_max_m - o.range_edge_margin_m) return false;
+  const double a = std::atan2(q.y(), q.x());
+  const int beams = static_cast<int>(scan.ranges_m.size());
+  const int i = static_cast<int>(std::lround((a - scan.angle_min_rad) / scan.angle_increment_rad));
+  if (i < 0 || i >= beams) return false;
+  for (int j = std::max(0, i - 2); j <= std::min(beams - 1, i + 2); ++j) {
+    if (scan.IsReturn(j) && scan.ranges_m[j] < r - 0.3) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool DynamicPeopleOptions::IsValid(std::string* why) const {
+  std::ostringstream out;
+  if (!FinitePositive(link_distance_m)) {
+    out << "link_distance_m " << link_distance_m << " must be finite and > 0";
+  } else if (min_points < 1) {
+    out << "min_points " << min_points << " must be >= 1";
+  } else if (!FinitePositive(max_extent_m)) {
+    out << "max_extent_m " << max_extent_m << " must be finite and > 0";
+  } else if (!FinitePositive(max_range_m)) {
+    out << "max_range_m " << max_range_m << " must be finite and > 0";
+  } else if (!FiniteNonNegative(range_edge_margin_m)) {
+    out << "range_edge_margin_m " << range_edge_margin_m << " must be finite and >= 0";
+  } else if (!FiniteNonNegative(surface_offset_m)) {
+    out << "surface_offset_m " << surface_offset_m << " must be finite and >= 0";
+  } else if (!FinitePositive(sigma_floor_m) || !FiniteNonNegative(sigma_per_extent)) {
+    out << "sigma_floor_m " << sigma_floor_m << " must be > 0 and sigma_per_extent "
+        << sigma_per_extent << " >= 0";
+  } else if (!(confidence > 0.0 && confidence <= 1.0)) {
+    out << "confidence " << confidence << " must be in (0, 1]";
+  } else if (attached_beams < 0 || !FiniteNonNegative(attached_range_m)) {
+    out << "attached_beams " << attached_beams << " and attached_range_m " << attached_range_m
+        << " must be >= 0";
+  } else if (max_dynamic_points < 1) {
+    out << "max_dynamic_points " << max_dynamic_points << " must be >= 1";
+  } else {
+    return true;
+  }
+  if (why != nullptr) *why = out.str();
+  return false;
+}
+
+std::optional<std::vector<PersonDetection>> DetectDynamicPeople(
+    const LaserScan& scan,
+    const std::vector<char>& is_static,
+    const Pose2& T_base_laser,
+    const DynamicPeopleOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("DynamicPeopleOptions: " + why);
+  if (is_static.size() != scan.ranges_m.size()) {
+    throw InputError("DetectDynamicPeople: is_static has " + std::to_string(is_static.size()) +
+                     " entries, the scan " + std::to_string(scan.ranges_m.size()) + " beams");
+  }
+  std::vector<Eigen::Vector2d> points;  // base frame, in beam order
+  const int beams = static_cast<int>(scan.ranges_m.size());
+  // A dynamic return next to a static one on the same surface (range within
+  // attached_range_m, at most attached_beams beams away) continues the map
+  // (a wall seen a little farther than before), not a person.
+  const auto attached = [&](int i) {
+    for (int k = 1; k <= options.attached_beams; ++k) {
+      for (const int j : {i - k, i + k}) {
+        if (j < 0 || j >= beams || is_static[j] == 0 || !scan.IsReturn(j)) continue;
+        if (std::abs(scan.ranges_m[j] - scan.ranges_m[i]) <= options.attached_range_m) return true;
+      }
+    }
+    return false;
+  };
+  for (int i = 0; i < beams; ++i) {
+    if (is_static[i] != 0 || !scan.IsReturn(i) || scan.ranges_m[i] > options.max_range_m ||
+        scan.ranges_m[i] > scan.range_max_m - options.range_edge_margin_m) {
+      continue;
+    }
+    if (attached(i)) continue;
+    const double a = scan.BeamAngle(i);
+    points.push_back(T_base_laser * Eigen::Vector2d(scan.ranges_m[i] * std::cos(a),
+                                                    scan.ranges_m[i] * std::sin(a)));
+  }
+  if (points.size() > static_cast<std::size_t>(options.max_dynamic_points)) return std::nullopt;
+  // Single-linkage groups (union-find over all pairs: a few hundred points).
+  const int n = static_cast<int>(points.size());
+  std::vector<int> parent(n);
+  for (int i = 0; i < n; ++i) parent[i] = i;
+  const std::function<int(int)> find = [&](int i) {
+    return parent[i] == i ? i : parent[i] = find(parent[i]);
+  };
+  const double link2 = options.link_distance_m * options.link_distance_m;
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      if ((points[i] - points[j]).squaredNorm() <= link2) parent[find(i)] = find(j);
+    }
+  }
+  std::map<int, std::vector<Eigen::Vector2d>> groups;
+  for (int i = 0; i < n; ++i) groups[find(i)].push_back(points[i]);
+  const Eigen::Vector2d laser_base = T_base_laser.translation();
+  std::vector<PersonDetection> out;
+  const auto emit = [&](const std::vector<Eigen::Vector2d>& g) {
+    if (static_cast<int>(g.size()) < options.min_points) return;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : g) mean += p;
+    mean /= static_cast<double>(g.size());
+    double extent = 0.0;
+    for (const auto& p : g) extent = std::max(extent, 2.0 * (p - mean).norm());
+    const Eigen::Vector2d ray = mean - laser_base;
+    const double r = ray.norm();
+    PersonDetection d;
+    d.t = scan.t;
+    d.p_base = r > 1e-9 ? Eigen::Vector2d(mean + options.surface_offset_m * ray / r) : mean;
+    const double sd = options.sigma_floor_m + options.sigma_per_extent * extent;
+    d.covariance_base = sd * sd * Eigen::Matrix2d::Identity();
+    d.confidence = options.confidence;
+    d.source = DetectionSource::kDynamic;
+    out.push_back(d);
+  };
+  for (const auto& [root, g] : groups) {
+    double extent = 0.0;
+    int a = 0, b = 0;
+    for (int i = 0; i < static_cast<int>(g.size()); ++i) {
+      for (int j = i + 1; j < static_cast<int>(g.size()); ++j) {
+        const double d = (g[i] - g[j]).norm();
+        if (d > extent) {
+          extent = d;
+          a = i;
+          b = j;
+        }
+      }
+    }
+    if (extent <= options.max_extent_m) {
+      emit(g);
+    } else if (extent <= 2.0 * options.max_extent_m) {
+      // Two people side by side: each return to the nearer extreme.
+      std::vector<Eigen::Vector2d> ga, gb;
+      for (const auto& p : g) ((p - g[a]).norm() <= (p - g[b]).norm() ? ga : gb).push_back(p);
+      emit(ga);
+      emit(gb);
+    }
+  }
+  return out;
+}
+
+bool SlammotOptions::IsValid(std::string* why) const {
+  std::ostringstream out;
+  std::string sub;
+  if (!mapper.IsValid(&sub)) {
+    out << "mapper: " << sub;
+  } else if (!detector.IsValid(&sub)) {
+    out << "detector: " << sub;
+  } else if (!dynamic.IsValid(&sub)) {
+    out << "dynamic: " << sub;
+  } else if (!camera.IsValid(&sub)) {
+    out << "camera: " << sub;
+  } else if (!tracking.IsValid(&sub)) {
+    out << "tracking: " << sub;
+  } else if (!smoother.IsValid(&sub)) {
+    out << "smoother: " << sub;
+  } else if (!FiniteNonNegative(odometry_sigma_m_per_m) ||
+             !FiniteNonNegative(odometry_sigma_rad_per_rad) ||
+             !FiniteNonNegative(odometry_sigma_rad_per_m)) {
+    out << "odometry_sigma_*_per_* must be finite and >= 0";
+  } else if (!FinitePositive(odometry_floor_sigma_m) || !FinitePositive(odometry_floor_sigma_rad)) {
+    out << "odometry_floor_sigma_m " << odometry_floor_sigma_m << " and odometry_floor_sigma_rad "
+        << odometry_floor_sigma_rad << " must be finite and > 0";
+  } else if (!FiniteNonNegative(stationary_speed_mps)) {
+    out << "stationary_speed_mps " << stationary_speed_mps << " must be finite and >= 0";
+  } else if (!FiniteNonNegative(stationary_after_s)) {
+    out << "stationary_after_s " << stationary_after_s << " must be finite and >= 0";
+  } else if (!FiniteNonNegative(min_map_clearance_m)) {
+    out << "min_map_clearance_m " << min_map_clearance_m << " must be finite and >= 0";
+  } else if (!FiniteNonNegative(walked_min_m)) {
+    out << "walked_min_m " << walked_min_m << " must be finite and >= 0";
+  } else if (min_report_returns < 1) {
+    out << "min_report_returns " << min_report_returns << " must be >= 1";
+  } else if (seen_free_min_scans < 0) {
+    out << "seen_free_min_scans " << seen_free_min_scans << " must be >= 0";
+  } else if (!FiniteNonNegative(person_exclusion_radius_m)) {
+    out << "person_exclusion_radius_m " << person_exclusion_radius_m << " must be finite and >= 0";
+  } else if (initial_pose && !initial_pose->IsFinite()) {
+    out << "initial_pose is not finite";
+  } else if (!FinitePositive(initial_sigma_m) || !FinitePositive(initial_sigma_rad)) {
+    out << "initial_sigma_m and initial_sigma_rad must be finite and > 0";
+  } else if (!FiniteNonNegative(max_camera_offset_s)) {
+    out << "max_camera_offset_s " << max_camera_offset_s << " must be finite and >= 0";
+  } else if (!(report_coasting_max_s >= 0.0 &&
+               report_coasting_max_s <= tracking.confirmed_max_coast_s)) {
+    out << "report_coasting_max_s " << report_coasting_max_s
+        << " must be in [0, tracking.confirmed_max_coast_s = " << tracking.confirmed_max_coast_s
+        << "]";
+  } else {
+    KalmanPeopleTracker::Options k = kalman;
+    k.manager = tracking;
+    if (!k.IsValid(&sub)) {
+      out << "kalman: " << sub;
+    } else {
+      return true;
+    }
+  }
+  if (why != nullptr) *why = out.str();
+  return false;
+}
+
+std::string SlammotSummary::BriefReport() const {
+  std::ostringstream out;
+  out << "SLAMMOT: " << scans << " scans, " << odometry << " odometry, " << camera_frames
+      << " camera frames (" << skeletons << " skeletons, " << skeletons_associated
+      << " associated, " << skeletons_unusable << " unusable";
+  if (camera_rejected_clock > 0)
+    out << ", " << camera_rejected_clock << " frames off the laser clock";
+  out << "), " << detections << " person detections";
+  if (scans_before_odometry > 0) out << ", " << scans_before_odometry << " scans before odometry";
+  out << ", " << track_rows << " track rows";
+  if (!step_ms.empty()) {
+    std::vector<double> s = step_ms;
+    std::sort(s.begin(), s.end());
+    out << "; step median " << s[s.size() / 2] << " ms, max " << s.back() << " ms";
+  }
+  out << "; " << wall_s << " s wall\n  " << mapper.BriefReport() << "\n  " << tracking.BriefReport()
+      << "\n  " << smoother.BriefReport();
+  return out.str();
+}
+
+// One person observation or life-cycle event at a step, kept for the batch
+// solve (the same front end and association, smoothed over the whole log).
+struct JournalEntry {
+  enum class Kind { kObserve, kContinue, kMode, kBody, kEnd } kind;
+  int id = 0;
+  Eigen::Vector2d p_base = Eigen::Vector2d::Zero();
+  Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
+  PersonMotionMode mode = PersonMotionMode::kWalking;
+  BodyProbabilities body{};
+};
+struct JournalStep {
+  double t = 0.0;
+  Pose2 T_prev_curr;
+  Eigen::Matrix3d odometry_covariance = Eigen::Matrix3d::Identity();
+  std::optional<std::pair<Pose2, Eigen::Matrix3d>> map_pose;
+  std::vector<JournalEntry> entries;
+  std::set<int> reported;  // confirmed people observed at this step (output rows)
+};
+
+struct Slammot::Impl {
+  LogHeader header;
+  SlammotOptions options;
+  LaserSetup laser;
+  PeopleDetector detector;
+  TrackManager manager;
+  std::optional<KalmanPeopleTracker> kalman;
+  SlammotSmoother smoother;
+  OnlineMapper mapper;
+  BodyClassifier body_classifier;
+  Slammot::StepObserver step_observer;
+  SlammotSummary summary;
+
+  std::optional<OdometryRecord> last_odometry;
+  std::optional<Pose2> odometry_at_last_step;  // T_odom_base at the previous scan
+  bool initialized = false;
+  Pose2 last_robot;  // the robot pose estimated at the previous scan
+  // The robot pose's covariance (map frame, x y theta) that puts this
+  // scan's detections into the map frame for association: what the pose
+  // gained since the previous scan, when the tracks' predictions were
+  // last tied to the robot (the odometry step, StepCovarianceInMap), fused
+  // with this scan's map match (FuseRobotCovariance).
+  // Not the match's own covariance, which is unbounded along a direction
+  // the scan does not constrain, and not the pose's whole uncertainty:
+  // the tracks were estimated with the same robot, so its drift moves
+  // predictions and detections together (docs/slammot.md).
+  Eigen::Matrix3d robot_cov_step = Eigen::Matrix3d::Zero();
+  bool finished = false;
+  double last_scan_t = -std::numeric_limits<double>::infinity();
+  LaserScan last_scan;
+  std::vector<JournalStep> journal;
+  std::map<int, BodyProbabilities> last_body;
+  std::map<int, double> slow_since;  // track id -> time its speed fell below stationary_speed_mps
+  std::map<int, Eigen::Vector2d> birth_p;  // track id -> first estimated position
+  std::map<int, double> travel;            // track id -> farthest distance from birth_p
+  // Tracks first seen where the laser had seen through before (a person
+  // arrived there, not structure first seen): kept out of the map.
+  std::set<int> appeared_in_free_space;
+  // Tracks a camera skeleton was associated with (camera_person_evidence).
+  std::set<int> camera_seen;
+  // Batch: journal steps at which a live track was observed but not
+  // reported (tentative, or not shown to be a person yet).
+  std::map<int, std::vector<std::size_t>> unreported_steps;
+  FreeSpace free_space;
+  std::size_t steps_done = 0;
+
+  std::vector<TrackState> rows;
+  std::vector<double> robot_t;
+  std::vector<Pose2> robot_T;
+  std::vector<LaserScan> static_scans;
+
+  Impl(const LogHeader& h, const SlammotOptions& o)
+      : header(h),
+        options(o),
+        detector(o.detector),
+        manager(o.tracking),
+        smoother(o.smoother),
+        mapper(o.mapper) {
+    laser = *header.laser;
+    if (o.tracker == SlammotOptions::Tracker::kKalman) {
+      KalmanPeopleTracker::Options k = o.kalman;
+      k.manager = o.tracking;
+      kalman.emplace(k);
+    }
+  }
+
+  // The covariance Q of an odometry step (in the previous base frame, x y
+  // theta) in the map frame, at the previous pose T_prev: B Q B^T with
+  // B = diag(R(theta_prev), 1).
+  static Eigen::Matrix3d StepCovarianceInMap(const Pose2& T_prev, const Eigen::Matrix3d& Q) {
+    Eigen::Matrix3d B = Eigen::Matrix3d::Identity();
+    B.topLeftCorner<2, 2>() = T_prev.rotation();
+    const Eigen::Matrix3d out = B * Q * B.transpose();
+    return 0.5 * (out + out.transpose());
+  }
+  // P fused with a map match of covariance L (the Kalman update with an
+  // identity measurement): P - P (P + L)^-1 P. Stable when L is huge along
+  // a direction (P is kept there) or P is (L is taken).
+  static Eigen::Matrix3d FuseRobotCovariance(const Eigen::Matrix3d& P, const Eigen::Matrix3d& L) {
+    const Eigen::Matrix3d S = P + L;
+    const Eigen::Matrix3d out = P - P * S.ldlt().solve(P);
+    return 0.5 * (out + out.transpose());
+  }
+
+  Eigen::Matrix3d OdometryCovariance(const Pose2& d) const {
+    const double dist = d.translation().norm();
+    const double rot = std::abs(d.theta());
+    const double sm = options.odometry_floor_sigma_m + options.odometry_sigma_m_per_m * dist;
+    const double sr = options.odometry_floor_sigma_rad + options.odometry_sigma_rad_per_rad * rot +
+                      options.odometry_sigma_rad_per_m * dist;
+    return Eigen::Vector3d(sm * sm, sm * sm, sr * sr).asDiagonal();
+  }
+
+  // The odometry pose at time t: the last record, carried forward by its
+  // velocities if t is later.
+  Pose2 OdometryAt(double t) const {
+    const OdometryRecord& o = *last_odometry;
+    const double dt = t - o.t;
+    if (dt <= 0.0) return o.T_odom_base;
+    const double th = o.omega_radps * dt;
+    return o.T_odom_base *
+           Pose2(o.v_mps * dt * std::cos(th / 2), o.v_mps * dt * std::sin(th / 2), th);
+  }
+
+  std::vector<TrackPrediction> Predictions(double t) const {
+    std::vector<TrackPrediction> out;
+    for (const TrackInfo& info : manager.LiveTracks()) {
+      const auto pred = smoother.PredictPerson(info.id, t);
+      if (!pred) {
+        throw InvariantError("Slammot: live track " + std::to_string(info.id) +
+                             " has no state in the smoother");
+      }
+      out.push_back({info.id, pred->first, pred->second});
+    }
+    return out;
+  }
+
+  void Step(const LaserScan& scan) {
+    const auto start = std::chrono::steady_clock::now();
+    const double t = scan.t;
+    const Pose2 odom_now = OdometryAt(t);
+    JournalStep step;
+    step.t = t;
+    Pose2 predicted;
+    if (!initialized) {
+      const Pose2 T0 = options.initial_pose ? *options.initial_pose : Pose2();
+      const Eigen::Matrix3d cov =
+          Eigen::Vector3d(options.initial_sigma_m * options.initial_sigma_m,
+                          options.initial_sigma_m * options.initial_sigma_m,
+                          options.initial_sigma_rad * options.initial_sigma_rad)
+              .asDiagonal();
+      if (!kalman) smoother.Initialize(t, T0, cov);
+      step.map_pose = std::make_pair(T0, cov);  // the batch replay's prior
+      predicted = T0;
+      robot_cov_step = cov;
+      initialized = true;
+    } else {
+      step.T_prev_curr = odometry_at_last_step->between(odom_now);
+      step.odometry_covariance = OdometryCovariance(step.T_prev_curr);
+      predicted = last_robot * step.T_prev_curr;
+      robot_cov_step = StepCovarianceInMap(last_robot, step.odometry_covariance);
+    }
+    odometry_at_last_step = odom_now;
+
+    // Localise against the static map built so far.
+    OnlineMapper::Localization loc = mapper.Localize(scan, laser.T_base_laser, predicted);
+    mapper.CountLocalization(loc);
+    const Pose2 T_map_base_now = loc.matched ? loc.T_map_base : predicted;
+    if (loc.matched) robot_cov_step = FuseRobotCovariance(robot_cov_step, loc.covariance);
+
+    // People from the dynamic returns, and their predictions (from the
+    // previous step's estimates) for association.
+    std::vector<MapDetection> map_detections;
+    std::vector<int> detection_returns;  // dynamic returns on each detection
+    std::vector<TrackPrediction> predictions;
+    if (options.track_people) {
+      std::optional<std::vector<PersonDetection>> people;
+      // A bootstrap match (against the first second's unconfirmed voxels)
+      // places the robot but cannot tell people from structure yet.
+      if (loc.matched && !loc.bootstrap) {
+        people = DetectDynamicPeople(scan, loc.is_static, laser.T_base_laser, options.dynamic);
+      }
+      if (people) {
+        ++summary.scans_dynamic_detection;
+      } else if (options.leg_detector_fallback) {
+        const StaticMap static_map([this](const Eigen::Vector2d& p) {
+          return mapper.DistanceToStatic(p, options.mapper.static_distance_m);
+        });
+        people = detector
+                     .Detect(scan,
+                             laser.T_base_laser,
+                             mapper.empty() ? nullptr : &static_map,
+                             T_map_base_now)
+                     .people;
+      } else {
+        // No map to tell people from structure yet (the first scans), or
+        // an unmapped view: no people at this step (counted).
+        ++summary.scans_without_people;
+        people.emplace();
+      }
+      const Eigen::Matrix3d& robot_cov = robot_cov_step;
+      for (const PersonDetection& d : *people) {
+        MapDetection md = ToMapFrame(d, T_map_base_now, robot_cov);
+        if (options.min_map_clearance_m > 0.0 &&
+            std::isfinite(mapper.DistanceToStatic(md.p_map, options.min_map_clearance_m))) {
+          ++summary.detections_near_map;  // structure seen anew, not a person
+          continue;
+        }
+        if (options.arrival_evidence && options.seen_free_min_scans > 0) {
+          md.person_evidence = free_space.SeenFreeBefore(
+              md.p_map, options.seen_free_min_scans, kArrivalClearRadius, kArrivalMaxHitRatio);
+        }
+        map_detections.push_back(md);
+        detection_returns.push_back(
+            DynamicReturnsNear(scan, loc.is_static, laser.T_base_laser, d.p_base));
+      }
+      summary.detections += people->size();
+      if (!kalman) predictions = Predictions(t);
+    }
+
+    // The robot step (the first one is the prior of Initialize).
+    if (steps_done > 0) {
+      if (!kalman) smoother.AddRobotStep(t, step.T_prev_curr, step.odometry_covariance);
+      if (loc.matched) {
+        if (!kalman) smoother.AddRobotPoseObservation(loc.T_map_base, loc.covariance);
+        step.map_pose = std::make_pair(loc.T_map_base, loc.covariance);
+      }
+    }
+
+    std::vector<int> observed_now;
+    std::map<int, Eigen::Vector2d> observed_at;  // map-frame detection of each observed track
+    std::map<int, int> observed_returns;         // its dynamic returns
+    if (options.track_people && kalman) {
+      for (const auto& s : kalman->Step(t, map_detections)) {
+        // The same reporting rule as the factor graph's: a track seen at
+        // this step with fewer than min_report_returns returns on its
+        // detection (the nearest within 1 m: the filter does not say which
+        // it matched) is not reported then.
+        if (s.status == TrackStatus::kConfirmed) {
+          int best = -1;
+          double best_d = 1.0;
+          for (std::size_t j = 0; j < map_detections.size(); ++j) {
+            const double dist = (map_detections[j].p_map - s.x.head<2>()).norm();
+            if (dist < best_d) {
+              best_d = dist;
+              best = static_cast<int>(j);
+            }
+          }
+          if (best >= 0 && detection_returns[best] < options.min_report_returns) continue;
+        }
+        TrackState row;
+        row.t = t;
+        row.id = s.id;
+        row.p_map = s.x.head<2>();
+        row.v_map = s.x.tail<2>();
+        row.cov_p = s.P.topLeftCorner<2, 2>();
+        rows.push_back(row);
+      }
+    } else if (options.track_people) {
+      const AssociationResult assoc = manager.Step(t, predictions, map_detections);
+      if (step_observer) {
+        SlammotStepReport report;
+        report.t = t;
+        report.T_map_base = T_map_base_now;
+        report.detections = map_detections;
+        report.predictions = predictions;
+        report.association = assoc;
+        report.live = manager.LiveTracks();
+        step_observer(report);
+      }
+      summary.detections_rejected += assoc.rejected_detections.size();
+      std::set<int> touched;
+      auto observe = [&](int id, int det) {
+        const PersonDetection& d = map_detections[det].detection;
+        smoother.AddPersonObservation(id, d.p_base, d.covariance_base);
+        step.entries.push_back({JournalEntry::Kind::kObserve, id, d.p_base, d.covariance_base});
+        touched.insert(id);
+        observed_now.push_back(id);
+        observed_at[id] = map_detections[det].p_map;
+        observed_returns[id] = detection_returns[det];
+      };
+      for (const auto& [id, det] : assoc.matches) observe(id, det);
+      for (const auto& [id, det] : assoc.births) observe(id, det);
+      for (const int id : assoc.deaths) {
+        smoother.EndPerson(id);
+        step.entries.push_back({JournalEntry::Kind::kEnd, id});
+        last_body.erase(id);
+        slow_since.erase(id);
+        birth_p.erase(id);
+        travel.erase(id);
+        appeared_in_free_space.erase(id);
+        camera_seen.erase(id);
+        unreported_steps.erase(id);
+      }
+      for (const TrackInfo& info : manager.LiveTracks()) {
+        if (touched.count(info.id) == 0) {
+          smoother.ContinuePerson(info.id);
+          step.entries.push_back({JournalEntry::Kind::kContinue, info.id});
+        }
+      }
+    }
+
+    // Beams on people who have been seen to walk (moved walked_min_m since
+    // their birth) stay out of the map, whether they walk or stand now.
+    // Tracks that never moved may be structure not mapped yet: their
+    // returns go in, become static after min_static_span_s and the track
+    // dies (a person standing still since first seen is lost the same way;
+    // docs/slammot.md).
+    // Travel is measured on the detections (not the estimates, which a new
+    // track's weak prior lets wander): structure does not move.
+    const auto walked = [&](int id) {
+      if (appeared_in_free_space.count(id) != 0 || camera_seen.count(id) != 0) return true;
+      const auto f = travel.find(id);
+      return f != travel.end() && f->second >= options.walked_min_m;
+    };
+    const auto record_travel = [&](int id, const Eigen::Vector2d& p) {
+      const auto [it, first] = birth_p.emplace(id, p);
+      if (first && options.seen_free_min_scans > 0 &&
+          free_space.SeenFreeBefore(
+              p, options.seen_free_min_scans, kArrivalClearRadius, kArrivalMaxHitRatio)) {
+        appeared_in_free_space.insert(id);
+      }
+      const Eigen::Vector2d& birth = it->second;
+      double& far = travel[id];
+      far = std::max(far, (p - birth).norm());
+    };
+    for (const int id : observed_now) record_travel(id, observed_at[id]);
+    if (!kalman) {
+      smoother.Update();
+      // The steps that left the window: online output is per current step,
+      // so their final estimates are not needed (and must not pile up).
+      smoother.TakeFinalized();
+      // Motion modes for the next step, from the speed just estimated and
+      // the body behavior last seen.
+      if (options.track_people) {
+        for (const TrackInfo& info : manager.LiveTracks()) {
+          const auto est = smoother.Person(info.id);
+          if (!est) continue;
+          // Stationary once slow for stationary_after_s: a newborn track's
+          // velocity is still the prior's zero, not evidence of standing.
+          bool stationary = false;
+          if (est->v_map.norm() < options.stationary_speed_mps) {
+            const double since = slow_since.emplace(info.id, t).first->second;
+            stationary = t - since >= options.stationary_after_s;
+          } else {
+            slow_since.erase(info.id);
+          }
+          const auto body = last_body.find(info.id);
+          if (body != last_body.end()) {
+            // Sitting or picking up: not walking, whatever the velocity noise says.
+            const BodyProbabilities& q = body->second;
+            if (q[static_cast<int>(perception::BodyBehavior::kSit)] +
+                    q[static_cast<int>(perception::BodyBehavior::kPickUp)] >
+                0.5) {
+              stationary = true;
+            }
+          }
+          const PersonMotionMode mode =
+              stationary ? PersonMotionMode::kStationary : PersonMotionMode::kWalking;
+          smoother.SetPersonMode(info.id, mode);
+          JournalEntry e{JournalEntry::Kind::kMode, info.id};
+          e.mode = mode;
+          step.entries.push_back(e);
+        }
+        // Online rows: confirmed people observed at this step, and those
+        // missed for at most report_coasting_max_s (a scan or two without a
+        // detection: the prediction), as estimated now.
+        // Only where the scan shows the place (not hidden behind a nearer
+        // return): an occluded person is not observable, and reporting
+        // them would be a false positive.
+        std::vector<int> report;
+        for (const int id : observed_now) {
+          // Too few returns on the person: not observable at this step.
+          if (observed_returns[id] >= options.min_report_returns) report.push_back(id);
+        }
+        const Pose2 T_laser_map = (smoother.RobotPose() * laser.T_base_laser).inverse();
+        for (const TrackInfo& info : manager.LiveTracks()) {
+          if (info.status != TrackStatus::kCoasting ||
+              t - info.last_seen_t > options.report_coasting_max_s) {
+            continue;
+          }
+          const auto est = smoother.Person(info.id);
+          if (est && InOpenView(scan, T_laser_map * est->p_map, options.dynamic)) {
+            report.push_back(info.id);
+          }
+        }
+        if (options.mode == SlammotOptions::Mode::kBatch) {
+          for (const int id : observed_now) {
+            const auto info = manager.Track(id);
+            if (info && !info->ever_confirmed) unreported_steps[id].push_back(steps_done);
+          }
+        }
+        for (const int id : report) {
+          const auto info = manager.Track(id);
+          if (!info || !info->ever_confirmed) continue;
+          // A track that has neither walked nor appeared in free space may
+          // be structure seen for the first time: not reported (yet).
+          if (!options.report_unproven_tracks && !walked(id)) {
+            if (options.mode == SlammotOptions::Mode::kBatch)
+              unreported_steps[id].push_back(steps_done);
+            continue;
+          }
+          step.reported.insert(id);
+          if (options.mode == SlammotOptions::Mode::kBatch) {
+            // Offline, a track known to be a person is reported over its
+            // whole observed life: the steps before its confirmation too.
+            const auto pending = unreported_steps.find(id);
+            if (pending != unreported_steps.end()) {
+              for (const std::size_t k : pending->second) journal[k].reported.insert(id);
+              unreported_steps.erase(pending);
+            }
+          }
+          if (options.mode == SlammotOptions::Mode::kOnline) {
+            const auto est = smoother.Person(id, options.covariances);
+            if (!est) continue;
+            TrackState row;
+            row.cov_p = est->has_covariance ? est->covariance_p : Eigen::Matrix2d::Zero();
+            row.t = t;
+            row.id = id;
+            row.p_map = est->p_map;
+            row.v_map = est->v_map;
+            const auto b = last_body.find(id);
+            if (b != last_body.end()) row.p_body = ToVector(b->second);
+            rows.push_back(row);
+          }
+        }
+      }
+    }
+    const Pose2 T_map_base = kalman ? T_map_base_now : smoother.RobotPose();
+    last_robot = T_map_base;
+    robot_t.push_back(t);
+    robot_T.push_back(T_map_base);
+
+    // The static map, without the beams on people.
+    std::vector<char> exclude(scan.ranges_m.size(), 0);
+    std::vector<Eigen::Vector2d> people_now;
+    if (kalman) {
+      for (const MapDetection& d : map_detections) {
+        // The Kalman tracker does not say which detection it matched: each
+        // detection counts for the nearest live track within 1 m.
+        int best = -1;
+        double best_d = 1.0;
+        for (const auto& k : kalman->LiveTracks()) {
+          const double dist = (k.x.head<2>() - d.p_map).norm();
+          if (dist < best_d) {
+            best_d = dist;
+            best = k.id;
+          }
+        }
+        if (best < 0) continue;
+        record_travel(best, d.p_map);
+        if (walked(best)) people_now.push_back(d.p_map);
+      }
+      for (const auto& k : kalman->LiveTracks()) {
+        if (walked(k.id)) people_now.push_back(k.x.head<2>());
+      }
+    } else if (options.track_people) {
+      for (const TrackInfo& info : manager.LiveTracks()) {
+        if (!walked(info.id)) continue;
+        if (const auto est = smoother.Person(info.id)) people_now.push_back(est->p_map);
+      }
+      for (const int id : observed_now) {
+        if (walked(id)) people_now.push_back(observed_at[id]);
+      }
+    }
+    {
+      std::set<int> live;
+      if (kalman) {
+        for (const auto& k : kalman->LiveTracks()) live.insert(k.id);
+      } else {
+        for (const TrackInfo& info : manager.LiveTracks()) live.insert(info.id);
+      }
+      for (auto it = birth_p.begin(); it != birth_p.end();) {
+        if (live.count(it->first) == 0) {
+          travel.erase(it->first);
+          appeared_in_free_space.erase(it->first);
+          camera_seen.erase(it->first);
+          it = birth_p.erase(it);
+        } else {
+          ++it;
+        }
+      }
+    }
+    LaserScan kept = scan;
+    if (!people_now.empty()) {
+      const Pose2 T_map_laser = T_map_base * laser.T_base_laser;
+      const double r2 = options.person_exclusion_radius_m * options.person_exclusion_radius_m;
+      for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
+        if (!scan.IsReturn(i)) continue;
+        const double a = scan.BeamAngle(i);
+        const Eigen::Vector2d p = T_map_laser * Eigen::Vector2d(scan.ranges_m[i] * std::cos(a),
+                                                                scan.ranges_m[i] * std::sin(a));
+        for (const Eigen::Vector2d& q : people_now) {
+          if ((p - q).squaredNorm() <= r2) {
+            exclude[i] = 1;
+            kept.ranges_m[i] = scan.range_max_m;  // no return
+            break;
+          }
+        }
+      }
+    }
+    mapper.Insert(scan, laser.T_base_laser, T_map_base, exclude);
+    if (options.track_people && options.seen_free_min_scans > 0) {
+      free_space.Insert(scan,
+                        T_map_base * laser.T_base_laser,
+                        options.person_exclusion_radius_m,
+                        options.dynamic.range_edge_margin_m);
+    }
+    static_scans.push_back(std::move(kept));
+    last_scan = scan;
+    last_scan_t = t;
+    // The journal is kept for the batch solve only (online memory stays flat).
+    if (options.mode == SlammotOptions::Mode::kBatch) journal.push_back(std::move(step));
+    ++steps_done;
+    summary.step_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+            .count());
+  }
+
+  void Camera(const CameraRecord& frame) {
+    ++summary.camera_frames;
+    if (!header.camera || !options.track_people || kalman || steps_done == 0) return;
+    if (std::abs(frame.t - last_scan_t) > options.max_camera_offset_s) {
+      ++summary.camera_rejected_clock;
+      return;
+    }
+    summary.skeletons += frame.people.size();
+    // Skeleton bearings (with the laser range) against the live tracks,
+    // in the robot frame, by optimal assignment within 1 m.
+    const std::vector<TrackInfo> live = manager.LiveTracks();
+    if (live.empty() || frame.people.empty()) return;
+    const Pose2 T_base_map = smoother.RobotPose().inverse();
+    std::vector<Eigen::Vector2d> track_base;
+    for (const TrackInfo& info : live) {
+      const auto est = smoother.Person(info.id);
+      track_base.push_back(est ? Eigen::Vector2d(T_base_map * est->p_map)
+                               : Eigen::Vector2d::Constant(1e9));
+    }
+    std::vector<std::optional<PersonDetection>> dets;
+    for (const perception::Skeleton2D& s : frame.people) {
+      dets.push_back(DetectFromSkeleton(
+          s, *header.camera, frame.t, &last_scan, laser.T_base_laser, options.camera));
+      if (!dets.back()) ++summary.skeletons_unusable;
+    }
+    // Confirmed tracks first, then the tentative ones with the skeletons
+    // left (as the track manager's cascade): a skeleton is evidence for the
+    // person's track, not for a second detection of them nearby.
+    std::vector<int> match(dets.size(), -1);
+    for (int stage = 0; stage < 2; ++stage) {
+      Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(dets.size(), live.size(), kForbidden);
+      bool any = false;
+      for (std::size_t i = 0; i < dets.size(); ++i) {
+        if (!dets[i] || match[i] >= 0) continue;
+        for (std::size_t j = 0; j < live.size(); ++j) {
+          if ((live[j].status == TrackStatus::kTentative) != (stage == 1)) continue;
+          if (std::find(match.begin(), match.end(), static_cast<int>(j)) != match.end()) continue;
+          const double d = (dets[i]->p_base - track_base[j]).norm();
+          if (d <= 1.0) {
+            cost(i, j) = d;
+            any = true;
+          }
+        }
+      }
+      if (!any) continue;
+      const std::vector<int> m = SolveAssignment(cost);
+      for (std::size_t i = 0; i < dets.size(); ++i) {
+        if (m[i] >= 0) match[i] = m[i];
+      }
+    }
+    for (std::size_t i = 0; i < dets.size(); ++i) {
+      if (match[i] < 0) continue;
+      ++summary.skeletons_associated;
+      const int id = live[match[i]].id;
+      if (options.camera_person_evidence) {
+        manager.AddPersonEvidence(id, frame.t);
+        camera_seen.insert(id);
+      }
+      if (!body_classifier) continue;
+      const auto q = body_classifier(id, frame.people[i], frame.t);
+      if (!q) continue;
+      last_body[id] = *q;
+      smoother.AttachBodyObservation(id, *q);
+      JournalEntry e{JournalEntry::Kind::kBody, id};
+      e.body = *q;
+      if (!journal.empty()) journal.back().entries.push_back(e);
+    }
+  }
+
+  // The batch solve: the journal replayed into one smoother without a
+  // window, solved once.
+  void Batch() {
+    SlammotSmoother::Options o = options.smoother;
+    o.window_s = std::numeric_limits<double>::infinity();
+    SlammotSmoother batch(o);
+    for (std::size_t k = 0; k < journal.size(); ++k) {
+      const JournalStep& s = journal[k];
+      if (k == 0) {
+        batch.Initialize(s.t, s.map_pose->first, s.map_pose->second);
+      } else {
+        batch.AddRobotStep(s.t, s.T_prev_curr, s.odometry_covariance);
+        if (s.map_pose) batch.AddRobotPoseObservation(s.map_pose->first, s.map_pose->second);
+      }
+      for (const JournalEntry& e : s.entries) {
+        switch (e.kind) {
+          case JournalEntry::Kind::kObserve:
+            batch.AddPersonObservation(e.id, e.p_base, e.covariance);
+            break;
+          case JournalEntry::Kind::kContinue:
+            batch.ContinuePerson(e.id);
+            break;
+          case JournalEntry::Kind::kMode:
+            batch.SetPersonMode(e.id, e.mode);
+            break;
+          case JournalEntry::Kind::kBody:
+            batch.AttachBodyObservation(e.id, e.body);
+            break;
+          case JournalEntry::Kind::kEnd:
+            batch.EndPerson(e.id);
+            break;
+        }
+      }
+    }
+    batch.Update();
+    const std::vector<SlammotSmoother::StepEstimate> steps = batch.Window();
+    if (steps.size() != journal.size()) {
+      throw InvariantError("Slammot batch: " + std::to_string(steps.size()) +
+                           " estimated steps for " + std::to_string(journal.size()) + " scans");
+    }
+    robot_T.clear();
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      robot_T.push_back(steps[k].T_map_base);
+      std::map<int, BodyProbabilities> body;
+      for (const auto& [id, q] : steps[k].body) body[id] = q;
+      for (const PersonEstimate& p : steps[k].people) {
+        if (journal[k].reported.count(p.id) == 0) continue;
+        TrackState row;
+        row.t = steps[k].t;
+        row.id = p.id;
+        row.p_map = p.p_map;
+        row.v_map = p.v_map;
+        row.cov_p = p.has_covariance ? p.covariance_p : Eigen::Matrix2d::Zero();
+        const auto b = body.find(p.id);
+        if (b != body.end()) row.p_body = ToVector(b->second);
+        rows.push_back(row);
+      }
+    }
+    summary.smoother = batch.summary();
+  }
+};
+
+Slammot::Slammot(const LogHeader& header, const SlammotOptions& options) {
+  if (!header.laser) {
+    throw InputError("Slammot: the log header has no laser set-up; SLAMMOT needs the laser");
+  }
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("SlammotOptions: " + why);
+  impl_ = std::make_unique<Impl>(header, options);
+}
+
+Slammot::~Slammot() = default;
+
+void Slammot::SetBodyClassifier(BodyClassifier classifier) {
+  impl_->body_classifier = std::move(classifier);
+}
+
+void Slammot::SetStepObserver(StepObserver observer) { impl_->step_observer = std::move(observer); }
+
+void Slammot::Add(const LogRecord& record) {
+  Impl& m = *impl_;
+  if (m.finished) throw InputError("Slammot::Add after Finish()");
+  const auto start = std::chrono::steady_clock::now();
+  if (const auto* o = std::get_if<OdometryRecord>(&record)) {
+    if (!o->T_odom_base.IsFinite() || !std::isfinite(o->t) || !std::isfinite(o->v_mps) ||
+        !std::isfinite(o->omega_radps)) {
+      throw InputError("Slammot: odometry at t = " + std::to_string(o->t) + " is not finite");
+    }
+    m.last_odometry = *o;
+    ++m.summary.odometry;
+  } else if (const auto* s = std::get_if<ScanRecord>(&record)) {
+    ValidateScan(s->scan, "Slammot: scan at t = " + std::to_string(s->scan.t));
+    if (s->scan.t <= m.last_scan_t) {
+      throw InputError("Slammot: scan at t = " + std::to_string(s->scan.t) +
+                       " is not after the previous scan (t = " + std::to_string(m.last_scan_t) +
+                       ")");
+    }
+    ++m.summary.scans;
+    if (!m.last_odometry) {
+      ++m.summary.scans_before_odometry;
+    } else {
+      m.Step(s->scan);
+    }
+  } else if (const auto* c = std::get_if<CameraRecord>(&record)) {
+    m.Camera(*c);
+  } else if (std::holds_alternative<GroundTruthRecord>(record)) {
+    ++m.summary.ground_truth;
+  }
+  m.summary.wall_s +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void Slammot::Finish() {
+  Impl& m = *impl_;
+  if (m.finished) return;
+  const auto start = std::chrono::steady_clock::now();
+  m.finished = true;
+  if (m.options.mode == SlammotOptions::Mode::kBatch && !m.kalman && !m.journal.empty()) {
+    m.Batch();
+  } else {
+    m.summary.smoother = m.smoother.summary();
+  }
+  std::stable_sort(m.rows.begin(), m.rows.end(), [](const TrackState& a, const TrackState& b) {
+    return a.t != b.t ? a.t < b.t : a.id < b.id;
+  });
+  m.summary.track_rows = m.rows.size();
+  m.summary.mapper = m.mapper.summary();
+  m.summary.tracking = m.kalman ? m.kalman->manager().summary() : m.manager.summary();
+  m.summary.wall_s +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+const std::vector<TrackState>& Slammot::tracks() const { return impl_->rows; }
+const std::vector<double>& Slammot::robot_times() const { return impl_->robot_t; }
+const std::vector<Pose2>& Slammot::robot_poses() const { return impl_->robot_T; }
+const std::vector<LaserScan>& Slammot::static_scans() const { return impl_->static_scans; }
+const OnlineMapper& Slammot::mapper() const { return impl_->mapper; }
+const SlammotSummary& Slammot::summary() const { return impl_->summary; }
+
+std::vector<TrackState> Slammot::CurrentPeople() const {
+  const Impl& m = *impl_;
+  std::vector<TrackState> out;
+  if (m.kalman) {
+    for (const auto& s : m.kalman->LiveTracks()) {
+      TrackState row;
+      row.t = s.t;
+      row.id = s.id;
+      row.p_map = s.x.head<2>();
+      row.v_map = s.x.tail<2>();
+      row.cov_p = s.P.topLeftCorner<2, 2>();
+      out.push_back(row);
+    }
+    return out;
+  }
+  for (const TrackInfo& info : m.manager.LiveTracks()) {
+    if (!info.ever_confirmed) continue;
+    const auto est = m.smoother.Person(info.id, /*with_covariance=*/true);
+    if (!est) continue;
+    TrackState row;
+    row.t = est->t;
+    row.id = info.id;
+    row.p_map = est->p_map;
+    row.v_map = est->v_map;
+    row.cov_p = est->covariance_p;
+    const auto b = m.last_body.find(info.id);
+    if (b != m.last_body.end()) row.p_body = ToVector(b->second);
+    out.push_back(row);
+  }
+  return out;
+}
+
+Pose2 Slammot::CurrentRobotPose() const {
+  return impl_->robot_T.empty() ? Pose2() : impl_->robot_T.back();
+}
+
+}  // namespace bcm::estimation
