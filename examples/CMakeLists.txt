@@ -1,3 +1,3 @@
-# Examples arrive with the tour guide (issue 9).
+# The examples: the tour guide and the policy example.
 add_subdirectory(policy_example)
 add_subdirectory(tour_guide)

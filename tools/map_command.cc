@@ -1,5 +1,5 @@
-// `bcm map render | query | eval`: the behavior cognitive map (issue 8,
-// cognition/README.md) — its figures over the occupancy map, one cell's
+// `bcm map render | query | eval`: the behavior cognitive map
+// (cognition/README.md) — its figures over the occupancy map, one cell's
 // posterior as JSON, and the exhibition experiment (map_experiment.h).
 #include <algorithm>
 #include <chrono>

@@ -1,4 +1,4 @@
-// The tour guide (issue 9, paper Sec. 4.2-4.3, Fig. 13b and 14): the whole
+// The tour guide (paper Sec. 4.2-4.3, Fig. 13b and 14): the whole
 // pipeline on the simulated exhibition, closed loop.
 //
 //   simulator (laser, odometry, camera) -> SLAMMOT online (robot pose,

@@ -1,4 +1,4 @@
-// Figures for cognition/README.md and docs (issue 8): the cognitive map on
+// Figures for cognition/README.md and docs: the cognitive map on
 // one core, default options (7 m x 7 m, 30 cm cells, 3-sigma truncation).
 //  - BM_RecordIntervals: intervals recorded per second with covariance
 //    spreading (batches of 8 people per 1 s step, axis-aligned (correlated:0,

@@ -1,4 +1,4 @@
-// The probabilistic behavior cognitive map (paper Sec. 3 and 4.2, issue 8):
+// The probabilistic behavior cognitive map (paper Sec. 3 and 4.2):
 // a grid over the map frame with, per cell, the evidence of what people do
 // there (a Dirichlet posterior over the body behaviors stand / sit / pick
 // up), how often anyone is there at all (seen-but-empty evidence against

@@ -1,5 +1,5 @@
-// The baseline people tracker the SLAMMOT smoother is compared against
-// (issue 7): one constant-velocity Kalman filter per person in the map
+// The baseline people tracker the SLAMMOT smoother is compared against:
+// one constant-velocity Kalman filter per person in the map
 // plane and global nearest-neighbour association, as SORT does (Bewley et
 // al. 2016) but in the ground plane instead of the image. The association,
 // gating and track life cycle are TrackManager's (track_manager.h); this

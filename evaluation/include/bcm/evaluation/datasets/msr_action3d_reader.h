@@ -1,7 +1,7 @@
 // Reader of the MSR Action3D skeletons (Li, Zhang, Liu, CVPRW 2010): files
 // `aAA_sSS_eEE_skeleton3D.txt` of 20 lines `x y z c` per frame at 15 fps,
 // reordered into the canonical Kinect SDK v1 joint order of skeleton3d.h.
-// Hand behavior (issue 5) evaluates on it: hand-5 = a01, a03, a05, a06,
+// Hand behavior evaluates on it: hand-5 = a01, a03, a05, a06,
 // a10; all-20 = every action; subjects split for train and test.
 //
 // Pipeline: files -> MsrAction3dDataset (here) -> ResampleSkeleton3D and

@@ -1,7 +1,7 @@
 // Reader of the UTKinect-Action3D data set (Xia, Chen, Aggarwal, CVPRW
 // 2012): the Kinect v1 skeletons `joints_sXX_eYY.txt` and the action labels
-// `actionLabel.txt` of a folder, selected by subject. Body behavior (issue
-// 4) trains and evaluates on it: protocol body-3 uses the sitDown, standUp
+// `actionLabel.txt` of a folder, selected by subject. Body behavior
+// trains and evaluates on it: protocol body-3 uses the sitDown, standUp
 // and pickUp intervals, all-10 every labelled action.
 //
 // Pipeline: files -> UtkinectDataset (here) -> ResampleSkeleton3D and

@@ -1,5 +1,5 @@
 // Evaluation of the hand behavior identifier on labelled skeleton
-// sequences (issue 5; paper Table 4): learn from training sequences, identify
+// sequences (paper Table 4): learn from training sequences, identify
 // every 1 s interval of the test sequences, report accuracy per interval and
 // per sequence (majority vote), the confusion matrix, the per-feature
 // F-scores (19) and leave-one-subject-out accuracies.
@@ -102,7 +102,7 @@ struct HandEvaluationOptions {
   // finite, > 0 and != 1; empty (the default) = no copies.
   std::vector<double> library_speeds;
   std::uint32_t seed = 1;  // for the pair draw
-  // The defaults are the session-1 design "D" of docs/hand-behavior.md:
+  // The defaults are the first design, "D", of docs/hand-behavior.md:
   // pair-quantile scales with quantile 1, F-score densities scaled to sum
   // 3, fixed scales, no time-scaled copies. The learnt alternatives
   // (kWithinClass, kLoso, adaptive scales, library_speeds) are opt-in: they

@@ -1,4 +1,4 @@
-// Reference classifiers over the LMA intervals (issue 5, docs/hand-behavior.md
+// Reference classifiers over the LMA intervals (docs/hand-behavior.md
 // "What the 22 features of a 1 s interval allow"): generic learnt classifiers
 // on exactly the intervals the fuzzy-integral identifier sees, to measure how
 // much the representation itself (22 features x 5 samples of a 1 s interval)

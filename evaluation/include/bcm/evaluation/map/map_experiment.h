@@ -1,4 +1,4 @@
-// The cognitive map's exhibition experiment (issue 8, `bcm map eval`): the
+// The cognitive map's exhibition experiment (`bcm map eval`): the
 // simulator's exhibition scenario runs for `minutes`; person intervals are
 // built from its ground truth (1 s means of the true positions plus a
 // tracking error, an isotropic covariance of tracking_sigma_m, body
