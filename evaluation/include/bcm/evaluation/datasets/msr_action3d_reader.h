@@ -83,7 +83,7 @@ KinectJoint ToKinectJoint(MsrJoint j, bool swap_sides);
 
 inline constexpr double kMsrAction3dFrameRateHz = 15.0;
 inline constexpr int kNumMsrActions = 20;
-// The action sets of the hand behavior issue.
+// The action sets of the hand behavior evaluation (docs/hand-behavior.md).
 enum class MsrActionSet : int {
   kHand5 = 0,  // "hand-5": a01 high arm wave, a03 hammer, a05 forward punch,
                // a06 high throw, a10 hand clap

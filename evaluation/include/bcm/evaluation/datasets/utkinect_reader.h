@@ -58,7 +58,7 @@ std::string_view ToString(UtkinectAction a);
 // Throws InputError for an unknown name, listing the known ones.
 UtkinectAction UtkinectActionFromString(std::string_view name);
 
-// Evaluation protocols of the body behavior issue.
+// The body behavior evaluation protocols (docs/body-behavior.md).
 enum class UtkinectProtocol : int {
   kBody3 = 0,  // "body-3": sitDown, standUp, pickUp
   kAll10 = 1,  // "all-10": the ten actions
