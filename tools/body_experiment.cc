@@ -91,7 +91,7 @@ std::string Format(double v, int digits) {
 }
 
 // One panel of the training-curve figure: `value` of every curve per
-// epoch, the GRU-DHN curves in one colour, the DHN curves in another.
+// epoch, the GRU-DHN curves in one color, the DHN curves in another.
 void DrawPanel(bcm::Image* image,
                int x0,
                int y0,

@@ -15,7 +15,7 @@ namespace {
 constexpr int kLeft = 56;    // room for the y coordinates
 constexpr int kTop = 28;     // title
 constexpr int kBottom = 36;  // x coordinates
-constexpr int kRight = 110;  // colour bar
+constexpr int kRight = 110;  // color bar
 constexpr Rgb kBlack{0, 0, 0};
 constexpr Rgb kWhite{255, 255, 255};
 
@@ -25,7 +25,7 @@ std::string Format(double v, int decimals) {
   return buffer;
 }
 
-// Readable text colour over a fill.
+// Readable text color over a fill.
 Rgb TextOver(Rgb fill) {
   const double luminance = 0.299 * fill.r + 0.587 * fill.g + 0.114 * fill.b;
   return luminance > 140 ? kBlack : kWhite;
@@ -140,7 +140,7 @@ Image MapRenderer::Frame(const CognitiveMap& map, const std::string& title) cons
   return image;
 }
 
-void MapRenderer::ColourBar(Image& image,
+void MapRenderer::ColorBar(Image& image,
                             const CognitiveMap& map,
                             double max_value,
                             const std::string& unit) const {
@@ -196,7 +196,7 @@ Image MapRenderer::RenderLayer(const CognitiveMap& map,
   }
   DrawBackground(image, map);
   image.DrawRect(kLeft - 1, kTop - 1, kLeft + map.cells_x() * c, kTop + map.cells_y() * c, kBlack);
-  ColourBar(image, map, max_value, "s");
+  ColorBar(image, map, max_value, "s");
   return image;
 }
 
@@ -225,7 +225,7 @@ Image MapRenderer::RenderNormality(const CognitiveMap& map, perception::BodyBeha
   }
   DrawBackground(image, map);
   image.DrawRect(kLeft - 1, kTop - 1, kLeft + map.cells_x() * c, kTop + map.cells_y() * c, kBlack);
-  ColourBar(image, map, 1.0, "score");
+  ColorBar(image, map, 1.0, "score");
   return image;
 }
 

@@ -209,7 +209,7 @@ Image RenderWorld(const World& world,
   };
   legend(tour_color, "tour path");
   legend(Rgb{220, 0, 0}, "robot");
-  legend(PersonColor(1), "people (own colours)");
+  legend(PersonColor(1), "people (own colors)");
   for (ObjectKind kind :
        {ObjectKind::kPoster, ObjectKind::kTable, ObjectKind::kBench, ObjectKind::kExhibit}) {
     legend(KindFill(kind), std::string(ToString(kind)));

@@ -49,13 +49,13 @@ TEST(MapRenderer, OptionsRejected) {
   EXPECT_THROW(MapRenderer{o}, std::invalid_argument);
 }
 
-TEST(MapRenderer, LayerHeatMapColoursCellsByEvidence) {
+TEST(MapRenderer, LayerHeatMapColorsCellsByEvidence) {
   const CognitiveMap map = Small();
   const MapRenderer renderer;
   const Image sit = renderer.RenderLayer(map, BodyBehavior::kSit);
   EXPECT_EQ(sit.width(), 56 + 24 * 20 + 110);
   EXPECT_EQ(sit.height(), 28 + 24 * 20 + 36);
-  // The bench cell holds the most sitting: the top of the colour scale.
+  // The bench cell holds the most sitting: the top of the color scale.
   CellIndex best{0, 0};
   double best_mass = -1;
   for (int iy = 0; iy < map.cells_y(); ++iy) {

@@ -150,7 +150,7 @@ TEST(Image, DrawRectDrawsInwardBorder) {
   EXPECT_EQ(image, before);
 }
 
-TEST(Image, DrawLineColoursEndpointsAndMidpointOnly) {
+TEST(Image, DrawLineColorsEndpointsAndMidpointOnly) {
   Image image(100, 60, kWhite);
   image.DrawLine({10, 10}, {90, 50}, kRed);
   EXPECT_EQ(image.At(10, 10), kRed);
@@ -552,7 +552,7 @@ TEST(Png, ReadsGreyRgbaSixteenBitAndPalette) {
   ASSERT_EQ(grey.width(), 2);
   EXPECT_EQ(grey.At(0, 0), (Rgb{10, 10, 10}));
   EXPECT_EQ(grey.At(1, 0), (Rgb{200, 200, 200}));
-  // RGBA: alpha dropped, colour kept as stored.
+  // RGBA: alpha dropped, color kept as stored.
   ASSERT_TRUE(WriteRawPng(
       dir + "/rgba.png", 2, 1, 8, PNG_COLOR_TYPE_RGB_ALPHA, {1, 2, 3, 0, 250, 251, 252, 128}));
   Image rgba = ReadPng(dir + "/rgba.png");

@@ -264,7 +264,7 @@ TEST(Render, DrawsTheRoomObjectsAndPaths) {
   EXPECT_EQ(pixel(3.3, 3.1), (Rgb{150, 80, 170}));   // the display case
   EXPECT_EQ(pixel(3.5, 0.0), (Rgb{20, 20, 20}));     // the south wall
   EXPECT_EQ(pixel(7.5, 7.5), (Rgb{255, 255, 255}));  // outside the room
-  std::size_t colored = 0;                           // people's paths in their palette colours
+  std::size_t colored = 0;                           // people's paths in their palette colors
   for (int y = 0; y < image.height(); ++y) {
     for (int x = 0; x < image.width(); ++x) colored += image.At(x, y) == PersonColor(1);
   }

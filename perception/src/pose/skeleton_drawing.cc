@@ -11,7 +11,7 @@
 namespace bcm::perception {
 namespace {
 
-// One colour per limb of CocoLimbs(), OpenPose-like hues: the person's right
+// One color per limb of CocoLimbs(), OpenPose-like hues: the person's right
 // side red-orange-yellow, the left side green-cyan-blue, the head magenta.
 constexpr std::array<Rgb, kNumCocoLimbs> kLimbColors = {{
     {255, 0, 0},      // neck - r_hip
@@ -35,7 +35,7 @@ constexpr std::array<Rgb, kNumCocoLimbs> kLimbColors = {{
     {170, 0, 255},    // l_eye - l_ear
 }};
 
-// Keypoint dot colour: the colour of the first drawn limb ending at it.
+// Keypoint dot color: the color of the first drawn limb ending at it.
 Rgb KeypointColor(int keypoint) {
   const auto& limbs = CocoLimbs();
   for (int c = 0; c < kNumCocoLimbs; ++c) {

@@ -1,4 +1,4 @@
-// DrawSkeletons: limbs in their colours where both keypoints are present,
+// DrawSkeletons: limbs in their colors where both keypoints are present,
 // the redundant shoulder-ear limbs and half-missing limbs left out, and bad
 // input rejected before the image is touched.
 #include "bcm/perception/pose/skeleton_drawing.h"
@@ -53,7 +53,7 @@ TEST(SkeletonStyle, DefaultsAreValidAndBadFieldsAreRejectedByName) {
   check([](auto& s) { s.text_scale = 0; }, "text_scale");
 }
 
-TEST(DrawSkeletons, DrawsLimbsWithBothEndsInTheirColours) {
+TEST(DrawSkeletons, DrawsLimbsWithBothEndsInTheirColors) {
   Skeleton2D s;
   s.Set(Coco18::kNeck, {50, 20}, 0.9);
   s.Set(Coco18::kRHip, {50, 80}, 0.8);

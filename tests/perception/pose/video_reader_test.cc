@@ -1,5 +1,5 @@
 // VideoReader on a Motion-JPEG AVI written here with OpenCV (the codec
-// OpenCV always has): frame count, size, colours, timestamps, the end, and
+// OpenCV always has): frame count, size, colors, timestamps, the end, and
 // files that are no video.
 #include "bcm/perception/pose/video_reader.h"
 
@@ -18,14 +18,14 @@
 namespace bcm::perception {
 namespace {
 
-// Frame i: a solid colour, BGR (40 i, 200 - 30 i, 90) (MJPEG keeps solid
-// colours within a few levels).
+// Frame i: a solid color, BGR (40 i, 200 - 30 i, 90) (MJPEG keeps solid
+// colors within a few levels).
 Rgb FrameColor(int i) {
   return Rgb{90, static_cast<std::uint8_t>(200 - 30 * i), static_cast<std::uint8_t>(40 * i)};
 }
 
 std::string WriteTestVideo(int frames, double fps) {
-  const std::string path = testing::TempDir() + "/colours.avi";
+  const std::string path = testing::TempDir() + "/colors.avi";
   cv::VideoWriter writer(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, cv::Size(64, 48));
   EXPECT_TRUE(writer.isOpened());
   for (int i = 0; i < frames; ++i) {

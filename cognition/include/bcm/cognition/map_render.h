@@ -1,10 +1,10 @@
 // PNG figures of the cognitive map (as paper Fig. 13b): one heat map per
 // body behavior layer and one of the total person evidence (counts per
 // cell: decayed seconds of evidence, printed in the cells that hold at
-// least one), with a colour bar and grid coordinates in metres; and one
+// least one), with a color bar and grid coordinates in metres; and one
 // normality map per behavior (the Judge score of a person doing that
 // behavior at the cell centre). Never-seen cells are light grey; cells seen
-// with nobody there are the bottom of the colour scale, so "never seen"
+// with nobody there are the bottom of the color scale, so "never seen"
 // and "seen, nobody does this here" differ on the figure too. An occupancy
 // map (SetBackground) adds the walls and objects in dark grey.
 //
@@ -75,7 +75,7 @@ class MapRenderer {
 
  private:
   Image Frame(const CognitiveMap& map, const std::string& title) const;
-  void ColourBar(Image& image,
+  void ColorBar(Image& image,
                  const CognitiveMap& map,
                  double max_value,
                  const std::string& unit) const;

@@ -26,7 +26,7 @@ struct Rgb {
   bool operator!=(const Rgb& o) const { return !(*this == o); }
 };
 
-// Colour of `value` in [0, 1] on a perceptually ordered map (viridis-like);
+// Color of `value` in [0, 1] on a perceptually ordered map (viridis-like);
 // values outside are an InputError (callers normalise explicitly).
 Rgb ColorMap(double value);
 

@@ -1,7 +1,7 @@
 // A picture of a simulated world and what happened in it: walls, objects
-// coloured by kind and labelled, activity zones, the door, the tour path
+// colored by kind and labelled, activity zones, the door, the tour path
 // (dashed), the robot's post and path, each person's ground-truth path in
-// its own colour (a dot where it started, a ring where it ended) and a
+// its own color (a dot where it started, a ring where it ended) and a
 // scale bar in metres. `bcm simulate` writes it as world.png.
 //
 //   bcm::Image image = bcm::simulation::RenderWorld(
@@ -28,7 +28,7 @@ struct RenderOptions {
   bool IsValid(std::string* why) const;
 };
 
-// The colour of person `id`'s path (a fixed palette, cycling).
+// The color of person `id`'s path (a fixed palette, cycling).
 Rgb PersonColor(int id);
 
 // Throws std::invalid_argument for invalid options, InputError for

@@ -1,7 +1,7 @@
 // Draws COCO-18 skeletons onto a bcm::Image: the limbs of CocoLimbs() (the
-// redundant shoulder-ear limbs left out) as coloured lines, keypoints as
+// redundant shoulder-ear limbs left out) as colored lines, keypoints as
 // dots, and optionally each person's index next to the neck (or the first
-// present keypoint). Colours follow OpenPose's convention of one colour per
+// present keypoint). Colors follow OpenPose's convention of one color per
 // limb, the person's right side warm, the left side cool, so a left/right
 // swap is visible at a glance.
 //
@@ -36,7 +36,7 @@ struct SkeletonStyle {
   bool IsValid(std::string* why) const;
 };
 
-// The colour of limb c of CocoLimbs() (c in [0, 19)); throws InputError
+// The color of limb c of CocoLimbs() (c in [0, 19)); throws InputError
 // for another index.
 Rgb LimbColor(int limb_index);
 
