@@ -4,5 +4,14 @@ bcm_add_module(NAME core
     src/image.cc
     src/line_reader.cc
     src/png_io.cc
+    src/strict_json.cc
   PUBLIC_DEPS Eigen3::Eigen
-  PRIVATE_DEPS ZLIB::ZLIB PNG::PNG)
+  PRIVATE_DEPS ZLIB::ZLIB PNG::PNG nlohmann_json::nlohmann_json)
+target_include_directories(bcm_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+
+# The library's private strict JSON reader (internal/bcm/core/strict_json.h,
+# compiled into bcm_core): for the modules that read JSON formats; not
+# installed, so nlohmann stays out of the public headers.
+add_library(bcm_core_strict_json INTERFACE)
+target_include_directories(bcm_core_strict_json INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+target_link_libraries(bcm_core_strict_json INTERFACE bcm_core nlohmann_json::nlohmann_json)

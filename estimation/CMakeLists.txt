@@ -18,6 +18,6 @@ bcm_add_module(NAME estimation
     src/slammot/slammot.cc
     src/slammot/slammot_smoother.cc
   PUBLIC_DEPS bcm::perception Eigen3::Eigen
-  PRIVATE_DEPS Ceres::ceres nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS Ceres::ceres $<BUILD_INTERFACE:bcm_core_strict_json>)
 target_include_directories(bcm_estimation PRIVATE ${BCM_CAMD_INCLUDE_DIR})
 target_link_libraries(bcm_estimation PRIVATE ${BCM_CAMD_LIBRARY})

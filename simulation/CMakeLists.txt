@@ -14,4 +14,4 @@ bcm_add_module(NAME simulation
     src/visitor.cc
     src/world.cc
   PUBLIC_DEPS bcm::estimation bcm::perception bcm::core Eigen3::Eigen
-  PRIVATE_DEPS nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS $<BUILD_INTERFACE:bcm_core_strict_json>)

@@ -10,6 +10,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/strict_json.h"
 
 namespace bcm::simulation {
 namespace {
@@ -187,49 +188,44 @@ class Parser {
   }
 
   static std::string Join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
+    return strict_json::Join(path, key);
   }
   static std::string Index(const std::string& path, std::size_t i) {
-    return path + "[" + std::to_string(i) + "]";
+    return strict_json::Index(path, i);
   }
 
-  // Requires an object whose keys are all in `known`.
-  void Keys(const json& j,
-            const std::string& path,
-            std::initializer_list<const char*> known) const {
-    if (!j.is_object()) Fail(path, "must be an object, got " + std::string(j.type_name()));
-    for (const auto& [key, value] : j.items()) {
-      (void)value;
-      if (std::none_of(known.begin(), known.end(), [&](const char* k) { return key == k; })) {
-        std::string list;
-        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-        Fail(Join(path, key),
-             "unknown key '" + key + "' in " + (path.empty() ? "the scenario" : path) +
-                 " (known: " + list + ")");
-      }
+  // The library's strict JSON reader (bcm/core/strict_json.h), its
+  // violations turned into this file's ParseError.
+  template <typename F>
+  auto Strict(F read) const {
+    try {
+      return read();
+    } catch (const strict_json::Violation& v) {
+      Fail(v.field, v.message);
     }
   }
 
+  // Requires an object whose keys are all in `known` (each optional).
+  void Keys(const json& j,
+            const std::string& path,
+            std::initializer_list<std::string_view> known) const {
+    Strict([&] {
+      strict_json::CheckKeys(strict_json::Object(j, path), path, {}, known);
+      return 0;
+    });
+  }
+
   double Number(const json& j, const std::string& field) const {
-    if (!j.is_number()) Fail(field, "must be a number, got " + std::string(j.type_name()));
-    const double x = j.get<double>();
-    if (!std::isfinite(x)) Fail(field, "must be finite");
-    return x;
+    return Strict([&] { return strict_json::Number(j, field); });
   }
   int Integer(const json& j, const std::string& field) const {
-    if (!j.is_number_integer())
-      Fail(field, "must be an integer, got " + std::string(j.type_name()));
-    const auto x = j.get<long long>();
-    if (x < -2147483647LL || x > 2147483647LL) Fail(field, "is out of the int range");
-    return static_cast<int>(x);
+    return Strict([&] { return strict_json::Integer(j, field); });
   }
   bool Bool(const json& j, const std::string& field) const {
-    if (!j.is_boolean()) Fail(field, "must be true or false, got " + std::string(j.type_name()));
-    return j.get<bool>();
+    return Strict([&] { return strict_json::Bool(j, field); });
   }
   std::string String(const json& j, const std::string& field) const {
-    if (!j.is_string()) Fail(field, "must be a string, got " + std::string(j.type_name()));
-    return j.get<std::string>();
+    return Strict([&] { return strict_json::String(j, field); });
   }
   Eigen::Vector2d Point(const json& j, const std::string& field) const {
     if (!j.is_array() || j.size() != 2) Fail(field, "must be a point [x, y] (metres)");
@@ -784,12 +780,14 @@ Scenario ParseScenario(const std::string& json_text,
                        const std::string& base_dir) {
   json j;
   try {
-    j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+    strict_json::Parser parser;
+    j = parser.Parse(json_text);
+  } catch (const strict_json::SyntaxError& e) {
+    if (e.repeated_key) throw ParseError(source, 0, e.field, e.message);
     // The byte offset into a line number.
     const std::size_t end = std::min<std::size_t>(e.byte, json_text.size());
     const std::size_t line = 1 + std::count(json_text.begin(), json_text.begin() + end, '\n');
-    throw ParseError(source, line, "", std::string("JSON syntax error: ") + e.what());
+    throw ParseError(source, line, e.field, "JSON syntax error: " + e.message);
   }
   Parser parser(source, base_dir);
   Scenario s = parser.ParseScenario(j);

@@ -126,7 +126,7 @@ TEST(Scenario, TheDocumentationsExampleParses) {
 TEST(Scenario, UnknownKeysAreNamedWithTheKnownOnes) {
   ExpectRejected(R"({"world": {"builtin": "exhibition"}, "durration_s": 5})",
                  "durration_s",
-                 "unknown key 'durration_s' in the scenario (known: name, duration_s,");
+                 "unknown key 'durration_s' (known: name, duration_s,");
   ExpectRejected(R"({"world": {"builtin": "exhibition"}, "robot": {"max_speed": 1}})",
                  "robot.max_speed",
                  "known: start, route, loop");
@@ -141,10 +141,31 @@ TEST(Scenario, UnknownKeysAreNamedWithTheKnownOnes) {
   ExpectRejected(R"({"world": {"builtin": "exhibition", "size": 3}})", "world.size", "builtin");
 }
 
+// A repeated key used to be taken silently, the last one winning.
+TEST(Scenario, RepeatedKeysAreRefusedNamingTheField) {
+  ExpectRejected(R"({"world": {"builtin": "exhibition"}, "duration_s": 5, "duration_s": 9})",
+                 "duration_s",
+                 "duplicate key 'duration_s'");
+  ExpectRejected(R"({"world": {"builtin": "exhibition", "builtin": "exhibition"}})",
+                 "world.builtin",
+                 "duplicate key 'builtin'");
+}
+
+TEST(Scenario, ASyntaxErrorNamesTheLine) {
+  try {
+    ParseScenario("{\n  \"world\": {\"builtin\": \"exhibition\"},\n  \"duration_s\": 5,,\n}",
+                  "t.json");
+    FAIL() << "parsed";
+  } catch (const ParseError& e) {
+    EXPECT_EQ(e.line(), 3u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("JSON syntax error"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Scenario, WrongTypesAndValuesNameTheField) {
   ExpectRejected(R"({"world": {"builtin": "exhibition"}, "duration_s": "long"})",
                  "duration_s",
-                 "must be a number");
+                 "expected a number, got string");
   ExpectRejected(
       R"({"world": {"builtin": "exhibition"}, "duration_s": -5})", "duration_s", "must be > 0");
   ExpectRejected(R"({"world": {"builtin": "mall"}})", "world.builtin", "known: exhibition");
@@ -163,7 +184,7 @@ TEST(Scenario, WrongTypesAndValuesNameTheField) {
   ExpectRejected(
       R"({"world": {"builtin": "exhibition"}, "sensors": {"laser": {"num_beams": 1.5}}})",
       "sensors.laser.num_beams",
-      "must be an integer");
+      "expected an integer, got number 1.5");
   ExpectRejected(
       R"({"world": {"builtin": "exhibition"}, "sensors": {"laser": {"range_max_m": 0.01}}})",
       "sensors.laser",

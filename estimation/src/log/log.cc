@@ -19,15 +19,15 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/strict_json.h"
 
 // The format is specified in docs/log-format.md; keep the two in step.
 //
 // Writing does not build a JSON tree: each record is printed straight into a
 // reused line buffer (std::to_chars gives the shortest text that reads back
-// bit-identical). Reading parses one line at a time with nlohmann::json and a
-// parser callback that tracks where in the line the parser is (for the field
-// of a syntax error) and rejects duplicate keys, which nlohmann would
-// otherwise silently let the last one win.
+// bit-identical). Reading parses one line at a time with the library's strict
+// JSON reader (bcm/core/strict_json.h): repeated keys are refused, a syntax
+// error names the field where the parser was.
 
 namespace bcm::estimation {
 namespace {
@@ -36,34 +36,19 @@ using nlohmann::json;
 
 constexpr std::string_view kFormatName = "bcm-log";
 
-// A record or header that breaks a rule: the field (dotted path as in the
-// file, e.g. "people[2].keypoints") and what is wrong. Thrown by the checks
-// below and turned into InputError (writer) or ParseError (reader).
-struct Violation {
-  std::string field;
-  std::string message;
-};
-
-[[noreturn]] void Fail(std::string field, std::string message) {
-  throw Violation{std::move(field), std::move(message)};
-}
+// A record or header that breaks a rule (field and message), thrown by the
+// checks below and turned into InputError (writer) or ParseError (reader).
+using strict_json::Fail;
+using strict_json::Index;
+using strict_json::Join;
+using strict_json::Shown;
+using strict_json::Violation;
 
 std::string Num(double v) {
   std::ostringstream out;
   out.precision(17);
   out << v;
   return out.str();
-}
-
-std::string Join(std::string_view prefix, std::string_view key) {
-  std::string out(prefix);
-  if (!out.empty()) out += '.';
-  out += key;
-  return out;
-}
-
-std::string Index(std::string_view prefix, std::size_t i) {
-  return std::string(prefix) + "[" + std::to_string(i) + "]";
 }
 
 // ---------------------------------------------------------------------------
@@ -400,45 +385,9 @@ void AppendRecord(std::string* out, const LogRecord& record) {
 // ---------------------------------------------------------------------------
 // Reading: typed access to a parsed line, every failure a Violation.
 
-std::string Shown(const json& value) {
-  std::string text = value.dump();
-  if (text.size() > 40) text = text.substr(0, 37) + "...";
-  return text;
-}
-
-// Rejects keys outside `known` and `optional` (naming them and listing the
-// known ones) and reports the first of `known` that is missing; `optional`
-// keys may be absent.
-void CheckKeys(const json& object,
-               const std::string& prefix,
-               std::initializer_list<std::string_view> known,
-               std::initializer_list<std::string_view> optional = {}) {
-  for (const auto& item : object.items()) {
-    const std::string& key = item.key();
-    const bool is_known = std::find(known.begin(), known.end(), key) != known.end() ||
-                          std::find(optional.begin(), optional.end(), key) != optional.end();
-    if (!is_known) {
-      std::string list;
-      for (std::string_view k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-      for (std::string_view k : optional) list += ", " + std::string(k);
-      Fail(Join(prefix, key), "unknown key '" + key + "' (known: " + list + ")");
-    }
-  }
-  for (std::string_view k : known) {
-    if (object.find(k) == object.end()) Fail(Join(prefix, k), "missing");
-  }
-}
+using strict_json::CheckKeys;
 
 const json& Member(const json& object, std::string_view key) { return *object.find(key); }
-
-double GetDouble(const json& value, const std::string& field) {
-  if (!value.is_number()) {
-    Fail(field, "expected a number, got " + std::string(value.type_name()) + " " + Shown(value));
-  }
-  const double v = value.get<double>();
-  if (!std::isfinite(v)) Fail(field, "value " + Shown(value) + " is not finite");
-  return v;
-}
 
 // The field name is built only on failure: these run for every number.
 double GetDouble(const json& object, std::string_view key, const std::string& prefix) {
@@ -447,7 +396,7 @@ double GetDouble(const json& object, std::string_view key, const std::string& pr
     const double v = value.get<double>();
     if (std::isfinite(v)) return v;
   }
-  return GetDouble(value, Join(prefix, key));
+  return strict_json::Number(value, Join(prefix, key));
 }
 
 double GetElement(const json& array, std::size_t i, std::string_view array_field) {
@@ -456,62 +405,30 @@ double GetElement(const json& array, std::size_t i, std::string_view array_field
     const double v = value.get<double>();
     if (std::isfinite(v)) return v;
   }
-  return GetDouble(value, Index(array_field, i));
+  return strict_json::Number(value, Index(array_field, i));
 }
 
 int GetInt(const json& object, std::string_view key, const std::string& prefix) {
-  const json& value = Member(object, key);
-  const std::string field = Join(prefix, key);
-  if (!value.is_number_integer()) {
-    Fail(field, "expected an integer, got " + std::string(value.type_name()) + " " + Shown(value));
-  }
-  constexpr long long kMin = std::numeric_limits<int>::min();
-  constexpr long long kMax = std::numeric_limits<int>::max();
-  if (value.is_number_unsigned()
-          ? value.get<std::uint64_t>() > static_cast<std::uint64_t>(kMax)
-          : (value.get<long long>() < kMin || value.get<long long>() > kMax)) {
-    Fail(field, "integer " + Shown(value) + " is out of range");
-  }
-  return static_cast<int>(value.get<long long>());
+  return strict_json::Integer(Member(object, key), Join(prefix, key));
 }
 
 const std::string& GetString(const json& object, std::string_view key, const std::string& prefix) {
-  const json& value = Member(object, key);
-  if (!value.is_string()) {
-    Fail(Join(prefix, key),
-         "expected a string, got " + std::string(value.type_name()) + " " + Shown(value));
-  }
-  return value.get_ref<const std::string&>();
+  return strict_json::String(Member(object, key), Join(prefix, key));
 }
 
 bool GetBool(const json& object, std::string_view key, const std::string& prefix) {
-  const json& value = Member(object, key);
-  if (!value.is_boolean()) {
-    Fail(Join(prefix, key),
-         "expected true or false, got " + std::string(value.type_name()) + " " + Shown(value));
-  }
-  return value.get<bool>();
+  return strict_json::Bool(Member(object, key), Join(prefix, key));
 }
 
 const json& GetArray(const json& object, std::string_view key, const std::string& prefix) {
-  const json& value = Member(object, key);
-  if (!value.is_array()) {
-    Fail(Join(prefix, key),
-         "expected an array, got " + std::string(value.type_name()) + " " + Shown(value));
-  }
-  return value;
+  return strict_json::Array(Member(object, key), Join(prefix, key));
 }
 
-const json& GetObject(const json& value, const std::string& field) {
-  if (!value.is_object()) {
-    Fail(field, "expected an object, got " + std::string(value.type_name()) + " " + Shown(value));
-  }
-  return value;
-}
+using strict_json::Object;
 
 Pose2 GetPose(const json& object, std::string_view key, const std::string& prefix) {
   const std::string field = Join(prefix, key);
-  const json& pose = GetObject(Member(object, key), field);
+  const json& pose = Object(Member(object, key), field);
   CheckKeys(pose, field, {"x_m", "y_m", "theta_rad"});
   const double x = GetDouble(pose, "x_m", field);
   const double y = GetDouble(pose, "y_m", field);
@@ -556,7 +473,7 @@ LogHeader DecodeHeader(const json& j) {
   CheckKeys(j, "", {"format", "version", "source"}, {"laser", "camera"});
   header.source = GetString(j, "source", "");
   if (auto it = j.find("laser"); it != j.end()) {
-    const json& l = GetObject(*it, "laser");
+    const json& l = Object(*it, "laser");
     CheckKeys(l,
               "laser",
               {"angle_min_rad",
@@ -581,7 +498,7 @@ LogHeader DecodeHeader(const json& j) {
     header.laser = laser;
   }
   if (auto it = j.find("camera"); it != j.end()) {
-    const json& c = GetObject(*it, "camera");
+    const json& c = Object(*it, "camera");
     CheckKeys(c,
               "camera",
               {"width_px",
@@ -610,7 +527,7 @@ LogHeader DecodeHeader(const json& j) {
 }
 
 perception::Skeleton2D DecodeSkeleton(const json& value, const std::string& field) {
-  const json& object = GetObject(value, field);
+  const json& object = Object(value, field);
   CheckKeys(object, field, {"keypoints"});
   const json& array = GetArray(object, "keypoints", field);
   const std::string keypoints_field = Join(field, "keypoints");
@@ -631,7 +548,7 @@ perception::Skeleton2D DecodeSkeleton(const json& value, const std::string& fiel
 }
 
 PersonTruth DecodePersonTruth(const json& value, const std::string& field) {
-  const json& object = GetObject(value, field);
+  const json& object = Object(value, field);
   CheckKeys(
       object, field, {"id", "p_map_m", "v_map_mps", "heading_rad", "body", "hand", "walking"});
   PersonTruth person;
@@ -727,26 +644,16 @@ bool IsBlank(const std::string& line) {
   return std::all_of(line.begin(), line.end(), [](char c) { return c == ' ' || c == '\t'; });
 }
 
-// Tracks where the parser is inside a line (for the field of a syntax error)
-// and rejects duplicate keys.
+// Parses one line strictly (repeated keys refused); a syntax error becomes a
+// Violation naming where the parser was, with a hint for a cut line.
 class LineParser {
  public:
-  LineParser() = default;
-  LineParser(const LineParser&) = delete;  // callback_ points at this object
-  LineParser& operator=(const LineParser&) = delete;
-
-  // Parses `line`; throws Violation on a syntax error or a duplicate key.
   json Parse(const std::string& line) {
-    frames_.clear();
     try {
-      return json::parse(line, callback_);
-    } catch (const json::exception& e) {
-      std::string message = e.what();
-      // Drop nlohmann's "[json.exception.parse_error.101] " prefix.
-      if (const auto close = message.find("] ");
-          message.rfind("[json.", 0) == 0 && close != std::string::npos) {
-        message.erase(0, close + 2);
-      }
+      return parser_.Parse(line);
+    } catch (const strict_json::SyntaxError& e) {
+      if (e.repeated_key) Fail(e.field, e.message);
+      std::string message = e.message;
       // nlohmann counts lines within the parsed text, which is one line.
       if (const auto at = message.find("at line 1, column "); at != std::string::npos) {
         message.replace(at, std::strlen("at line 1, column "), "at column ");
@@ -756,69 +663,12 @@ class LineParser {
       if (last == std::string::npos || line[last] != '}') {
         hint = " (truncated line? a record must end with '}')";
       }
-      Fail(Path(), "not valid JSON: " + message + hint);
+      Fail(e.field, "not valid JSON: " + message + hint);
     }
   }
 
  private:
-  struct Frame {
-    bool array = false;
-    long index = -1;                // arrays: the element being parsed
-    std::string key;                // objects: the member being parsed
-    std::vector<std::string> keys;  // objects: the keys seen so far
-  };
-
-  std::string Path() const {
-    std::string path;
-    for (const Frame& f : frames_) {
-      if (f.array) {
-        if (f.index >= 0) path += "[" + std::to_string(f.index) + "]";
-      } else if (!f.key.empty()) {
-        if (!path.empty()) path += '.';
-        path += f.key;
-      }
-    }
-    return path;
-  }
-
-  void StartElement() {
-    if (!frames_.empty() && frames_.back().array) ++frames_.back().index;
-  }
-
-  bool OnEvent(int /*depth*/, json::parse_event_t event, json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        StartElement();
-        frames_.push_back(Frame{});
-        break;
-      case json::parse_event_t::array_start:
-        StartElement();
-        frames_.push_back(Frame{true, -1, {}, {}});
-        break;
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        if (!frames_.empty()) frames_.pop_back();
-        break;
-      case json::parse_event_t::key: {
-        Frame& f = frames_.back();
-        f.key = parsed.get<std::string>();
-        if (std::find(f.keys.begin(), f.keys.end(), f.key) != f.keys.end()) {
-          Fail(Path(), "duplicate key '" + f.key + "'");
-        }
-        f.keys.push_back(f.key);
-        break;
-      }
-      case json::parse_event_t::value:
-        StartElement();
-        break;
-    }
-    return true;
-  }
-
-  std::vector<Frame> frames_;
-  json::parser_callback_t callback_ = [this](int depth, json::parse_event_t event, json& parsed) {
-    return OnEvent(depth, event, parsed);
-  };
+  strict_json::Parser parser_;
 };
 
 }  // namespace
