@@ -5,6 +5,7 @@ bcm_add_module(NAME estimation
     src/log/laser_scan.cc
     src/log/log.cc
     src/people/assignment.cc
+    src/people/dynamic_people_detector.cc
     src/people/kalman_tracker.cc
     src/people/people_detector.cc
     src/people/person_detection.cc

@@ -14,6 +14,7 @@ bcm_add_test(estimation online_mapper SOURCES slam/online_mapper_test.cc DEPS bc
 bcm_add_test(estimation track_manager SOURCES people/track_manager_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation kalman_tracker SOURCES people/kalman_tracker_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation people_detector SOURCES people/people_detector_test.cc DEPS bcm::estimation)
+bcm_add_test(estimation dynamic_people_detector SOURCES people/dynamic_people_detector_test.cc DEPS bcm::estimation)
 # SLAMMOT: the private factors and marginalisation (estimation/src + Ceres), and the smoother.
 bcm_add_test(estimation slammot_factors SOURCES internal/slammot_factors_test.cc DEPS bcm::estimation Ceres::ceres)
 target_include_directories(estimation_slammot_factors_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
