@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <set>
@@ -258,6 +259,39 @@ struct JournalStep {
   std::set<int> reported;  // confirmed people observed at this step (output rows)
 };
 
+// What Slammot knows of a live track beyond the track manager's and the
+// smoother's state: the evidence that it is a person, and what its motion
+// mode and its reported rows need.
+struct TrackNotes {
+  std::optional<BodyProbabilities> last_body;  // the body behavior last attached
+  std::optional<double> slow_since;            // time its speed fell below stationary_speed_mps
+  std::optional<Eigen::Vector2d> birth_p;      // first detected position
+  double travel = 0.0;                         // farthest detection from birth_p (m)
+  // First seen where the laser had seen through before (a person arrived
+  // there, not structure first seen): kept out of the map.
+  bool appeared_in_free_space = false;
+  bool camera_seen = false;  // a camera skeleton was associated (camera_person_evidence)
+  // Batch: journal steps at which it was observed but not reported
+  // (tentative, or not shown to be a person yet).
+  std::vector<std::size_t> unreported_steps;
+};
+
+// The person detections of one scan kept for association (map frame), and
+// the dynamic returns on each.
+struct StepDetections {
+  std::vector<MapDetection> map;
+  std::vector<int> returns;
+};
+
+// The tracks the association observed at one scan step, in the order of
+// the association's matches then births, with the map-frame detection and
+// the dynamic returns of each.
+struct StepObservations {
+  std::vector<int> ids;
+  std::map<int, Eigen::Vector2d> p_map;
+  std::map<int, int> returns;
+};
+
 struct Slammot::Impl {
   LogHeader header;
   SlammotOptions options;
@@ -289,18 +323,10 @@ struct Slammot::Impl {
   double last_scan_t = -std::numeric_limits<double>::infinity();
   LaserScan last_scan;
   std::vector<JournalStep> journal;
-  std::map<int, BodyProbabilities> last_body;
-  std::map<int, double> slow_since;  // track id -> time its speed fell below stationary_speed_mps
-  std::map<int, Eigen::Vector2d> birth_p;  // track id -> first estimated position
-  std::map<int, double> travel;            // track id -> farthest distance from birth_p
-  // Tracks first seen where the laser had seen through before (a person
-  // arrived there, not structure first seen): kept out of the map.
-  std::set<int> appeared_in_free_space;
-  // Tracks a camera skeleton was associated with (camera_person_evidence).
-  std::set<int> camera_seen;
-  // Batch: journal steps at which a live track was observed but not
-  // reported (tentative, or not shown to be a person yet).
-  std::map<int, std::vector<std::size_t>> unreported_steps;
+  // What is known of each live track beyond the track manager's and the
+  // smoother's state, by track id; ForgetDeadTracks ends a track's notes
+  // with the track.
+  std::map<int, TrackNotes> notes;
   FreeSpace free_space;
   std::size_t steps_done = 0;
 
@@ -378,29 +404,9 @@ struct Slammot::Impl {
   void Step(const LaserScan& scan) {
     const auto start = std::chrono::steady_clock::now();
     const double t = scan.t;
-    const Pose2 odom_now = OdometryAt(t);
     JournalStep step;
     step.t = t;
-    Pose2 predicted;
-    if (!initialized) {
-      const Pose2 T0 = options.initial_pose ? *options.initial_pose : Pose2();
-      const Eigen::Matrix3d cov =
-          Eigen::Vector3d(options.initial_sigma_m * options.initial_sigma_m,
-                          options.initial_sigma_m * options.initial_sigma_m,
-                          options.initial_sigma_rad * options.initial_sigma_rad)
-              .asDiagonal();
-      if (!kalman) smoother.Initialize(t, T0, cov);
-      step.map_pose = std::make_pair(T0, cov);  // the batch replay's prior
-      predicted = T0;
-      robot_cov_step = cov;
-      initialized = true;
-    } else {
-      step.T_prev_curr = odometry_at_last_step->between(odom_now);
-      step.odometry_covariance = OdometryCovariance(step.T_prev_curr);
-      predicted = last_robot * step.T_prev_curr;
-      robot_cov_step = StepCovarianceInMap(last_robot, step.odometry_covariance);
-    }
-    odometry_at_last_step = odom_now;
+    const Pose2 predicted = PredictRobot(t, &step);
 
     // Localise against the static map built so far.
     OnlineMapper::Localization loc = mapper.Localize(scan, laser.T_base_laser, predicted);
@@ -410,51 +416,10 @@ struct Slammot::Impl {
 
     // People from the dynamic returns, and their predictions (from the
     // previous step's estimates) for association.
-    std::vector<MapDetection> map_detections;
-    std::vector<int> detection_returns;  // dynamic returns on each detection
+    StepDetections detections;
     std::vector<TrackPrediction> predictions;
     if (options.track_people) {
-      std::optional<std::vector<PersonDetection>> people;
-      // A bootstrap match (against the first second's unconfirmed voxels)
-      // places the robot but cannot tell people from structure yet.
-      if (loc.matched && !loc.bootstrap) {
-        people = DetectDynamicPeople(scan, loc.is_static, laser.T_base_laser, options.dynamic);
-      }
-      if (people) {
-        ++summary.scans_dynamic_detection;
-      } else if (options.leg_detector_fallback) {
-        const StaticMap static_map([this](const Eigen::Vector2d& p) {
-          return mapper.DistanceToStatic(p, options.mapper.static_distance_m);
-        });
-        people = detector
-                     .Detect(scan,
-                             laser.T_base_laser,
-                             mapper.empty() ? nullptr : &static_map,
-                             T_map_base_now)
-                     .people;
-      } else {
-        // No map to tell people from structure yet (the first scans), or
-        // an unmapped view: no people at this step (counted).
-        ++summary.scans_without_people;
-        people.emplace();
-      }
-      const Eigen::Matrix3d& robot_cov = robot_cov_step;
-      for (const PersonDetection& d : *people) {
-        MapDetection md = ToMapFrame(d, T_map_base_now, robot_cov);
-        if (options.min_map_clearance_m > 0.0 &&
-            std::isfinite(mapper.DistanceToStatic(md.p_map, options.min_map_clearance_m))) {
-          ++summary.detections_near_map;  // structure seen anew, not a person
-          continue;
-        }
-        if (options.arrival_evidence && options.seen_free_min_scans > 0) {
-          md.person_evidence = free_space.SeenFreeBefore(
-              md.p_map, options.seen_free_min_scans, kArrivalClearRadius, kArrivalMaxHitRatio);
-        }
-        map_detections.push_back(md);
-        detection_returns.push_back(
-            DynamicReturnsNear(scan, loc.is_static, laser.T_base_laser, d.p_base));
-      }
-      summary.detections += people->size();
+      detections = DetectPeople(scan, loc, T_map_base_now);
       if (!kalman) predictions = Predictions(t);
     }
 
@@ -467,203 +432,21 @@ struct Slammot::Impl {
       }
     }
 
-    std::vector<int> observed_now;
-    std::map<int, Eigen::Vector2d> observed_at;  // map-frame detection of each observed track
-    std::map<int, int> observed_returns;         // its dynamic returns
+    StepObservations observed;
     if (options.track_people && kalman) {
-      for (const auto& s : kalman->Step(t, map_detections)) {
-        // The same reporting rule as the factor graph's: a track seen at
-        // this step with fewer than min_report_returns returns on its
-        // detection (the nearest within 1 m: the filter does not say which
-        // it matched) is not reported then.
-        if (s.status == TrackStatus::kConfirmed) {
-          int best = -1;
-          double best_d = 1.0;
-          for (std::size_t j = 0; j < map_detections.size(); ++j) {
-            const double dist = (map_detections[j].p_map - s.x.head<2>()).norm();
-            if (dist < best_d) {
-              best_d = dist;
-              best = static_cast<int>(j);
-            }
-          }
-          if (best >= 0 && detection_returns[best] < options.min_report_returns) continue;
-        }
-        TrackState row;
-        row.t = t;
-        row.id = s.id;
-        row.p_map = s.x.head<2>();
-        row.v_map = s.x.tail<2>();
-        row.cov_p = s.P.topLeftCorner<2, 2>();
-        rows.push_back(row);
-      }
+      ReportKalmanTracks(t, detections);
     } else if (options.track_people) {
-      const AssociationResult assoc = manager.Step(t, predictions, map_detections);
-      if (step_observer) {
-        SlammotStepReport report;
-        report.t = t;
-        report.T_map_base = T_map_base_now;
-        report.detections = map_detections;
-        report.predictions = predictions;
-        report.association = assoc;
-        report.live = manager.LiveTracks();
-        step_observer(report);
-      }
-      summary.detections_rejected += assoc.rejected_detections.size();
-      std::set<int> touched;
-      auto observe = [&](int id, int det) {
-        const PersonDetection& d = map_detections[det].detection;
-        smoother.AddPersonObservation(id, d.p_base, d.covariance_base);
-        step.entries.push_back({JournalEntry::Kind::kObserve, id, d.p_base, d.covariance_base});
-        touched.insert(id);
-        observed_now.push_back(id);
-        observed_at[id] = map_detections[det].p_map;
-        observed_returns[id] = detection_returns[det];
-      };
-      for (const auto& [id, det] : assoc.matches) observe(id, det);
-      for (const auto& [id, det] : assoc.births) observe(id, det);
-      for (const int id : assoc.deaths) {
-        smoother.EndPerson(id);
-        step.entries.push_back({JournalEntry::Kind::kEnd, id});
-        last_body.erase(id);
-        slow_since.erase(id);
-        birth_p.erase(id);
-        travel.erase(id);
-        appeared_in_free_space.erase(id);
-        camera_seen.erase(id);
-        unreported_steps.erase(id);
-      }
-      for (const TrackInfo& info : manager.LiveTracks()) {
-        if (touched.count(info.id) == 0) {
-          smoother.ContinuePerson(info.id);
-          step.entries.push_back({JournalEntry::Kind::kContinue, info.id});
-        }
-      }
+      observed = AssociateAndObserve(t, T_map_base_now, detections, predictions, &step);
     }
-
-    // Beams on people who have been seen to walk (moved walked_min_m since
-    // their birth) stay out of the map, whether they walk or stand now.
-    // Tracks that never moved may be structure not mapped yet: their
-    // returns go in, become static after min_static_span_s and the track
-    // dies (a person standing still since first seen is lost the same way;
-    // docs/slammot.md).
-    // Travel is measured on the detections (not the estimates, which a new
-    // track's weak prior lets wander): structure does not move.
-    const auto walked = [&](int id) {
-      if (appeared_in_free_space.count(id) != 0 || camera_seen.count(id) != 0) return true;
-      const auto f = travel.find(id);
-      return f != travel.end() && f->second >= options.walked_min_m;
-    };
-    const auto record_travel = [&](int id, const Eigen::Vector2d& p) {
-      const auto [it, first] = birth_p.emplace(id, p);
-      if (first && options.seen_free_min_scans > 0 &&
-          free_space.SeenFreeBefore(
-              p, options.seen_free_min_scans, kArrivalClearRadius, kArrivalMaxHitRatio)) {
-        appeared_in_free_space.insert(id);
-      }
-      const Eigen::Vector2d& birth = it->second;
-      double& far = travel[id];
-      far = std::max(far, (p - birth).norm());
-    };
-    for (const int id : observed_now) record_travel(id, observed_at[id]);
+    for (const int id : observed.ids) RecordTravel(id, observed.p_map.at(id));
     if (!kalman) {
       smoother.Update();
       // The steps that left the window: online output is per current step,
       // so their final estimates are not needed (and must not pile up).
       smoother.TakeFinalized();
-      // Motion modes for the next step, from the speed just estimated and
-      // the body behavior last seen.
       if (options.track_people) {
-        for (const TrackInfo& info : manager.LiveTracks()) {
-          const auto est = smoother.Person(info.id);
-          if (!est) continue;
-          // Stationary once slow for stationary_after_s: a newborn track's
-          // velocity is still the prior's zero, not evidence of standing.
-          bool stationary = false;
-          if (est->v_map.norm() < options.stationary_speed_mps) {
-            const double since = slow_since.emplace(info.id, t).first->second;
-            stationary = t - since >= options.stationary_after_s;
-          } else {
-            slow_since.erase(info.id);
-          }
-          const auto body = last_body.find(info.id);
-          if (body != last_body.end()) {
-            // Sitting or picking up: not walking, whatever the velocity noise says.
-            const BodyProbabilities& q = body->second;
-            if (q[static_cast<int>(perception::BodyBehavior::kSit)] +
-                    q[static_cast<int>(perception::BodyBehavior::kPickUp)] >
-                0.5) {
-              stationary = true;
-            }
-          }
-          const PersonMotionMode mode =
-              stationary ? PersonMotionMode::kStationary : PersonMotionMode::kWalking;
-          smoother.SetPersonMode(info.id, mode);
-          JournalEntry e{JournalEntry::Kind::kMode, info.id};
-          e.mode = mode;
-          step.entries.push_back(e);
-        }
-        // Online rows: confirmed people observed at this step, and those
-        // missed for at most report_coasting_max_s (a scan or two without a
-        // detection: the prediction), as estimated now.
-        // Only where the scan shows the place (not hidden behind a nearer
-        // return): an occluded person is not observable, and reporting
-        // them would be a false positive.
-        std::vector<int> report;
-        for (const int id : observed_now) {
-          // Too few returns on the person: not observable at this step.
-          if (observed_returns[id] >= options.min_report_returns) report.push_back(id);
-        }
-        const Pose2 T_laser_map = (smoother.RobotPose() * laser.T_base_laser).inverse();
-        for (const TrackInfo& info : manager.LiveTracks()) {
-          if (info.status != TrackStatus::kCoasting ||
-              t - info.last_seen_t > options.report_coasting_max_s) {
-            continue;
-          }
-          const auto est = smoother.Person(info.id);
-          if (est && InOpenView(scan, T_laser_map * est->p_map, options.dynamic)) {
-            report.push_back(info.id);
-          }
-        }
-        if (options.mode == SlammotOptions::Mode::kBatch) {
-          for (const int id : observed_now) {
-            const auto info = manager.Track(id);
-            if (info && !info->ever_confirmed) unreported_steps[id].push_back(steps_done);
-          }
-        }
-        for (const int id : report) {
-          const auto info = manager.Track(id);
-          if (!info || !info->ever_confirmed) continue;
-          // A track that has neither walked nor appeared in free space may
-          // be structure seen for the first time: not reported (yet).
-          if (!options.report_unproven_tracks && !walked(id)) {
-            if (options.mode == SlammotOptions::Mode::kBatch)
-              unreported_steps[id].push_back(steps_done);
-            continue;
-          }
-          step.reported.insert(id);
-          if (options.mode == SlammotOptions::Mode::kBatch) {
-            // Offline, a track known to be a person is reported over its
-            // whole observed life: the steps before its confirmation too.
-            const auto pending = unreported_steps.find(id);
-            if (pending != unreported_steps.end()) {
-              for (const std::size_t k : pending->second) journal[k].reported.insert(id);
-              unreported_steps.erase(pending);
-            }
-          }
-          if (options.mode == SlammotOptions::Mode::kOnline) {
-            const auto est = smoother.Person(id, options.covariances);
-            if (!est) continue;
-            TrackState row;
-            row.cov_p = est->has_covariance ? est->covariance_p : Eigen::Matrix2d::Zero();
-            row.t = t;
-            row.id = id;
-            row.p_map = est->p_map;
-            row.v_map = est->v_map;
-            const auto b = last_body.find(id);
-            if (b != last_body.end()) row.p_body = ToVector(b->second);
-            rows.push_back(row);
-          }
-        }
+        SetMotionModes(t, &step);
+        ReportRows(scan, observed, &step);
       }
     }
     const Pose2 T_map_base = kalman ? T_map_base_now : smoother.RobotPose();
@@ -672,81 +455,9 @@ struct Slammot::Impl {
     robot_T.push_back(T_map_base);
 
     // The static map, without the beams on people.
-    std::vector<char> exclude(scan.ranges_m.size(), 0);
-    std::vector<Eigen::Vector2d> people_now;
-    if (kalman) {
-      for (const MapDetection& d : map_detections) {
-        // The Kalman tracker does not say which detection it matched: each
-        // detection counts for the nearest live track within 1 m.
-        int best = -1;
-        double best_d = 1.0;
-        for (const auto& k : kalman->LiveTracks()) {
-          const double dist = (k.x.head<2>() - d.p_map).norm();
-          if (dist < best_d) {
-            best_d = dist;
-            best = k.id;
-          }
-        }
-        if (best < 0) continue;
-        record_travel(best, d.p_map);
-        if (walked(best)) people_now.push_back(d.p_map);
-      }
-      for (const auto& k : kalman->LiveTracks()) {
-        if (walked(k.id)) people_now.push_back(k.x.head<2>());
-      }
-    } else if (options.track_people) {
-      for (const TrackInfo& info : manager.LiveTracks()) {
-        if (!walked(info.id)) continue;
-        if (const auto est = smoother.Person(info.id)) people_now.push_back(est->p_map);
-      }
-      for (const int id : observed_now) {
-        if (walked(id)) people_now.push_back(observed_at[id]);
-      }
-    }
-    {
-      std::set<int> live;
-      if (kalman) {
-        for (const auto& k : kalman->LiveTracks()) live.insert(k.id);
-      } else {
-        for (const TrackInfo& info : manager.LiveTracks()) live.insert(info.id);
-      }
-      for (auto it = birth_p.begin(); it != birth_p.end();) {
-        if (live.count(it->first) == 0) {
-          travel.erase(it->first);
-          appeared_in_free_space.erase(it->first);
-          camera_seen.erase(it->first);
-          it = birth_p.erase(it);
-        } else {
-          ++it;
-        }
-      }
-    }
-    LaserScan kept = scan;
-    if (!people_now.empty()) {
-      const Pose2 T_map_laser = T_map_base * laser.T_base_laser;
-      const double r2 = options.person_exclusion_radius_m * options.person_exclusion_radius_m;
-      for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
-        if (!scan.IsReturn(i)) continue;
-        const double a = scan.BeamAngle(i);
-        const Eigen::Vector2d p = T_map_laser * Eigen::Vector2d(scan.ranges_m[i] * std::cos(a),
-                                                                scan.ranges_m[i] * std::sin(a));
-        for (const Eigen::Vector2d& q : people_now) {
-          if ((p - q).squaredNorm() <= r2) {
-            exclude[i] = 1;
-            kept.ranges_m[i] = scan.range_max_m;  // no return
-            break;
-          }
-        }
-      }
-    }
-    mapper.Insert(scan, laser.T_base_laser, T_map_base, exclude);
-    if (options.track_people && options.seen_free_min_scans > 0) {
-      free_space.Insert(scan,
-                        T_map_base * laser.T_base_laser,
-                        options.person_exclusion_radius_m,
-                        options.dynamic.range_edge_margin_m);
-    }
-    static_scans.push_back(std::move(kept));
+    const std::vector<Eigen::Vector2d> people_now = PeopleOffTheMap(detections, observed);
+    ForgetDeadTracks();
+    InsertIntoMap(scan, T_map_base, people_now);
     last_scan = scan;
     last_scan_t = t;
     // The journal is kept for the batch solve only (online memory stays flat).
@@ -813,12 +524,12 @@ struct Slammot::Impl {
       const int id = live[match[i]].id;
       if (options.camera_person_evidence) {
         manager.AddPersonEvidence(id, frame.t);
-        camera_seen.insert(id);
+        notes[id].camera_seen = true;
       }
       if (!body_classifier) continue;
       const auto q = body_classifier(id, frame.people[i], frame.t);
       if (!q) continue;
-      last_body[id] = *q;
+      notes[id].last_body = *q;
       smoother.AttachBodyObservation(id, *q);
       JournalEntry e{JournalEntry::Kind::kBody, id};
       e.body = *q;
@@ -885,6 +596,379 @@ struct Slammot::Impl {
       }
     }
     summary.smoother = batch.summary();
+  }
+
+ private:
+  // The robot pose at scan time t before the map match: the initial pose
+  // at the first scan, else the last pose moved by the odometry since.
+  // Fills the journal step's odometry (or prior) and sets robot_cov_step.
+  Pose2 PredictRobot(double t, JournalStep* step) {
+    const Pose2 odom_now = OdometryAt(t);
+    Pose2 predicted;
+    if (!initialized) {
+      const Pose2 T0 = options.initial_pose ? *options.initial_pose : Pose2();
+      const Eigen::Matrix3d cov =
+          Eigen::Vector3d(options.initial_sigma_m * options.initial_sigma_m,
+                          options.initial_sigma_m * options.initial_sigma_m,
+                          options.initial_sigma_rad * options.initial_sigma_rad)
+              .asDiagonal();
+      if (!kalman) smoother.Initialize(t, T0, cov);
+      step->map_pose = std::make_pair(T0, cov);  // the batch replay's prior
+      predicted = T0;
+      robot_cov_step = cov;
+      initialized = true;
+    } else {
+      step->T_prev_curr = odometry_at_last_step->between(odom_now);
+      step->odometry_covariance = OdometryCovariance(step->T_prev_curr);
+      predicted = last_robot * step->T_prev_curr;
+      robot_cov_step = StepCovarianceInMap(last_robot, step->odometry_covariance);
+    }
+    odometry_at_last_step = odom_now;
+    return predicted;
+  }
+
+  // The scan's person detections in the map frame: from the returns off the
+  // map once the scan is localised, else from the leg detector if
+  // leg_detector_fallback; those near the static map are dropped (counted).
+  StepDetections DetectPeople(const LaserScan& scan,
+                              const OnlineMapper::Localization& loc,
+                              const Pose2& T_map_base_now) {
+    StepDetections out;
+    std::optional<std::vector<PersonDetection>> people;
+    // A bootstrap match (against the first second's unconfirmed voxels)
+    // places the robot but cannot tell people from structure yet.
+    if (loc.matched && !loc.bootstrap) {
+      people = DetectDynamicPeople(scan, loc.is_static, laser.T_base_laser, options.dynamic);
+    }
+    if (people) {
+      ++summary.scans_dynamic_detection;
+    } else if (options.leg_detector_fallback) {
+      const StaticMap static_map([this](const Eigen::Vector2d& p) {
+        return mapper.DistanceToStatic(p, options.mapper.static_distance_m);
+      });
+      people =
+          detector
+              .Detect(
+                  scan, laser.T_base_laser, mapper.empty() ? nullptr : &static_map, T_map_base_now)
+              .people;
+    } else {
+      // No map to tell people from structure yet (the first scans), or
+      // an unmapped view: no people at this step (counted).
+      ++summary.scans_without_people;
+      people.emplace();
+    }
+    for (const PersonDetection& d : *people) {
+      MapDetection md = ToMapFrame(d, T_map_base_now, robot_cov_step);
+      if (options.min_map_clearance_m > 0.0 &&
+          std::isfinite(mapper.DistanceToStatic(md.p_map, options.min_map_clearance_m))) {
+        ++summary.detections_near_map;  // structure seen anew, not a person
+        continue;
+      }
+      if (options.arrival_evidence && options.seen_free_min_scans > 0) {
+        md.person_evidence = free_space.SeenFreeBefore(
+            md.p_map, options.seen_free_min_scans, kArrivalClearRadius, kArrivalMaxHitRatio);
+      }
+      out.map.push_back(md);
+      out.returns.push_back(DynamicReturnsNear(scan, loc.is_static, laser.T_base_laser, d.p_base));
+    }
+    summary.detections += people->size();
+    return out;
+  }
+
+  // The Kalman baseline's step: its tracks' rows at time t.
+  void ReportKalmanTracks(double t, const StepDetections& detections) {
+    for (const auto& s : kalman->Step(t, detections.map)) {
+      // The same reporting rule as the factor graph's: a track seen at
+      // this step with fewer than min_report_returns returns on its
+      // detection (the nearest within 1 m: the filter does not say which
+      // it matched) is not reported then.
+      if (s.status == TrackStatus::kConfirmed) {
+        int best = -1;
+        double best_d = 1.0;
+        for (std::size_t j = 0; j < detections.map.size(); ++j) {
+          const double dist = (detections.map[j].p_map - s.x.head<2>()).norm();
+          if (dist < best_d) {
+            best_d = dist;
+            best = static_cast<int>(j);
+          }
+        }
+        if (best >= 0 && detections.returns[best] < options.min_report_returns) continue;
+      }
+      TrackState row;
+      row.t = t;
+      row.id = s.id;
+      row.p_map = s.x.head<2>();
+      row.v_map = s.x.tail<2>();
+      row.cov_p = s.P.topLeftCorner<2, 2>();
+      rows.push_back(row);
+    }
+  }
+
+  // The factor graph's association at time t (shown to the step observer),
+  // and its decisions given to the smoother and the journal: an
+  // observation for each matched or born track, the end of each dead one,
+  // a continued state for each live track not observed.
+  StepObservations AssociateAndObserve(double t,
+                                       const Pose2& T_map_base_now,
+                                       const StepDetections& detections,
+                                       const std::vector<TrackPrediction>& predictions,
+                                       JournalStep* step) {
+    const AssociationResult assoc = manager.Step(t, predictions, detections.map);
+    if (step_observer) {
+      SlammotStepReport report;
+      report.t = t;
+      report.T_map_base = T_map_base_now;
+      report.detections = detections.map;
+      report.predictions = predictions;
+      report.association = assoc;
+      report.live = manager.LiveTracks();
+      step_observer(report);
+    }
+    summary.detections_rejected += assoc.rejected_detections.size();
+    StepObservations observed;
+    std::set<int> touched;
+    auto observe = [&](int id, int det) {
+      const PersonDetection& d = detections.map[det].detection;
+      smoother.AddPersonObservation(id, d.p_base, d.covariance_base);
+      step->entries.push_back({JournalEntry::Kind::kObserve, id, d.p_base, d.covariance_base});
+      touched.insert(id);
+      observed.ids.push_back(id);
+      observed.p_map[id] = detections.map[det].p_map;
+      observed.returns[id] = detections.returns[det];
+    };
+    for (const auto& [id, det] : assoc.matches) observe(id, det);
+    for (const auto& [id, det] : assoc.births) observe(id, det);
+    for (const int id : assoc.deaths) {
+      smoother.EndPerson(id);
+      step->entries.push_back({JournalEntry::Kind::kEnd, id});
+    }
+    for (const TrackInfo& info : manager.LiveTracks()) {
+      if (touched.count(info.id) == 0) {
+        smoother.ContinuePerson(info.id);
+        step->entries.push_back({JournalEntry::Kind::kContinue, info.id});
+      }
+    }
+    return observed;
+  }
+
+  // Beams on people who have been seen to walk (moved walked_min_m since
+  // their birth) stay out of the map, whether they walk or stand now.
+  // Tracks that never moved may be structure not mapped yet: their
+  // returns go in, become static after min_static_span_s and the track
+  // dies (a person standing still since first seen is lost the same way;
+  // docs/slammot.md).
+  bool Walked(int id) const {
+    const auto n = notes.find(id);
+    if (n == notes.end()) return false;
+    if (n->second.appeared_in_free_space || n->second.camera_seen) return true;
+    return n->second.birth_p && n->second.travel >= options.walked_min_m;
+  }
+
+  // Travel is measured on the detections (not the estimates, which a new
+  // track's weak prior lets wander): structure does not move.
+  void RecordTravel(int id, const Eigen::Vector2d& p) {
+    TrackNotes& n = notes[id];
+    if (!n.birth_p) {
+      n.birth_p = p;
+      if (options.seen_free_min_scans > 0 &&
+          free_space.SeenFreeBefore(
+              p, options.seen_free_min_scans, kArrivalClearRadius, kArrivalMaxHitRatio)) {
+        n.appeared_in_free_space = true;
+      }
+    }
+    const Eigen::Vector2d& birth = *n.birth_p;
+    n.travel = std::max(n.travel, (p - birth).norm());
+  }
+
+  // Motion modes for the next step, from the speed just estimated at time
+  // t and the body behavior last seen.
+  void SetMotionModes(double t, JournalStep* step) {
+    for (const TrackInfo& info : manager.LiveTracks()) {
+      const auto est = smoother.Person(info.id);
+      if (!est) continue;
+      TrackNotes& n = notes[info.id];
+      // Stationary once slow for stationary_after_s: a newborn track's
+      // velocity is still the prior's zero, not evidence of standing.
+      bool stationary = false;
+      if (est->v_map.norm() < options.stationary_speed_mps) {
+        if (!n.slow_since) n.slow_since = t;
+        stationary = t - *n.slow_since >= options.stationary_after_s;
+      } else {
+        n.slow_since.reset();
+      }
+      if (n.last_body) {
+        // Sitting or picking up: not walking, whatever the velocity noise says.
+        const BodyProbabilities& q = *n.last_body;
+        if (q[static_cast<int>(perception::BodyBehavior::kSit)] +
+                q[static_cast<int>(perception::BodyBehavior::kPickUp)] >
+            0.5) {
+          stationary = true;
+        }
+      }
+      const PersonMotionMode mode =
+          stationary ? PersonMotionMode::kStationary : PersonMotionMode::kWalking;
+      smoother.SetPersonMode(info.id, mode);
+      JournalEntry e{JournalEntry::Kind::kMode, info.id};
+      e.mode = mode;
+      step->entries.push_back(e);
+    }
+  }
+
+  // Online rows: confirmed people observed at this step, and those missed
+  // for at most report_coasting_max_s (a scan or two without a detection:
+  // the prediction), as estimated now. Batch: the journal step's reported
+  // people, and the earlier steps of those now known to be people.
+  void ReportRows(const LaserScan& scan, const StepObservations& observed, JournalStep* step) {
+    const bool batch = options.mode == SlammotOptions::Mode::kBatch;
+    if (batch) {
+      for (const int id : observed.ids) {
+        const auto info = manager.Track(id);
+        if (info && !info->ever_confirmed) notes[id].unreported_steps.push_back(steps_done);
+      }
+    }
+    for (const int id : ObservablePeople(scan, observed)) {
+      const auto info = manager.Track(id);
+      if (!info || !info->ever_confirmed) continue;
+      // A track that has neither walked nor appeared in free space may
+      // be structure seen for the first time: not reported (yet).
+      if (!options.report_unproven_tracks && !Walked(id)) {
+        if (batch) notes[id].unreported_steps.push_back(steps_done);
+        continue;
+      }
+      step->reported.insert(id);
+      if (batch) {
+        // Offline, a track known to be a person is reported over its
+        // whole observed life: the steps before its confirmation too.
+        std::vector<std::size_t>& pending = notes[id].unreported_steps;
+        for (const std::size_t k : pending) journal[k].reported.insert(id);
+        pending.clear();
+      }
+      if (options.mode == SlammotOptions::Mode::kOnline) {
+        const auto est = smoother.Person(id, options.covariances);
+        if (!est) continue;
+        TrackState row;
+        row.cov_p = est->has_covariance ? est->covariance_p : Eigen::Matrix2d::Zero();
+        row.t = scan.t;
+        row.id = id;
+        row.p_map = est->p_map;
+        row.v_map = est->v_map;
+        const auto n = notes.find(id);
+        if (n != notes.end() && n->second.last_body) row.p_body = ToVector(*n->second.last_body);
+        rows.push_back(row);
+      }
+    }
+  }
+
+  // The tracks observable at this scan: those observed with at least
+  // min_report_returns returns, then the coasting ones missed for at most
+  // report_coasting_max_s whose place the scan shows (not hidden behind a
+  // nearer return): an occluded person is not observable, and reporting
+  // them would be a false positive.
+  std::vector<int> ObservablePeople(const LaserScan& scan, const StepObservations& observed) const {
+    std::vector<int> report;
+    for (const int id : observed.ids) {
+      // Too few returns on the person: not observable at this step.
+      if (observed.returns.at(id) >= options.min_report_returns) report.push_back(id);
+    }
+    const Pose2 T_laser_map = (smoother.RobotPose() * laser.T_base_laser).inverse();
+    for (const TrackInfo& info : manager.LiveTracks()) {
+      if (info.status != TrackStatus::kCoasting ||
+          scan.t - info.last_seen_t > options.report_coasting_max_s) {
+        continue;
+      }
+      const auto est = smoother.Person(info.id);
+      if (est && InOpenView(scan, T_laser_map * est->p_map, options.dynamic)) {
+        report.push_back(info.id);
+      }
+    }
+    return report;
+  }
+
+  // Where the people who have walked are now (map frame), whose beams stay
+  // out of the static map.
+  std::vector<Eigen::Vector2d> PeopleOffTheMap(const StepDetections& detections,
+                                               const StepObservations& observed) {
+    std::vector<Eigen::Vector2d> people_now;
+    if (kalman) {
+      for (const MapDetection& d : detections.map) {
+        // The Kalman tracker does not say which detection it matched: each
+        // detection counts for the nearest live track within 1 m.
+        int best = -1;
+        double best_d = 1.0;
+        for (const auto& k : kalman->LiveTracks()) {
+          const double dist = (k.x.head<2>() - d.p_map).norm();
+          if (dist < best_d) {
+            best_d = dist;
+            best = k.id;
+          }
+        }
+        if (best < 0) continue;
+        RecordTravel(best, d.p_map);
+        if (Walked(best)) people_now.push_back(d.p_map);
+      }
+      for (const auto& k : kalman->LiveTracks()) {
+        if (Walked(k.id)) people_now.push_back(k.x.head<2>());
+      }
+    } else if (options.track_people) {
+      for (const TrackInfo& info : manager.LiveTracks()) {
+        if (!Walked(info.id)) continue;
+        if (const auto est = smoother.Person(info.id)) people_now.push_back(est->p_map);
+      }
+      for (const int id : observed.ids) {
+        if (Walked(id)) people_now.push_back(observed.p_map.at(id));
+      }
+    }
+    return people_now;
+  }
+
+  // The notes of the tracks that are no longer live: the one place they
+  // end, whether the track died in the association or left the Kalman
+  // baseline's tracks.
+  void ForgetDeadTracks() {
+    std::set<int> live;
+    if (kalman) {
+      for (const auto& k : kalman->LiveTracks()) live.insert(k.id);
+    } else {
+      for (const TrackInfo& info : manager.LiveTracks()) live.insert(info.id);
+    }
+    for (auto it = notes.begin(); it != notes.end();) {
+      it = live.count(it->first) == 0 ? notes.erase(it) : std::next(it);
+    }
+  }
+
+  // The scan into the static map (and the free-space record) at the robot
+  // pose T_map_base, its beams within person_exclusion_radius_m of
+  // people_now excluded; the scan kept for the occupancy map without them.
+  void InsertIntoMap(const LaserScan& scan,
+                     const Pose2& T_map_base,
+                     const std::vector<Eigen::Vector2d>& people_now) {
+    std::vector<char> exclude(scan.ranges_m.size(), 0);
+    LaserScan kept = scan;
+    if (!people_now.empty()) {
+      const Pose2 T_map_laser = T_map_base * laser.T_base_laser;
+      const double r2 = options.person_exclusion_radius_m * options.person_exclusion_radius_m;
+      for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
+        if (!scan.IsReturn(i)) continue;
+        const double a = scan.BeamAngle(i);
+        const Eigen::Vector2d p = T_map_laser * Eigen::Vector2d(scan.ranges_m[i] * std::cos(a),
+                                                                scan.ranges_m[i] * std::sin(a));
+        for (const Eigen::Vector2d& q : people_now) {
+          if ((p - q).squaredNorm() <= r2) {
+            exclude[i] = 1;
+            kept.ranges_m[i] = scan.range_max_m;  // no return
+            break;
+          }
+        }
+      }
+    }
+    mapper.Insert(scan, laser.T_base_laser, T_map_base, exclude);
+    if (options.track_people && options.seen_free_min_scans > 0) {
+      free_space.Insert(scan,
+                        T_map_base * laser.T_base_laser,
+                        options.person_exclusion_radius_m,
+                        options.dynamic.range_edge_margin_m);
+    }
+    static_scans.push_back(std::move(kept));
   }
 };
 
@@ -990,8 +1074,8 @@ std::vector<TrackState> Slammot::CurrentPeople() const {
     row.p_map = est->p_map;
     row.v_map = est->v_map;
     row.cov_p = est->covariance_p;
-    const auto b = m.last_body.find(info.id);
-    if (b != m.last_body.end()) row.p_body = ToVector(b->second);
+    const auto n = m.notes.find(info.id);
+    if (n != m.notes.end() && n->second.last_body) row.p_body = ToVector(*n->second.last_body);
     out.push_back(row);
   }
   return out;
