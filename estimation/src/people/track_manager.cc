@@ -235,11 +235,8 @@ std::optional<TrackInfo> TrackManager::Track(int id) const {
   return std::nullopt;
 }
 
-AssociationResult TrackManager::Step(double t,
-                                     const std::vector<TrackPrediction>& predictions,
-                                     const std::vector<MapDetection>& detections) {
-  const Options& o = options_;
-  // --- Input checks (throw before any change). ---
+std::vector<const TrackPrediction*> TrackManager::CheckPredictions(
+    double t, const std::vector<TrackPrediction>& predictions) const {
   if (!std::isfinite(t)) {
     throw InputError("TrackManager::Step: t = " + std::to_string(t) + " is not finite");
   }
@@ -286,12 +283,17 @@ AssociationResult TrackManager::Step(double t,
                        "; predictions must hold exactly the live tracks");
     }
   }
+  return prediction_of;
+}
 
-  AssociationResult result;
-  // --- Detections: valid or rejected (counted). ---
+std::vector<int> TrackManager::ValidDetections(
+    double t,
+    const std::vector<MapDetection>& detections,
+    AssociationResult* result,
+    std::vector<std::pair<int, std::string>>* rejected_reason_key) const {
+  const Options& o = options_;
   const int n_det = static_cast<int>(detections.size());
   std::vector<int> valid;  // indices of valid detections
-  std::vector<std::pair<int, std::string>> rejected_reason_key;
   for (int j = 0; j < n_det; ++j) {
     const MapDetection& d = detections[j];
     std::string why = ValidateDetection(d.detection);
@@ -325,36 +327,45 @@ AssociationResult TrackManager::Step(double t,
     if (key.empty()) {
       valid.push_back(j);
     } else {
-      result.rejected_detections.emplace_back(j, why);
-      rejected_reason_key.emplace_back(j, key);
+      result->rejected_detections.emplace_back(j, why);
+      rejected_reason_key->emplace_back(j, key);
     }
   }
+  return valid;
+}
 
-  // --- Gated costs: squared Mahalanobis distance, S = P_pred + R_det. ---
-  const int n_valid = static_cast<int>(valid.size());
-  Eigen::MatrixXd cost = Eigen::MatrixXd::Constant(n_live, n_valid, kForbidden);
+void TrackManager::GateCosts(const std::vector<MapDetection>& detections,
+                             StepAssociation* a) const {
+  const Options& o = options_;
+  const std::size_t n_live = live_.size();
+  const int n_valid = static_cast<int>(a->valid.size());
+  a->cost = Eigen::MatrixXd::Constant(n_live, n_valid, kForbidden);
   for (std::size_t k = 0; k < n_live; ++k) {
-    const TrackPrediction& p = *prediction_of[k];
+    const TrackPrediction& p = *a->prediction_of[k];
     for (int v = 0; v < n_valid; ++v) {
-      const MapDetection& d = detections[valid[v]];
+      const MapDetection& d = detections[a->valid[v]];
       const Eigen::Vector2d e = d.p_map - p.p_map;
       if (!(e.norm() <= o.max_gate_distance_m)) continue;
       const Eigen::Matrix2d S = p.covariance_map + d.covariance_map;
       const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(1, 0);
       BCM_CHECK(det > 0.0,
-                "S = P_pred + R_det of track " << p.id << " and detection " << valid[v]
+                "S = P_pred + R_det of track " << p.id << " and detection " << a->valid[v]
                                                << " is not positive definite");
       // e^T S^-1 e with the 2x2 inverse written out.
       const double d2 = (S(1, 1) * e.x() * e.x() - (S(0, 1) + S(1, 0)) * e.x() * e.y() +
                          S(0, 0) * e.y() * e.y()) /
                         det;
-      if (d2 <= o.gate_chi2) cost(k, v) = d2;
+      if (d2 <= o.gate_chi2) a->cost(k, v) = d2;
     }
   }
+}
 
-  // --- Two-stage cascade: confirmed tracks first, then tentative ones. ---
-  std::vector<int> match_of_track(n_live, -1);  // index into `valid`
-  std::vector<char> detection_taken(n_valid, 0);
+void TrackManager::AssignCascade(StepAssociation* a) const {
+  const Options& o = options_;
+  const std::size_t n_live = live_.size();
+  const int n_valid = static_cast<int>(a->valid.size());
+  a->match_of_track.assign(n_live, -1);
+  a->detection_taken.assign(n_valid, 0);
   for (int stage = 0; stage < 2; ++stage) {
     std::vector<int> rows;
     for (std::size_t k = 0; k < n_live; ++k) {
@@ -363,81 +374,83 @@ AssociationResult TrackManager::Step(double t,
     }
     std::vector<int> cols;
     for (int v = 0; v < n_valid; ++v) {
-      if (!detection_taken[v]) cols.push_back(v);
+      if (!a->detection_taken[v]) cols.push_back(v);
     }
     if (rows.empty() || cols.empty()) continue;
     Eigen::MatrixXd sub(rows.size(), cols.size());
     for (std::size_t i = 0; i < rows.size(); ++i) {
-      for (std::size_t j = 0; j < cols.size(); ++j) sub(i, j) = cost(rows[i], cols[j]);
+      for (std::size_t j = 0; j < cols.size(); ++j) sub(i, j) = a->cost(rows[i], cols[j]);
     }
     const std::vector<int> col = AssignByComponents(
         sub, o.assignment == Options::Assignment::kGateCost ? o.gate_chi2 : kForbidden);
     for (std::size_t i = 0; i < rows.size(); ++i) {
       if (col[i] < 0) continue;
-      match_of_track[rows[i]] = cols[col[i]];
-      detection_taken[cols[col[i]]] = 1;
+      a->match_of_track[rows[i]] = cols[col[i]];
+      a->detection_taken[cols[col[i]]] = 1;
     }
   }
+}
 
-  // --- Stage 3: coasting tracks against the detections left, Euclidean. ---
-  std::vector<double> match_cost(n_live, 0.0);
+void TrackManager::Reacquire(const std::vector<MapDetection>& detections,
+                             StepAssociation* a) const {
+  const Options& o = options_;
+  const std::size_t n_live = live_.size();
+  const int n_valid = static_cast<int>(a->valid.size());
+  a->match_cost.assign(n_live, 0.0);
   for (std::size_t k = 0; k < n_live; ++k) {
-    if (match_of_track[k] >= 0) match_cost[k] = cost(k, match_of_track[k]);
+    if (a->match_of_track[k] >= 0) a->match_cost[k] = a->cost(k, a->match_of_track[k]);
   }
-  if (o.reacquire_gate_m > 0.0) {
-    std::vector<int> rows, cols;
-    for (std::size_t k = 0; k < n_live; ++k) {
-      if (match_of_track[k] < 0 && live_[k].info.status == TrackStatus::kCoasting) {
-        rows.push_back(static_cast<int>(k));
-      }
-    }
-    for (int v = 0; v < n_valid; ++v) {
-      if (!detection_taken[v]) cols.push_back(v);
-    }
-    if (!rows.empty() && !cols.empty()) {
-      Eigen::MatrixXd sub = Eigen::MatrixXd::Constant(rows.size(), cols.size(), kForbidden);
-      for (std::size_t i = 0; i < rows.size(); ++i) {
-        for (std::size_t j = 0; j < cols.size(); ++j) {
-          const double dist =
-              (detections[valid[cols[j]]].p_map - prediction_of[rows[i]]->p_map).norm();
-          if (dist <= o.reacquire_gate_m) sub(i, j) = dist * dist;
-        }
-      }
-      const std::vector<int> col = AssignByComponents(sub, kForbidden);
-      for (std::size_t i = 0; i < rows.size(); ++i) {
-        if (col[i] < 0) continue;
-        const int k = rows[i], v = cols[col[i]];
-        match_of_track[k] = v;
-        detection_taken[v] = 1;
-        const MapDetection& d = detections[valid[v]];
-        const Eigen::Vector2d e = d.p_map - prediction_of[k]->p_map;
-        const Eigen::Matrix2d S = prediction_of[k]->covariance_map + d.covariance_map;
-        match_cost[k] = e.dot(S.ldlt().solve(e));
-      }
+  if (!(o.reacquire_gate_m > 0.0)) return;
+  std::vector<int> rows, cols;
+  for (std::size_t k = 0; k < n_live; ++k) {
+    if (a->match_of_track[k] < 0 && live_[k].info.status == TrackStatus::kCoasting) {
+      rows.push_back(static_cast<int>(k));
     }
   }
+  for (int v = 0; v < n_valid; ++v) {
+    if (!a->detection_taken[v]) cols.push_back(v);
+  }
+  if (rows.empty() || cols.empty()) return;
+  Eigen::MatrixXd sub = Eigen::MatrixXd::Constant(rows.size(), cols.size(), kForbidden);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    for (std::size_t j = 0; j < cols.size(); ++j) {
+      const double dist =
+          (detections[a->valid[cols[j]]].p_map - a->prediction_of[rows[i]]->p_map).norm();
+      if (dist <= o.reacquire_gate_m) sub(i, j) = dist * dist;
+    }
+  }
+  const std::vector<int> col = AssignByComponents(sub, kForbidden);
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (col[i] < 0) continue;
+    const int k = rows[i], v = cols[col[i]];
+    a->match_of_track[k] = v;
+    a->detection_taken[v] = 1;
+    const MapDetection& d = detections[a->valid[v]];
+    const Eigen::Vector2d e = d.p_map - a->prediction_of[k]->p_map;
+    const Eigen::Matrix2d S = a->prediction_of[k]->covariance_map + d.covariance_map;
+    a->match_cost[k] = e.dot(S.ldlt().solve(e));
+  }
+}
 
-  // --- Decisions for the live tracks (computed on copies, committed below). ---
-  Summary summary = summary_;
-  summary.steps += 1;
-  summary.detections += detections.size();
-  for (const auto& [index, key] : rejected_reason_key) {
-    ++summary.rejected_detections;
-    ++summary.rejections_by_reason[key];
-  }
-  std::vector<Record> next_live;
-  next_live.reserve(n_live + 8);
-  std::vector<TrackInfo> died;
+void TrackManager::DecideLiveTracks(double t,
+                                    const std::vector<MapDetection>& detections,
+                                    const StepAssociation& a,
+                                    Summary* summary,
+                                    AssociationResult* result,
+                                    std::vector<Record>* next_live,
+                                    std::vector<TrackInfo>* died) const {
+  const Options& o = options_;
+  const std::size_t n_live = live_.size();
   for (std::size_t k = 0; k < n_live; ++k) {
     Record r = live_[k];
     TrackInfo& info = r.info;
-    if (match_of_track[k] >= 0) {
-      const int j = valid[match_of_track[k]];
-      result.matches.emplace_back(info.id, j);
-      result.match_d2.push_back(match_cost[k]);
-      ++summary.matches;
+    if (a.match_of_track[k] >= 0) {
+      const int j = a.valid[a.match_of_track[k]];
+      result->matches.emplace_back(info.id, j);
+      result->match_d2.push_back(a.match_cost[k]);
+      ++summary->matches;
       if (info.ever_confirmed && t - info.last_seen_t >= o.reacquire_min_s) {
-        ++summary.reacquisitions;
+        ++summary->reacquisitions;
       }
       info.last_seen_t = t;
       info.misses = 0;
@@ -455,13 +468,13 @@ AssociationResult TrackManager::Step(double t,
           info.status = TrackStatus::kConfirmed;
           info.ever_confirmed = true;
           info.confirmed_t = t;
-          ++summary.confirmations;
-          if (recent < o.confirm_hits) ++summary.evidence_confirmations;
+          ++summary->confirmations;
+          if (recent < o.confirm_hits) ++summary->evidence_confirmations;
         }
       } else {
         info.status = TrackStatus::kConfirmed;
       }
-      next_live.push_back(std::move(r));
+      next_live->push_back(std::move(r));
       continue;
     }
     if (t > info.last_seen_t) ++info.misses;
@@ -469,9 +482,9 @@ AssociationResult TrackManager::Step(double t,
     if (info.status == TrackStatus::kTentative) {
       if (unseen_s > o.tentative_max_coast_s) {
         info.status = TrackStatus::kDead;
-        ++summary.tentative_deaths;
-        result.deaths.push_back(info.id);
-        died.push_back(info);
+        ++summary->tentative_deaths;
+        result->deaths.push_back(info.id);
+        died->push_back(info);
         continue;
       }
     } else {
@@ -483,36 +496,46 @@ AssociationResult TrackManager::Step(double t,
           info.hits < o.confirm_hits ? o.tentative_max_coast_s : o.confirmed_max_coast_s;
       if (unseen_s > max_coast_s) {
         info.status = TrackStatus::kDead;
-        ++summary.deaths;
-        result.deaths.push_back(info.id);
-        died.push_back(info);
+        ++summary->deaths;
+        result->deaths.push_back(info.id);
+        died->push_back(info);
         continue;
       }
       info.status = TrackStatus::kCoasting;
-      ++summary.coasting_steps;
+      ++summary->coasting_steps;
     }
-    next_live.push_back(std::move(r));
+    next_live->push_back(std::move(r));
   }
+}
 
-  // --- Births from the unmatched valid detections, most confident first. ---
+int TrackManager::BirthTracks(double t,
+                              const std::vector<TrackPrediction>& predictions,
+                              const std::vector<MapDetection>& detections,
+                              const StepAssociation& a,
+                              Summary* summary,
+                              AssociationResult* result,
+                              std::vector<Record>* next_live) const {
+  const Options& o = options_;
+  const int n_valid = static_cast<int>(a.valid.size());
   std::vector<int> unmatched;  // indices into `valid`
   for (int v = 0; v < n_valid; ++v) {
-    if (!detection_taken[v]) unmatched.push_back(v);
+    if (!a.detection_taken[v]) unmatched.push_back(v);
   }
-  std::stable_sort(unmatched.begin(), unmatched.end(), [&](int a, int b) {
-    return detections[valid[a]].detection.confidence > detections[valid[b]].detection.confidence;
+  std::stable_sort(unmatched.begin(), unmatched.end(), [&](int x, int y) {
+    return detections[a.valid[x]].detection.confidence >
+           detections[a.valid[y]].detection.confidence;
   });
   std::vector<Eigen::Vector2d> born_at;
   int next_id = next_id_;
   const double exclusion2 = o.birth_exclusion_m * o.birth_exclusion_m;
   for (int v : unmatched) {
-    const int j = valid[v];
+    const int j = a.valid[v];
     const MapDetection& d = detections[j];
     bool refused = true;
     if (d.detection.confidence < o.min_birth_confidence) {
-      ++summary.refused_births_low_confidence;
+      ++summary->refused_births_low_confidence;
     } else if (d.detection.source == DetectionSource::kCamera && !o.allow_camera_births) {
-      ++summary.refused_births_camera;
+      ++summary->refused_births_camera;
     } else if (std::any_of(predictions.begin(),
                            predictions.end(),
                            [&](const TrackPrediction& p) {
@@ -521,15 +544,15 @@ AssociationResult TrackManager::Step(double t,
                std::any_of(born_at.begin(), born_at.end(), [&](const Eigen::Vector2d& b) {
                  return (b - d.p_map).squaredNorm() < exclusion2;
                })) {
-      ++summary.refused_births_exclusion;
-    } else if (static_cast<int>(next_live.size()) >= o.max_tracks) {
-      ++summary.refused_births_max_tracks;
+      ++summary->refused_births_exclusion;
+    } else if (static_cast<int>(next_live->size()) >= o.max_tracks) {
+      ++summary->refused_births_max_tracks;
     } else {
       refused = false;
     }
     if (refused) {
-      ++summary.unmatched;
-      result.unmatched_detections.push_back(j);
+      ++summary->unmatched;
+      result->unmatched_detections.push_back(j);
       continue;
     }
     Record r;
@@ -544,18 +567,54 @@ AssociationResult TrackManager::Step(double t,
       r.info.status = TrackStatus::kConfirmed;
       r.info.ever_confirmed = true;
       r.info.confirmed_t = t;
-      ++summary.confirmations;
-      if (o.confirm_hits > 1) ++summary.evidence_confirmations;
+      ++summary->confirmations;
+      if (o.confirm_hits > 1) ++summary->evidence_confirmations;
     }
-    ++summary.births;
-    result.births.emplace_back(r.info.id, j);
+    ++summary->births;
+    result->births.emplace_back(r.info.id, j);
     born_at.push_back(d.p_map);
-    next_live.push_back(std::move(r));
+    next_live->push_back(std::move(r));
   }
+  return next_id;
+}
+
+AssociationResult TrackManager::Step(double t,
+                                     const std::vector<TrackPrediction>& predictions,
+                                     const std::vector<MapDetection>& detections) {
+  // Input checks (throw before any change).
+  StepAssociation a;
+  a.prediction_of = CheckPredictions(t, predictions);
+
+  AssociationResult result;
+  // Detections: valid or rejected (counted).
+  std::vector<std::pair<int, std::string>> rejected_reason_key;
+  a.valid = ValidDetections(t, detections, &result, &rejected_reason_key);
+  // Gated costs: squared Mahalanobis distance, S = P_pred + R_det.
+  GateCosts(detections, &a);
+  // Two-stage cascade: confirmed tracks first, then tentative ones.
+  AssignCascade(&a);
+  // Stage 3: coasting tracks against the detections left, Euclidean.
+  Reacquire(detections, &a);
+
+  // Decisions for the live tracks and births (computed on copies,
+  // committed below).
+  Summary summary = summary_;
+  summary.steps += 1;
+  summary.detections += detections.size();
+  for (const auto& [index, key] : rejected_reason_key) {
+    ++summary.rejected_detections;
+    ++summary.rejections_by_reason[key];
+  }
+  std::vector<Record> next_live;
+  next_live.reserve(live_.size() + 8);
+  std::vector<TrackInfo> died;
+  DecideLiveTracks(t, detections, a, &summary, &result, &next_live, &died);
+  // Births from the unmatched valid detections, most confident first.
+  const int next_id = BirthTracks(t, predictions, detections, a, &summary, &result, &next_live);
   std::sort(result.unmatched_detections.begin(), result.unmatched_detections.end());
   summary.max_live_tracks = std::max(summary.max_live_tracks, next_live.size());
 
-  // --- Commit. ---
+  // Commit.
   live_ = std::move(next_live);
   died_last_step_ = std::move(died);
   summary_ = std::move(summary);

@@ -261,6 +261,52 @@ class TrackManager {
     TrackInfo info;
     std::vector<double> hit_times;  // within confirm_window_s of the last hit
   };
+  // One step's association, built stage by stage (Step).
+  struct StepAssociation {
+    std::vector<const TrackPrediction*> prediction_of;  // the prediction of live_[k]
+    std::vector<int> valid;                             // indices of the valid detections
+    Eigen::MatrixXd cost;               // gated d^2 of live_[k] and valid[v], kForbidden outside
+    std::vector<int> match_of_track;    // of live_[k]: an index into valid, or -1
+    std::vector<char> detection_taken;  // of valid[v]
+    std::vector<double> match_cost;     // d^2 of each live track's match
+  };
+
+  // The stages of Step, in order. Each live track's prediction, after the
+  // checks of t and of the predictions (InputError, before any change).
+  std::vector<const TrackPrediction*> CheckPredictions(
+      double t, const std::vector<TrackPrediction>& predictions) const;
+  // The indices of the valid detections; the others are listed in `result`
+  // with their reason, and their reason's key for the Summary.
+  std::vector<int> ValidDetections(
+      double t,
+      const std::vector<MapDetection>& detections,
+      AssociationResult* result,
+      std::vector<std::pair<int, std::string>>* rejected_reason_key) const;
+  // a->cost: squared Mahalanobis distance, S = P_pred + R_det, within the gates.
+  void GateCosts(const std::vector<MapDetection>& detections, StepAssociation* a) const;
+  // Two-stage cascade: confirmed tracks first, then tentative ones.
+  void AssignCascade(StepAssociation* a) const;
+  // Coasting tracks against the detections left, Euclidean within
+  // reacquire_gate_m; a->match_cost of every match.
+  void Reacquire(const std::vector<MapDetection>& detections, StepAssociation* a) const;
+  // Each live track matched, coasting or dead, into the copies of the
+  // summary, the live tracks and the dead ones.
+  void DecideLiveTracks(double t,
+                        const std::vector<MapDetection>& detections,
+                        const StepAssociation& a,
+                        Summary* summary,
+                        AssociationResult* result,
+                        std::vector<Record>* next_live,
+                        std::vector<TrackInfo>* died) const;
+  // Births from the unmatched valid detections, most confident first;
+  // returns the next free track id.
+  int BirthTracks(double t,
+                  const std::vector<TrackPrediction>& predictions,
+                  const std::vector<MapDetection>& detections,
+                  const StepAssociation& a,
+                  Summary* summary,
+                  AssociationResult* result,
+                  std::vector<Record>* next_live) const;
 
   Options options_;
   Summary summary_;
