@@ -147,39 +147,39 @@ std::string PeopleDetector::Result::BriefReport() const {
   return out.str();
 }
 
-PeopleDetector::PeopleDetector() : PeopleDetector(Options()) {}
+namespace {
 
-PeopleDetector::PeopleDetector(const Options& options) : options_(options) {
-  CheckOptions(options_, "PeopleDetector::Options");
-}
+// The clusters of the dynamic returns within max_range_m (laser frame, in
+// beam order), each of at least min_points points, with its first and last
+// beam.
+struct ScanClusters {
+  std::vector<std::vector<Eigen::Vector2d>> points;
+  std::vector<std::pair<int, int>> beams;
+};
 
-PeopleDetector::Result PeopleDetector::Detect(const LaserScan& scan,
-                                              const Pose2& T_base_laser,
-                                              const StaticMap* static_map,
-                                              const Pose2& T_map_base) const {
-  ValidateScan(scan, "PeopleDetector::Detect");
-  if (!T_base_laser.IsFinite())
-    throw InputError("PeopleDetector::Detect: T_base_laser is not finite");
-  if (static_map != nullptr && !T_map_base.IsFinite()) {
-    throw InputError("PeopleDetector::Detect: T_map_base is not finite");
-  }
-  const Options& o = options_;
+// A leg centre and its covariance (base frame).
+struct Leg {
+  Eigen::Vector2d p_base;
+  Eigen::Matrix2d covariance_base;
+};
+
+// Splits the returns within max_range_m into static ones (within
+// static_distance_m of the static map, if there is one; marked in
+// result->is_static) and clusters of the others, a static return or a jump
+// of more than cluster_jump_m closing a cluster; counts both kinds of beam.
+ScanClusters ClusterReturns(const LaserScan& scan,
+                            const PeopleDetector::Options& o,
+                            const StaticMap* static_map,
+                            const Pose2& T_map_laser,
+                            PeopleDetector::Result* result) {
   const int n = static_cast<int>(scan.ranges_m.size());
-  const Pose2 T_map_laser = T_map_base * T_base_laser;
-  const Eigen::Matrix2d R_base_laser = T_base_laser.rotation();
-
-  Result result;
-  if (static_map != nullptr) result.is_static.assign(n, 0);
-
-  // 1-2. Static split and clustering in one pass over the beams.
-  std::vector<std::vector<Eigen::Vector2d>> cluster_points;
-  std::vector<std::pair<int, int>> cluster_beams;
+  ScanClusters clusters;
   std::vector<Eigen::Vector2d> current;
   int current_first = -1, current_last = -1;
   auto close_cluster = [&]() {
     if (static_cast<int>(current.size()) >= o.min_points) {
-      cluster_points.push_back(current);
-      cluster_beams.emplace_back(current_first, current_last);
+      clusters.points.push_back(current);
+      clusters.beams.emplace_back(current_first, current_last);
     }
     current.clear();
   };
@@ -194,46 +194,51 @@ PeopleDetector::Result PeopleDetector::Detect(const LaserScan& scan,
                          std::to_string(i) + " is NaN");
       }
       if (d <= o.static_distance_m) {
-        result.is_static[i] = 1;
-        ++result.static_beams;
+        result->is_static[i] = 1;
+        ++result->static_beams;
         close_cluster();  // a static return separates what lies on either side
         continue;
       }
     }
-    ++result.dynamic_beams;
+    ++result->dynamic_beams;
     if (!current.empty() && (p_laser - current.back()).norm() > o.cluster_jump_m) close_cluster();
     if (current.empty()) current_first = i;
     current.push_back(p_laser);
     current_last = i;
   }
   close_cluster();
-  result.clusters = cluster_points.size();
+  return clusters;
+}
 
-  // 3-4. Features and classification.
-  struct Leg {
-    Eigen::Vector2d p_base;
-    Eigen::Matrix2d covariance_base;
-  };
+// Each cluster measured and classified (result->cluster_list): a leg, two
+// merged legs (split at the widest gap), a torso (a person detection
+// now), or rejected (counted). Returns the legs, in cluster order.
+std::vector<Leg> ClassifyClusters(const LaserScan& scan,
+                                  const PeopleDetector::Options& o,
+                                  const Pose2& T_base_laser,
+                                  const ScanClusters& clusters,
+                                  const Eigen::Matrix2d& floor,
+                                  PeopleDetector::Result* result) {
+  using ClusterKind = PeopleDetector::ClusterKind;
+  const Eigen::Matrix2d R_base_laser = T_base_laser.rotation();
   std::vector<Leg> legs;
-  const Eigen::Matrix2d floor =
-      o.covariance_floor_m * o.covariance_floor_m * Eigen::Matrix2d::Identity();
-  for (std::size_t k = 0; k < cluster_points.size(); ++k) {
-    const ClusterGeometry g = Measure(cluster_points[k]);
-    Cluster c;
-    c.first_beam = cluster_beams[k].first;
-    c.last_beam = cluster_beams[k].second;
-    c.points = static_cast<int>(cluster_points[k].size());
+  for (std::size_t k = 0; k < clusters.points.size(); ++k) {
+    const ClusterGeometry g = Measure(clusters.points[k]);
+    PeopleDetector::Cluster c;
+    c.first_beam = clusters.beams[k].first;
+    c.last_beam = clusters.beams[k].second;
+    c.points = static_cast<int>(clusters.points[k].size());
     c.width_m = g.width_m;
     c.linearity_m = g.linearity_m;
     c.bulge_ratio = g.bulge_ratio;
     c.centre_base = T_base_laser * CentreOf(g);
     const Eigen::Matrix2d covariance_base = Rotate(R_base_laser, g.covariance_laser);
-    std::vector<Eigen::Vector2d>& points = cluster_points[k];
+    const std::vector<Eigen::Vector2d>& points = clusters.points[k];
     if (g.width_m >= o.leg_min_width_m && g.width_m <= o.leg_max_width_m &&
         g.bulge_ratio >= o.leg_min_bulge_ratio) {
       c.kind = ClusterKind::kLeg;
       legs.push_back({c.centre_base, covariance_base});
-      result.legs_base.push_back(c.centre_base);
+      result->legs_base.push_back(c.centre_base);
     } else if (g.width_m > o.leg_max_width_m && g.width_m <= o.merged_legs_max_width_m &&
                !(g.width_m > o.torso_min_width_m && g.bulge_ratio >= o.torso_min_bulge_ratio) &&
                g.linearity_m >= o.merged_legs_min_linearity_m && points.size() >= 4) {
@@ -256,11 +261,11 @@ PeopleDetector::Result PeopleDetector::Detect(const LaserScan& scan,
           for (const ClusterGeometry* h : {&g1, &g2}) {
             const Eigen::Vector2d p_base = T_base_laser * CentreOf(*h);
             legs.push_back({p_base, Rotate(R_base_laser, h->covariance_laser)});
-            result.legs_base.push_back(p_base);
+            result->legs_base.push_back(p_base);
           }
         }
       }
-      if (c.kind == ClusterKind::kRejected) ++result.rejected_clusters;
+      if (c.kind == ClusterKind::kRejected) ++result->rejected_clusters;
     } else if (g.width_m > o.torso_min_width_m && g.width_m <= o.torso_max_width_m &&
                g.bulge_ratio >= o.torso_min_bulge_ratio) {
       c.kind = ClusterKind::kTorso;
@@ -270,14 +275,23 @@ PeopleDetector::Result PeopleDetector::Detect(const LaserScan& scan,
       d.covariance_base = covariance_base + floor;
       d.confidence = o.torso_confidence;
       d.source = DetectionSource::kTorso;
-      result.people.push_back(d);
+      result->people.push_back(d);
     } else {
-      ++result.rejected_clusters;
+      ++result->rejected_clusters;
     }
-    result.cluster_list.push_back(c);
+    result->cluster_list.push_back(c);
   }
+  return legs;
+}
 
-  // Leg pairs, closest first (greedy matching on the pair distances).
+// The legs as people at time t: pairs within leg_pair_max_separation_m,
+// closest first (greedy matching on the pair distances), then each leg
+// left as a single leg.
+void PairLegs(const std::vector<Leg>& legs,
+              const PeopleDetector::Options& o,
+              double t,
+              const Eigen::Matrix2d& floor,
+              PeopleDetector::Result* result) {
   std::vector<std::pair<double, std::pair<int, int>>> candidates;
   for (int i = 0; i < static_cast<int>(legs.size()); ++i) {
     for (int j = i + 1; j < static_cast<int>(legs.size()); ++j) {
@@ -293,26 +307,63 @@ PeopleDetector::Result PeopleDetector::Detect(const LaserScan& scan,
     used[i] = used[j] = 1;
     const Eigen::Vector2d between = legs[i].p_base - legs[j].p_base;
     PersonDetection d;
-    d.t = scan.t;
+    d.t = t;
     d.p_base = 0.5 * (legs[i].p_base + legs[j].p_base);
     // The centre lies somewhere along the step: uniform over it (L^2 / 12).
     d.covariance_base = 0.25 * (legs[i].covariance_base + legs[j].covariance_base) +
                         between * between.transpose() / 12.0 + floor;
     d.confidence = o.leg_pair_confidence;
     d.source = DetectionSource::kLegPair;
-    result.people.push_back(d);
+    result->people.push_back(d);
   }
   const double single_var = o.single_leg_sd_m * o.single_leg_sd_m;
   for (std::size_t i = 0; i < legs.size(); ++i) {
     if (used[i]) continue;
     PersonDetection d;
-    d.t = scan.t;
+    d.t = t;
     d.p_base = legs[i].p_base;
     d.covariance_base = legs[i].covariance_base + floor + single_var * Eigen::Matrix2d::Identity();
     d.confidence = o.single_leg_confidence;
     d.source = DetectionSource::kSingleLeg;
-    result.people.push_back(d);
+    result->people.push_back(d);
   }
+}
+
+}  // namespace
+
+PeopleDetector::PeopleDetector() : PeopleDetector(Options()) {}
+
+PeopleDetector::PeopleDetector(const Options& options) : options_(options) {
+  CheckOptions(options_, "PeopleDetector::Options");
+}
+
+PeopleDetector::Result PeopleDetector::Detect(const LaserScan& scan,
+                                              const Pose2& T_base_laser,
+                                              const StaticMap* static_map,
+                                              const Pose2& T_map_base) const {
+  ValidateScan(scan, "PeopleDetector::Detect");
+  if (!T_base_laser.IsFinite())
+    throw InputError("PeopleDetector::Detect: T_base_laser is not finite");
+  if (static_map != nullptr && !T_map_base.IsFinite()) {
+    throw InputError("PeopleDetector::Detect: T_map_base is not finite");
+  }
+  const Options& o = options_;
+  const int n = static_cast<int>(scan.ranges_m.size());
+  const Pose2 T_map_laser = T_map_base * T_base_laser;
+
+  Result result;
+  if (static_map != nullptr) result.is_static.assign(n, 0);
+
+  // 1-2. Static split and clustering in one pass over the beams.
+  const ScanClusters clusters = ClusterReturns(scan, o, static_map, T_map_laser, &result);
+  result.clusters = clusters.points.size();
+
+  // 3-4. Features and classification.
+  const Eigen::Matrix2d floor =
+      o.covariance_floor_m * o.covariance_floor_m * Eigen::Matrix2d::Identity();
+  const std::vector<Leg> legs = ClassifyClusters(scan, o, T_base_laser, clusters, floor, &result);
+
+  PairLegs(legs, o, scan.t, floor, &result);
   for (const PersonDetection& d : result.people) {
     const std::string why = ValidateDetection(d);
     BCM_CHECK(why.empty(), "PeopleDetector produced an invalid detection: " << why);
@@ -392,6 +443,85 @@ bool MeanOf(const perception::Skeleton2D& s,
   return true;
 }
 
+// The bearing's pixel: the body's trunk (the limbs swing and point away
+// from it), else the mean of all present keypoints. Returns the mean
+// confidence of the keypoints used.
+double TrunkCentre(const perception::Skeleton2D& skeleton, Eigen::Vector2d* centre_px) {
+  using perception::Coco18;
+  double keypoint_confidence = 0.0;
+  if (!MeanOf(skeleton,
+              {Coco18::kNeck, Coco18::kRShoulder, Coco18::kLShoulder, Coco18::kRHip, Coco18::kLHip},
+              centre_px,
+              &keypoint_confidence)) {
+    const int present = skeleton.NumPresent();
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    double c = 0.0;
+    for (const perception::Keypoint2D& k : skeleton.keypoints) {
+      if (!k.IsPresent()) continue;
+      sum += k.p;
+      c += k.confidence;
+    }
+    *centre_px = sum / present;
+    keypoint_confidence = c / present;
+  }
+  return keypoint_confidence;
+}
+
+// Range from the laser: of the scan's person candidates, the one nearest
+// to the bearing (base frame, seen from the camera at p_camera_base)
+// within laser_bearing_gate_rad; nullopt if none.
+std::optional<double> LaserRange(const LaserScan& scan,
+                                 const Pose2& T_base_laser,
+                                 const CameraDetectionOptions& options,
+                                 const Eigen::Vector2d& p_camera_base,
+                                 double bearing_base) {
+  std::optional<double> range_m;
+  const PeopleDetector detector(options.laser);
+  const PeopleDetector::Result r = detector.Detect(scan, T_base_laser);
+  double best = options.laser_bearing_gate_rad;
+  for (const PersonDetection& d : r.people) {
+    const Eigen::Vector2d v = d.p_base - p_camera_base;
+    if (v.norm() < 1e-6) continue;
+    const double off = std::abs(WrapAngle(std::atan2(v.y(), v.x()) - bearing_base));
+    if (off <= best) {
+      best = off;
+      range_m = v.norm();
+    }
+  }
+  return range_m;
+}
+
+// Range from size: a standing person's neck-to-ankle (or neck-to-hip)
+// height at depth z spans fy * height / z pixels. nullopt, with the reason
+// in *why, without those keypoints or below min_pixel_height_px.
+std::optional<double> SizeRange(const perception::Skeleton2D& skeleton,
+                                const CameraSetup& camera,
+                                const CameraDetectionOptions& options,
+                                double bearing_camera,
+                                std::string* why) {
+  using perception::Coco18;
+  Eigen::Vector2d neck, low;
+  double height_m = 0.0;
+  bool have = MeanOf(skeleton, {Coco18::kNeck}, &neck, nullptr) ||
+              MeanOf(skeleton, {Coco18::kRShoulder, Coco18::kLShoulder}, &neck, nullptr);
+  if (have && MeanOf(skeleton, {Coco18::kRAnkle, Coco18::kLAnkle}, &low, nullptr)) {
+    height_m = options.neck_to_ankle_m;
+  } else if (have && MeanOf(skeleton, {Coco18::kRHip, Coco18::kLHip}, &low, nullptr)) {
+    height_m = options.neck_to_hip_m;
+  } else {
+    have = false;
+  }
+  const double pixels = have ? low.y() - neck.y() : 0.0;
+  if (!have || pixels < options.min_pixel_height_px) {
+    *why = have ? "pixel height " + std::to_string(pixels) +
+                      " px below min_pixel_height_px and no laser range"
+                : "no neck-to-ankle or neck-to-hip keypoints and no laser range";
+    return std::nullopt;
+  }
+  const double depth_m = camera.fy_px * height_m / pixels;
+  return depth_m / std::cos(bearing_camera);
+}
+
 std::optional<PersonDetection> NoDetection(std::string* why_not, const std::string& why) {
   if (why_not != nullptr) *why_not = why;
   return std::nullopt;
@@ -406,7 +536,6 @@ std::optional<PersonDetection> DetectFromSkeleton(const perception::Skeleton2D& 
                                                   const Pose2& T_base_laser,
                                                   const CameraDetectionOptions& options,
                                                   std::string* why_not) {
-  using perception::Coco18;
   std::string options_why;
   if (!options.IsValid(&options_why)) {
     throw std::invalid_argument("CameraDetectionOptions: " + options_why);
@@ -423,23 +552,8 @@ std::optional<PersonDetection> DetectFromSkeleton(const perception::Skeleton2D& 
                        std::to_string(present) + " keypoints present, fewer than min_keypoints " +
                            std::to_string(options.min_keypoints));
   }
-  // Bearing: the body's trunk; the limbs swing and point away from it.
   Eigen::Vector2d centre_px;
-  double keypoint_confidence = 0.0;
-  if (!MeanOf(skeleton,
-              {Coco18::kNeck, Coco18::kRShoulder, Coco18::kLShoulder, Coco18::kRHip, Coco18::kLHip},
-              &centre_px,
-              &keypoint_confidence)) {
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    double c = 0.0;
-    for (const perception::Keypoint2D& k : skeleton.keypoints) {
-      if (!k.IsPresent()) continue;
-      sum += k.p;
-      c += k.confidence;
-    }
-    centre_px = sum / present;
-    keypoint_confidence = c / present;
-  }
+  const double keypoint_confidence = TrunkCentre(skeleton, &centre_px);
   // Camera frame x right, z forward: the bearing in the camera's yaw frame
   // (x forward, y left) is atan2(-x, z).
   const double bearing_camera = std::atan2(-(centre_px.x() - camera.cx_px), camera.fx_px);
@@ -447,47 +561,16 @@ std::optional<PersonDetection> DetectFromSkeleton(const perception::Skeleton2D& 
   const Eigen::Vector2d p_camera_base = camera.T_base_camera.translation();
   const Eigen::Vector2d direction(std::cos(bearing_base), std::sin(bearing_base));
 
-  // Range from the laser: the candidate nearest to the bearing within the gate.
   std::optional<double> range_m;
   double range_sd_m = 0.0;
   if (scan != nullptr) {
-    const PeopleDetector detector(options.laser);
-    const PeopleDetector::Result r = detector.Detect(*scan, T_base_laser);
-    double best = options.laser_bearing_gate_rad;
-    for (const PersonDetection& d : r.people) {
-      const Eigen::Vector2d v = d.p_base - p_camera_base;
-      if (v.norm() < 1e-6) continue;
-      const double off = std::abs(WrapAngle(std::atan2(v.y(), v.x()) - bearing_base));
-      if (off <= best) {
-        best = off;
-        range_m = v.norm();
-      }
-    }
+    range_m = LaserRange(*scan, T_base_laser, options, p_camera_base, bearing_base);
     if (range_m) range_sd_m = options.laser_range_sd_m;
   }
-  // Range from size: a standing person's neck-to-ankle (or neck-to-hip)
-  // height at depth z spans fy * height / z pixels.
   if (!range_m) {
-    Eigen::Vector2d neck, low;
-    double height_m = 0.0;
-    bool have = MeanOf(skeleton, {Coco18::kNeck}, &neck, nullptr) ||
-                MeanOf(skeleton, {Coco18::kRShoulder, Coco18::kLShoulder}, &neck, nullptr);
-    if (have && MeanOf(skeleton, {Coco18::kRAnkle, Coco18::kLAnkle}, &low, nullptr)) {
-      height_m = options.neck_to_ankle_m;
-    } else if (have && MeanOf(skeleton, {Coco18::kRHip, Coco18::kLHip}, &low, nullptr)) {
-      height_m = options.neck_to_hip_m;
-    } else {
-      have = false;
-    }
-    const double pixels = have ? low.y() - neck.y() : 0.0;
-    if (!have || pixels < options.min_pixel_height_px) {
-      return NoDetection(why_not,
-                         have ? "pixel height " + std::to_string(pixels) +
-                                    " px below min_pixel_height_px and no laser range"
-                              : "no neck-to-ankle or neck-to-hip keypoints and no laser range");
-    }
-    const double depth_m = camera.fy_px * height_m / pixels;
-    range_m = depth_m / std::cos(bearing_camera);
+    std::string why;
+    range_m = SizeRange(skeleton, camera, options, bearing_camera, &why);
+    if (!range_m) return NoDetection(why_not, why);
     range_sd_m = options.size_range_relative_sd * *range_m;
   }
 
