@@ -24,6 +24,56 @@ bool Fail(std::string* why, const std::string& message) {
   return false;
 }
 
+// The block graph: each block's neighbours through a factor, sorted.
+std::vector<std::vector<int>> BlockGraph(const std::vector<std::vector<int>>& factor_blocks,
+                                         int nb) {
+  std::vector<std::vector<int>> neighbours(nb);
+  for (const std::vector<int>& fb : factor_blocks) {
+    for (const int a : fb) {
+      for (const int c : fb) {
+        if (a != c) neighbours[a].push_back(c);
+      }
+    }
+  }
+  for (std::vector<int>& v : neighbours) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+  }
+  return neighbours;
+}
+
+// Elimination order: approximate minimum degree on the block graph,
+// constrained (CAMD) to put the `last` blocks (is_last, in_last of them)
+// after all others. (AMD on the other blocks alone, then the `last` ones,
+// ignores the fill they bring: measured 8 % more entries in L and 30 % more
+// factorisation time on a 20-people window, docs/slammot.md "Solver".)
+// False with *why if CAMD fails.
+bool EliminationOrder(const std::vector<std::vector<int>>& neighbours,
+                      const std::vector<char>& is_last,
+                      int in_last,
+                      std::vector<int>* order,
+                      std::string* why) {
+  const int nb = static_cast<int>(neighbours.size());
+  order->assign(nb, 0);
+  if (nb == 0) return true;
+  std::vector<int> Ap(nb + 1, 0), Ai, C(nb, 0);
+  for (int b = 0; b < nb; ++b) {
+    Ai.insert(Ai.end(), neighbours[b].begin(), neighbours[b].end());
+    Ap[b + 1] = static_cast<int>(Ai.size());
+    C[b] = is_last[b] != 0 ? 1 : 0;
+  }
+  if (Ai.empty()) Ai.push_back(0);  // CAMD refuses a null array (no edges)
+  // CAMD's constraint sets must lie in 0..n-1 (a single block in set 1
+  // is out of range): with every block in one set, no constraint.
+  const bool constrained = in_last > 0 && in_last < nb;
+  const int status = camd_order(
+      nb, Ap.data(), Ai.data(), order->data(), nullptr, nullptr, constrained ? C.data() : nullptr);
+  if (status != CAMD_OK && status != CAMD_OK_BUT_JUMBLED) {
+    return Fail(why, "CAMD ordering failed with status " + std::to_string(status));
+  }
+  return true;
+}
+
 }  // namespace
 
 struct NormalEquations::Impl {
@@ -49,10 +99,149 @@ struct NormalEquations::Impl {
   std::vector<RowMajorXd> plus_jacobian;  // per block, at the values of Linearize
   Eigen::VectorXd r;
   Eigen::MatrixXd block;
+
+  // The stages of SetStructure, in order. The blocks of `factors` indexed
+  // in order of appearance (into *blocks), each factor's blocks, and the
+  // `last` blocks (marked in *is_last); false with *why for a `last` block
+  // in no factor or given twice.
+  bool IndexBlocks(const std::vector<FactorRef>& factors,
+                   const std::vector<BlockRef>& last,
+                   std::vector<BlockRef>* blocks,
+                   std::vector<char>* is_last,
+                   std::string* why);
+  // Each block's position, offset and tangent size in the elimination
+  // order; returns the tangent size of all blocks.
+  int PlaceBlocks(const std::vector<int>& order, const std::vector<BlockRef>& blocks);
+  // The upper triangle of H (n x n) in compressed columns, zeroed, and the
+  // index of each diagonal entry. Column block c holds the row blocks r
+  // with position[r] <= position[c], sorted by position (the diagonal block
+  // last, truncated to the upper triangle); (*base)[c][i] is the offset of
+  // row block (*rows)[c][i] inside each scalar column of c.
+  void BuildPattern(const std::vector<int>& order,
+                    const std::vector<std::vector<int>>& neighbours,
+                    int n,
+                    std::vector<std::vector<int>>* rows,
+                    std::vector<std::vector<int>>* base);
+  // Each factor's block pairs: where block a's rows sit in block column c.
+  void SetPairBases(const std::vector<std::vector<int>>& rows,
+                    const std::vector<std::vector<int>>& base);
 };
 
 NormalEquations::NormalEquations() : impl_(std::make_unique<Impl>()) {}
 NormalEquations::~NormalEquations() = default;
+
+bool NormalEquations::Impl::IndexBlocks(const std::vector<FactorRef>& factors,
+                                        const std::vector<BlockRef>& last,
+                                        std::vector<BlockRef>* blocks,
+                                        std::vector<char>* is_last,
+                                        std::string* why) {
+  std::unordered_map<const double*, int> index;
+  factor_blocks.resize(factors.size());
+  for (std::size_t f = 0; f < factors.size(); ++f) {
+    factor_blocks[f].clear();
+    for (const BlockRef& b : factors[f].blocks) {
+      const auto [it, added] = index.emplace(b.values, static_cast<int>(blocks->size()));
+      if (added) blocks->push_back(b);
+      factor_blocks[f].push_back(it->second);
+    }
+  }
+  is_last->assign(blocks->size(), 0);
+  last_index.clear();
+  for (const BlockRef& w : last) {
+    const auto it = index.find(w.values);
+    if (it == index.end()) return Fail(why, "a block whose covariance is wanted is in no factor");
+    if ((*is_last)[it->second] != 0) return Fail(why, "a block is wanted twice");
+    (*is_last)[it->second] = 1;
+    last_index.push_back(it->second);
+  }
+  return true;
+}
+
+int NormalEquations::Impl::PlaceBlocks(const std::vector<int>& order,
+                                       const std::vector<BlockRef>& blocks) {
+  const int nb = static_cast<int>(blocks.size());
+  position.assign(nb, 0);
+  offset.assign(nb, 0);
+  tangent.assign(nb, 0);
+  int n = 0;
+  for (int k = 0; k < nb; ++k) {
+    const int b = order[k];
+    position[b] = k;
+    offset[b] = n;
+    tangent[b] = blocks[b].TangentSize();
+    n += tangent[b];
+  }
+  first_last = n;
+  for (const int w : last_index) first_last = std::min(first_last, offset[w]);
+  return n;
+}
+
+void NormalEquations::Impl::BuildPattern(const std::vector<int>& order,
+                                         const std::vector<std::vector<int>>& neighbours,
+                                         int n,
+                                         std::vector<std::vector<int>>* rows,
+                                         std::vector<std::vector<int>>* base) {
+  const int nb = static_cast<int>(order.size());
+  rows->assign(nb, {});
+  base->assign(nb, {});
+  H.resize(n, n);
+  std::vector<Eigen::Index> outer(n + 1, 0);
+  for (int k = 0; k < nb; ++k) {
+    const int c = order[k];
+    std::vector<int>& rc = (*rows)[c];
+    for (const int r : neighbours[c]) {
+      if (position[r] < position[c]) rc.push_back(r);
+    }
+    std::sort(rc.begin(), rc.end(), [this](int a, int b) { return position[a] < position[b]; });
+    rc.push_back(c);
+    int above = 0;
+    for (const int r : rc) {
+      (*base)[c].push_back(above);
+      above += tangent[r];
+    }
+    above -= tangent[c];
+    for (int j = 0; j < tangent[c]; ++j) {
+      outer[offset[c] + j + 1] = outer[offset[c] + j] + above + j + 1;
+    }
+  }
+  H.resizeNonZeros(outer[n]);
+  std::copy(outer.begin(), outer.end(), H.outerIndexPtr());
+  Eigen::Index* inner = H.innerIndexPtr();
+  for (int k = 0; k < nb; ++k) {
+    const int c = order[k];
+    for (int j = 0; j < tangent[c]; ++j) {
+      Eigen::Index p = outer[offset[c] + j];
+      for (const int r : (*rows)[c]) {
+        const int rn = r == c ? j + 1 : tangent[r];
+        for (int i = 0; i < rn; ++i) inner[p++] = offset[r] + i;
+      }
+    }
+  }
+  std::fill(H.valuePtr(), H.valuePtr() + outer[n], 0.0);
+  diagonal.resize(n);
+  for (int j = 0; j < n; ++j) diagonal[j] = outer[j + 1] - 1;
+}
+
+void NormalEquations::Impl::SetPairBases(const std::vector<std::vector<int>>& rows,
+                                         const std::vector<std::vector<int>>& base) {
+  pair_base.resize(factor_blocks.size());
+  for (std::size_t f = 0; f < factor_blocks.size(); ++f) {
+    const std::vector<int>& fb = factor_blocks[f];
+    const std::size_t nf = fb.size();
+    std::vector<int>& pb = pair_base[f];
+    pb.assign(nf * nf, -1);
+    for (std::size_t a = 0; a < nf; ++a) {
+      for (std::size_t c = 0; c < nf; ++c) {
+        const int ba = fb[a], bc = fb[c];
+        if (position[ba] > position[bc]) continue;
+        const std::vector<int>& rc = rows[bc];
+        const auto it = std::lower_bound(
+            rc.begin(), rc.end(), ba, [this](int x, int y) { return position[x] < position[y]; });
+        pb[a * nf + c] = base[bc][it - rc.begin()];
+      }
+    }
+  }
+}
 
 bool NormalEquations::SetStructure(const std::vector<FactorRef>& factors,
                                    const std::vector<BlockRef>& last,
@@ -64,140 +253,17 @@ bool NormalEquations::SetStructure(const std::vector<FactorRef>& factors,
   blocks_.clear();
 
   // The blocks, indexed in order of appearance, and each factor's blocks.
-  std::unordered_map<const double*, int> index;
-  m.factor_blocks.resize(factors.size());
-  for (std::size_t f = 0; f < factors.size(); ++f) {
-    m.factor_blocks[f].clear();
-    for (const BlockRef& b : factors[f].blocks) {
-      const auto [it, added] = index.emplace(b.values, static_cast<int>(blocks_.size()));
-      if (added) blocks_.push_back(b);
-      m.factor_blocks[f].push_back(it->second);
-    }
+  std::vector<char> is_last;
+  if (!m.IndexBlocks(factors, last, &blocks_, &is_last, why)) return false;
+  const std::vector<std::vector<int>> neighbours = BlockGraph(m.factor_blocks, num_blocks());
+  std::vector<int> order;
+  if (!EliminationOrder(neighbours, is_last, static_cast<int>(m.last_index.size()), &order, why)) {
+    return false;
   }
-  const int nb = static_cast<int>(blocks_.size());
-  std::vector<char> is_last(nb, 0);
-  m.last_index.clear();
-  for (const BlockRef& w : last) {
-    const auto it = index.find(w.values);
-    if (it == index.end()) return Fail(why, "a block whose covariance is wanted is in no factor");
-    if (is_last[it->second] != 0) return Fail(why, "a block is wanted twice");
-    is_last[it->second] = 1;
-    m.last_index.push_back(it->second);
-  }
-
-  // The block graph (neighbours through a factor).
-  std::vector<std::vector<int>> neighbours(nb);
-  for (const std::vector<int>& fb : m.factor_blocks) {
-    for (const int a : fb) {
-      for (const int c : fb) {
-        if (a != c) neighbours[a].push_back(c);
-      }
-    }
-  }
-  for (std::vector<int>& v : neighbours) {
-    std::sort(v.begin(), v.end());
-    v.erase(std::unique(v.begin(), v.end()), v.end());
-  }
-
-  // Elimination order: approximate minimum degree on the block graph,
-  // constrained (CAMD) to put the `last` blocks after all others. (AMD on
-  // the other blocks alone, then the `last` ones, ignores the fill they
-  // bring: measured 8 % more entries in L and 30 % more factorisation time
-  // on a 20-people window, docs/slammot.md "Solver".)
-  std::vector<int> order(nb);
-  if (nb > 0) {
-    std::vector<int> Ap(nb + 1, 0), Ai, C(nb, 0);
-    for (int b = 0; b < nb; ++b) {
-      Ai.insert(Ai.end(), neighbours[b].begin(), neighbours[b].end());
-      Ap[b + 1] = static_cast<int>(Ai.size());
-      C[b] = is_last[b] != 0 ? 1 : 0;
-    }
-    if (Ai.empty()) Ai.push_back(0);  // CAMD refuses a null array (no edges)
-    // CAMD's constraint sets must lie in 0..n-1 (a single block in set 1
-    // is out of range): with every block in one set, no constraint.
-    const int in_last = static_cast<int>(m.last_index.size());
-    const bool constrained = in_last > 0 && in_last < nb;
-    const int status = camd_order(
-        nb, Ap.data(), Ai.data(), order.data(), nullptr, nullptr, constrained ? C.data() : nullptr);
-    if (status != CAMD_OK && status != CAMD_OK_BUT_JUMBLED) {
-      return Fail(why, "CAMD ordering failed with status " + std::to_string(status));
-    }
-  }
-  m.position.assign(nb, 0);
-  m.offset.assign(nb, 0);
-  m.tangent.assign(nb, 0);
-  n_ = 0;
-  for (int k = 0; k < nb; ++k) {
-    const int b = order[k];
-    m.position[b] = k;
-    m.offset[b] = n_;
-    m.tangent[b] = blocks_[b].TangentSize();
-    n_ += m.tangent[b];
-  }
-  m.first_last = n_;
-  for (const int w : m.last_index) m.first_last = std::min(m.first_last, m.offset[w]);
-
-  // The upper triangle of H in compressed columns. Column block c holds the
-  // row blocks r with position[r] <= position[c], sorted by position (the
-  // diagonal block last, truncated to the upper triangle); base[c][i] is the
-  // offset of row block rows[c][i] inside each scalar column of c.
-  std::vector<std::vector<int>> rows(nb), base(nb);
-  m.H.resize(n_, n_);
-  std::vector<Eigen::Index> outer(n_ + 1, 0);
-  for (int k = 0; k < nb; ++k) {
-    const int c = order[k];
-    for (const int r : neighbours[c]) {
-      if (m.position[r] < m.position[c]) rows[c].push_back(r);
-    }
-    std::sort(rows[c].begin(), rows[c].end(), [&m](int a, int b) {
-      return m.position[a] < m.position[b];
-    });
-    rows[c].push_back(c);
-    int above = 0;
-    for (const int r : rows[c]) {
-      base[c].push_back(above);
-      above += m.tangent[r];
-    }
-    above -= m.tangent[c];
-    for (int j = 0; j < m.tangent[c]; ++j) {
-      outer[m.offset[c] + j + 1] = outer[m.offset[c] + j] + above + j + 1;
-    }
-  }
-  m.H.resizeNonZeros(outer[n_]);
-  std::copy(outer.begin(), outer.end(), m.H.outerIndexPtr());
-  Eigen::Index* inner = m.H.innerIndexPtr();
-  for (int k = 0; k < nb; ++k) {
-    const int c = order[k];
-    for (int j = 0; j < m.tangent[c]; ++j) {
-      Eigen::Index p = outer[m.offset[c] + j];
-      for (const int r : rows[c]) {
-        const int rn = r == c ? j + 1 : m.tangent[r];
-        for (int i = 0; i < rn; ++i) inner[p++] = m.offset[r] + i;
-      }
-    }
-  }
-  std::fill(m.H.valuePtr(), m.H.valuePtr() + outer[n_], 0.0);
-  m.diagonal.resize(n_);
-  for (int j = 0; j < n_; ++j) m.diagonal[j] = outer[j + 1] - 1;
-
-  // Each factor's block pairs: where block a's rows sit in block column c.
-  m.pair_base.resize(factors.size());
-  for (std::size_t f = 0; f < factors.size(); ++f) {
-    const std::vector<int>& fb = m.factor_blocks[f];
-    const std::size_t nf = fb.size();
-    std::vector<int>& pb = m.pair_base[f];
-    pb.assign(nf * nf, -1);
-    for (std::size_t a = 0; a < nf; ++a) {
-      for (std::size_t c = 0; c < nf; ++c) {
-        const int ba = fb[a], bc = fb[c];
-        if (m.position[ba] > m.position[bc]) continue;
-        const std::vector<int>& rc = rows[bc];
-        const auto it = std::lower_bound(
-            rc.begin(), rc.end(), ba, [&m](int x, int y) { return m.position[x] < m.position[y]; });
-        pb[a * nf + c] = base[bc][it - rc.begin()];
-      }
-    }
-  }
+  n_ = m.PlaceBlocks(order, blocks_);
+  std::vector<std::vector<int>> rows, base;
+  m.BuildPattern(order, neighbours, n_, &rows, &base);
+  m.SetPairBases(rows, base);
 
   m.H_damped = m.H;
   m.llt.analyzePattern(m.H);
@@ -445,22 +511,35 @@ bool NormalEquations::TrailingCovariances(std::vector<Eigen::MatrixXd>* covarian
   return true;
 }
 
-void MinimizeLm(NormalEquations* ne, const LmOptions& options, LmResult* result) {
-  *result = LmResult();
+namespace {
+
+// MinimizeLm's starting point: linearised, its cost recorded. False when
+// the minimisation ends there (the evaluation failed, or the gradient is
+// already within gradient_tolerance), with the result's message.
+bool LinearizeStart(NormalEquations* ne, const LmOptions& options, LmResult* result) {
   std::string why;
   if (!ne->Linearize(&why)) {
     result->failed = true;
     result->message = "initial evaluation: " + why;
-    return;
+    return false;
   }
-  double cost = ne->cost();
-  result->initial_cost = result->final_cost = cost;
+  result->initial_cost = result->final_cost = ne->cost();
   if (ne->tangent_size() == 0 ||
       ne->gradient().lpNorm<Eigen::Infinity>() <= options.gradient_tolerance) {
     result->converged = true;
     result->message = "gradient tolerance reached at the start";
-    return;
+    return false;
   }
+  return true;
+}
+
+}  // namespace
+
+void MinimizeLm(NormalEquations* ne, const LmOptions& options, LmResult* result) {
+  *result = LmResult();
+  if (!LinearizeStart(ne, options, result)) return;
+  std::string why;
+  double cost = ne->cost();
   double radius = options.initial_radius;
   double decrease_factor = 2.0;
   // Whether the last factorisation is of H at the current values.
