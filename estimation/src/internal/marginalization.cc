@@ -56,38 +56,27 @@ std::vector<double*> MarginalPrior::values() const {
   return v;
 }
 
-bool Marginalize(const std::vector<FactorRef>& factors,
-                 const std::unordered_set<const double*>& leaving,
-                 const MarginalizationOptions& options,
-                 MarginalPrior* prior,
-                 std::string* why) {
-  *prior = MarginalPrior();
-  // Index the blocks: leaving first, then staying, in order of appearance.
-  std::vector<BlockRef> order_m, order_s;
-  std::unordered_map<const double*, int> seen;
-  for (const FactorRef& f : factors) {
-    for (const BlockRef& b : f.blocks) {
-      if (seen.count(b.values) != 0) continue;
-      seen.emplace(b.values, 0);
-      (leaving.count(b.values) != 0 ? order_m : order_s).push_back(b);
-    }
-  }
-  if (order_s.empty()) return false;
-  std::unordered_map<const double*, int> offset;
-  int n_m = 0, n = 0;
-  for (const BlockRef& b : order_m) {
-    offset[b.values] = n;
-    n += b.TangentSize();
-  }
-  n_m = n;
-  for (const BlockRef& b : order_s) {
-    offset[b.values] = n;
-    n += b.TangentSize();
-  }
-  const int n_s = n - n_m;
+namespace {
 
-  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
-  Eigen::VectorXd g = Eigen::VectorXd::Zero(n);
+// A well-conditioned matrix (Cholesky's reciprocal condition estimate at
+// least this, far above the eigenvalue cut) keeps every direction, and its
+// Cholesky factor gives the same results as the eigen-decomposition at a
+// fraction of the cost.
+constexpr double kCholeskyRcond = 1e-8;
+
+// The Gauss-Newton information H (n x n) and gradient g of the factors at
+// their blocks' values, each block at its tangent offset; false with *why
+// if a factor fails to evaluate or gives a non-finite residual or Jacobian.
+bool Linearize(const std::vector<FactorRef>& factors,
+               const std::unordered_map<const double*, int>& offset,
+               int n,
+               Eigen::MatrixXd* H_out,
+               Eigen::VectorXd* g_out,
+               std::string* why) {
+  Eigen::MatrixXd& H = *H_out;
+  Eigen::VectorXd& g = *g_out;
+  H = Eigen::MatrixXd::Zero(n, n);
+  g = Eigen::VectorXd::Zero(n);
   for (const FactorRef& f : factors) {
     const int m = f.cost->num_residuals();
     const std::vector<int32_t>& sizes = f.cost->parameter_block_sizes();
@@ -121,27 +110,32 @@ bool Marginalize(const std::vector<FactorRef>& factors,
       }
     }
     for (std::size_t a = 0; a < f.blocks.size(); ++a) {
-      const int oa = offset[f.blocks[a].values];
+      const int oa = offset.at(f.blocks[a].values);
       const int na = static_cast<int>(J_local[a].cols());
       g.segment(oa, na) += J_local[a].transpose() * r;
       for (std::size_t c = 0; c < f.blocks.size(); ++c) {
-        const int oc = offset[f.blocks[c].values];
+        const int oc = offset.at(f.blocks[c].values);
         const int nc = static_cast<int>(J_local[c].cols());
         H.block(oa, oc, na, nc) += J_local[a].transpose() * J_local[c];
       }
     }
   }
   H = 0.5 * (H + H.transpose());
+  return true;
+}
 
-  // Schur complement with a pseudo-inverse of H_mm. A well-conditioned
-  // block (Cholesky's reciprocal condition estimate at least
-  // kCholeskyRcond, far above the eigenvalue cut) keeps every direction, and
-  // its Cholesky factor gives the same H* and g* as the eigen-decomposition
-  // at a fraction of the cost; otherwise the eigen-decomposition drops the
-  // null directions.
-  constexpr double kCholeskyRcond = 1e-8;
-  Eigen::MatrixXd H_star;
-  Eigen::VectorXd g_star;
+// The Schur complement of the leaving block (the first n_m tangent
+// coordinates) with a pseudo-inverse of H_mm: H* and g* over the staying
+// ones. A well-conditioned H_mm (kCholeskyRcond) keeps every direction
+// through its Cholesky factor; otherwise the eigen-decomposition drops the
+// null directions.
+void SchurComplement(const Eigen::MatrixXd& H,
+                     const Eigen::VectorXd& g,
+                     int n_m,
+                     const MarginalizationOptions& options,
+                     Eigen::MatrixXd* H_star,
+                     Eigen::VectorXd* g_star) {
+  const int n_s = static_cast<int>(H.rows()) - n_m;
   if (n_m > 0) {
     const Eigen::LLT<Eigen::MatrixXd> llt_m(H.topLeftCorner(n_m, n_m));
     Eigen::MatrixXd K;
@@ -158,38 +152,87 @@ bool Marginalize(const std::vector<FactorRef>& factors,
       K = H.bottomLeftCorner(n_s, n_m) * V_m * lambda_m.cwiseSqrt().cwiseInverse().asDiagonal();
       k_g = lambda_m.cwiseSqrt().cwiseInverse().asDiagonal() * (V_m.transpose() * g.head(n_m));
     }
-    H_star = H.bottomRightCorner(n_s, n_s) - K * K.transpose();
-    g_star = g.tail(n_s) - K * k_g;
+    *H_star = H.bottomRightCorner(n_s, n_s) - K * K.transpose();
+    *g_star = g.tail(n_s) - K * k_g;
   } else {
-    H_star = H;
-    g_star = g;
+    *H_star = H;
+    *g_star = g;
   }
-  H_star = 0.5 * (H_star + H_star.transpose());
+  *H_star = 0.5 * (*H_star + H_star->transpose());
+}
 
-  // The prior's square root: H* = L L^T gives J = L^T, b = L^-1 g* when H*
-  // is well conditioned; else J = Lambda^1/2 V^T over the kept eigenvalues.
-  prior->blocks = order_s;
-  for (const BlockRef& b : order_s) {
-    prior->x0.emplace_back(Eigen::Map<const Eigen::VectorXd>(b.values, b.ambient_size));
-  }
+// The prior's square root: H* = L L^T gives J = L^T, b = L^-1 g* when H*
+// is well conditioned; else J = Lambda^1/2 V^T over the kept eigenvalues.
+// False (the prior cleared) if no direction is kept.
+bool SquareRoot(const Eigen::MatrixXd& H_star,
+                const Eigen::VectorXd& g_star,
+                const MarginalizationOptions& options,
+                MarginalPrior* prior) {
+  const int n_s = static_cast<int>(H_star.rows());
   const Eigen::LLT<Eigen::MatrixXd> llt_star(H_star);
   if (llt_star.info() == Eigen::Success && llt_star.rcond() >= kCholeskyRcond) {
     prior->J = llt_star.matrixU();
     prior->b = llt_star.matrixL().solve(g_star);
     prior->dropped_directions = 0;
-  } else {
-    Eigen::VectorXd lambda;
-    Eigen::MatrixXd V;
-    const int rank = EigenFilter(H_star, options.eigen_tolerance, &lambda, &V);
-    if (rank == 0) {
-      *prior = MarginalPrior();
-      return false;
-    }
-    const Eigen::VectorXd sqrt_lambda = lambda.cwiseSqrt();
-    prior->J = sqrt_lambda.asDiagonal() * V.transpose();
-    prior->b = sqrt_lambda.cwiseInverse().asDiagonal() * (V.transpose() * g_star);
-    prior->dropped_directions = n_s - rank;
+    return true;
   }
+  Eigen::VectorXd lambda;
+  Eigen::MatrixXd V;
+  const int rank = EigenFilter(H_star, options.eigen_tolerance, &lambda, &V);
+  if (rank == 0) {
+    *prior = MarginalPrior();
+    return false;
+  }
+  const Eigen::VectorXd sqrt_lambda = lambda.cwiseSqrt();
+  prior->J = sqrt_lambda.asDiagonal() * V.transpose();
+  prior->b = sqrt_lambda.cwiseInverse().asDiagonal() * (V.transpose() * g_star);
+  prior->dropped_directions = n_s - rank;
+  return true;
+}
+
+}  // namespace
+
+bool Marginalize(const std::vector<FactorRef>& factors,
+                 const std::unordered_set<const double*>& leaving,
+                 const MarginalizationOptions& options,
+                 MarginalPrior* prior,
+                 std::string* why) {
+  *prior = MarginalPrior();
+  // Index the blocks: leaving first, then staying, in order of appearance.
+  std::vector<BlockRef> order_m, order_s;
+  std::unordered_map<const double*, int> seen;
+  for (const FactorRef& f : factors) {
+    for (const BlockRef& b : f.blocks) {
+      if (seen.count(b.values) != 0) continue;
+      seen.emplace(b.values, 0);
+      (leaving.count(b.values) != 0 ? order_m : order_s).push_back(b);
+    }
+  }
+  if (order_s.empty()) return false;
+  std::unordered_map<const double*, int> offset;
+  int n_m = 0, n = 0;
+  for (const BlockRef& b : order_m) {
+    offset[b.values] = n;
+    n += b.TangentSize();
+  }
+  n_m = n;
+  for (const BlockRef& b : order_s) {
+    offset[b.values] = n;
+    n += b.TangentSize();
+  }
+
+  Eigen::MatrixXd H;
+  Eigen::VectorXd g;
+  if (!Linearize(factors, offset, n, &H, &g, why)) return false;
+  Eigen::MatrixXd H_star;
+  Eigen::VectorXd g_star;
+  SchurComplement(H, g, n_m, options, &H_star, &g_star);
+
+  prior->blocks = order_s;
+  for (const BlockRef& b : order_s) {
+    prior->x0.emplace_back(Eigen::Map<const Eigen::VectorXd>(b.values, b.ambient_size));
+  }
+  if (!SquareRoot(H_star, g_star, options, prior)) return false;
   if (!prior->J.allFinite() || !prior->b.allFinite()) {
     *prior = MarginalPrior();
     if (why != nullptr) *why = "the marginal prior is not finite";
