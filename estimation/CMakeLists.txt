@@ -9,12 +9,15 @@ bcm_add_module(NAME estimation
     src/people/people_detector.cc
     src/people/person_detection.cc
     src/people/track_manager.cc
+    src/slam/correlative_search.cc
     src/slam/laser_slam.cc
     src/slam/likelihood_field.cc
+    src/slam/match_covariance.cc
     src/slam/occupancy_grid.cc
     src/slam/online_mapper.cc
     src/slam/pose_graph.cc
     src/slam/scan_matcher.cc
+    src/slam/scan_refinement.cc
     src/slammot/slammot.cc
     src/slammot/slammot_smoother.cc
   PUBLIC_DEPS bcm::perception Eigen3::Eigen

@@ -6,6 +6,11 @@ bcm_add_test(estimation se2_ceres SOURCES internal/se2_ceres_test.cc DEPS bcm::e
 target_include_directories(estimation_se2_ceres_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
 bcm_add_test(estimation pose_graph SOURCES slam/pose_graph_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation scan_matcher SOURCES slam/scan_matcher_test.cc DEPS bcm::evaluation bcm::estimation)
+# The scan matcher's private stages (estimation/src/slam).
+bcm_add_test(estimation correlative_search SOURCES slam/correlative_search_test.cc DEPS bcm::estimation)
+target_include_directories(estimation_correlative_search_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
+bcm_add_test(estimation match_covariance SOURCES slam/match_covariance_test.cc DEPS bcm::estimation)
+target_include_directories(estimation_match_covariance_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
 bcm_add_test(estimation laser_slam SOURCES slam/laser_slam_test.cc DEPS bcm::evaluation bcm::estimation)
 bcm_add_test(estimation occupancy_grid SOURCES slam/occupancy_grid_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation assignment SOURCES people/assignment_test.cc DEPS bcm::estimation)
