@@ -233,6 +233,140 @@ struct OnlineLaserSlam::Impl {
     ++s->solves;
     for (std::size_t k = 0; k < T_world_scan.size(); ++k) T_world_scan[k] = graph.pose(k);
   }
+
+  // Scan i (> 0) against the submap of the scans before it, from odometry;
+  // the recovery search when that match is weak.
+  ScanMatchSummary MatchStep(std::size_t i, const Pose2& step_odometry, KeyframeUpdate* u) const {
+    const LaserSlam::Options& o = options;
+    const std::size_t first = i > static_cast<std::size_t>(o.submap_scans) ? i - o.submap_scans : 0;
+    const std::vector<Eigen::Vector2d> submap = Submap(points, T_world_scan, i - 1, first, i - 1);
+    ScanMatchSummary m = matcher.Match(submap, points[i], step_odometry);
+    if (o.recovery_below_score > 0.0 && (!m.ok || m.score < o.recovery_below_score)) {
+      const ScanMatchSummary wide = recovery_matcher.Match(submap, points[i], step_odometry);
+      if (wide.ok && wide.score >= o.recovery_min_score && (!m.ok || wide.score > m.score)) {
+        m = wide;
+        u->recovered = true;
+      }
+    }
+    return m;
+  }
+
+  // Pose i (> 0) placed by its match, or by odometry if the match is
+  // rejected, with its odometry and scan-match factors.
+  void AddStep(std::size_t i, KeyframeUpdate* u) {
+    const LaserSlam::Options& o = options;
+    const Pose2 step_odometry = odometry[i - 1].between(odometry[i]);
+    const ScanMatchSummary m = MatchStep(i, step_odometry, u);
+    u->matched = m.ok && m.score >= o.min_match_score;
+    u->match_score = m.ok ? m.score : 0.0;
+    T_world_scan.push_back(T_world_scan[i - 1] * (u->matched ? m.T_ref_scan : step_odometry));
+    graph.AddPose(i, T_world_scan[i]);
+    // A step the recovery search placed has odometry known to be wrong beyond
+    // the normal window (a slip or a heading jump): it gets no odometry factor.
+    if (!(u->matched && u->recovered)) {
+      graph.AddBetween(
+          i - 1, i, step_odometry, OdometryInformation(step_odometry), ConstraintKind::kOdometry);
+    }
+    if (u->matched) {
+      u->match_information = MatchInformation(m, o.match_sigma_m, o.match_sigma_rad);
+      graph.AddBetween(i - 1, i, m.T_ref_scan, u->match_information, ConstraintKind::kScanMatch);
+      ++summary.matches_accepted;
+      if (u->recovered) ++summary.matches_recovered;
+    } else {
+      u->recovered = false;
+      ++summary.matches_rejected;
+    }
+  }
+
+  // Local anchors (Options::anchor_*); they do not count toward
+  // solve_every_loops: the final solve takes them in.
+  void AddAnchors(std::size_t i) {
+    const LaserSlam::Options& o = options;
+    const bool anchor_now = o.anchor_gap > 0 && i % o.anchor_every == 0;
+    for (int a = 1; anchor_now && a <= o.anchors_per_scan; ++a) {
+      const auto back = static_cast<std::size_t>(a) * o.anchor_gap;
+      if (i < back) break;
+      const std::size_t j = i - back;
+      const auto count = static_cast<std::size_t>(o.anchor_submap_scans);
+      const std::size_t lo = j + 1 > count ? j + 1 - count : 0;
+      const ScanMatchSummary am = anchor_matcher.Match(Submap(points, T_world_scan, j, lo, j),
+                                                       points[i],
+                                                       T_world_scan[j].between(T_world_scan[i]));
+      if (am.ok && am.score >= o.min_loop_score) {
+        graph.AddBetween(j,
+                         i,
+                         am.T_ref_scan,
+                         MatchInformation(am, o.loop_sigma_m, o.loop_sigma_rad),
+                         ConstraintKind::kLoopClosure);
+        ++summary.anchors_accepted;
+      } else {
+        ++summary.anchors_rejected;
+      }
+    }
+  }
+
+  // Loop-closure candidates of scan i: nearest first, at most one per
+  // stretch of loop_min_index_gap scans, at most max_loop_candidates.
+  std::vector<std::size_t> LoopCandidates(std::size_t i) const {
+    const LaserSlam::Options& o = options;
+    const auto gap = static_cast<std::size_t>(o.loop_min_index_gap);
+    std::vector<std::pair<double, std::size_t>> near;
+    for (std::size_t j = 0; j + gap <= i; ++j) {
+      const double d = (T_world_scan[j].translation() - T_world_scan[i].translation()).norm();
+      if (d <= o.loop_search_radius_m) near.emplace_back(d, j);
+    }
+    std::sort(near.begin(), near.end());
+    std::vector<std::size_t> chosen;
+    for (const auto& [d, j] : near) {
+      if (static_cast<int>(chosen.size()) >= o.max_loop_candidates) break;
+      const bool separate = std::all_of(chosen.begin(), chosen.end(), [&](std::size_t c) {
+        return (c > j ? c - j : j - c) >= gap;
+      });
+      if (separate) chosen.push_back(j);
+    }
+    return chosen;
+  }
+
+  void AddLoopClosures(std::size_t i, KeyframeUpdate* u) {
+    const LaserSlam::Options& o = options;
+    const auto gap = static_cast<std::size_t>(o.loop_min_index_gap);
+    if (i % o.loop_search_every != 0 || i < gap) return;
+    for (std::size_t j : LoopCandidates(i)) {
+      ++u->loop_candidates;
+      ++summary.loop_candidates;
+      const std::size_t lo = j >= 2 ? j - 2 : 0;
+      const std::size_t hi = std::min(j + 2, i - gap);
+      const ScanMatchSummary lm = loop_matcher.Match(Submap(points, T_world_scan, j, lo, hi),
+                                                     points[i],
+                                                     T_world_scan[j].between(T_world_scan[i]));
+      u->loop_scores.emplace_back(j, lm.ok ? lm.score : 0.0);
+      if (lm.ok && lm.score >= o.min_loop_score) {
+        graph.AddBetween(j,
+                         i,
+                         lm.T_ref_scan,
+                         MatchInformation(lm, o.loop_sigma_m, o.loop_sigma_rad),
+                         ConstraintKind::kLoopClosure);
+        ++u->loops_accepted;
+        ++summary.loops_accepted;
+        ++loops_since_solve;
+      } else {
+        ++summary.loops_rejected;
+      }
+    }
+  }
+
+  // The online solve, every solve_every_loops accepted loop closures.
+  void SolveIfDue(KeyframeUpdate* u) {
+    const LaserSlam::Options& o = options;
+    if (loops_since_solve < o.solve_every_loops) return;
+    PoseGraph::SolveBudget budget;
+    budget.max_solver_time_s = o.online_solve_budget_s;
+    budget.max_iterations = o.online_max_iterations;
+    budget.function_tolerance = o.online_function_tolerance;
+    Solve(budget, &summary, &u->solve);
+    u->solved = true;
+    loops_since_solve = 0;
+  }
 };
 
 OnlineLaserSlam::OnlineLaserSlam() : OnlineLaserSlam(LaserSlam::Options()) {}
@@ -249,10 +383,9 @@ OnlineLaserSlam& OnlineLaserSlam::operator=(OnlineLaserSlam&&) noexcept = defaul
 
 KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
   Impl& s = *impl_;
-  const LaserSlam::Options& o = s.options;
   const std::size_t i = s.scans.size();
   CheckScan(scan, "OnlineLaserSlam::AddScan: scan " + std::to_string(i));
-  PreprocessedScan pre = PreprocessScan(scan.scan, o.filter);
+  PreprocessedScan pre = PreprocessScan(scan.scan, s.options.filter);
 
   KeyframeUpdate u;
   u.index = i;
@@ -267,112 +400,10 @@ KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
     u.T_world_scan = Pose2();
     return u;
   }
-  const Pose2 odometry = s.odometry[i - 1].between(s.odometry[i]);
-  const std::size_t first = i > static_cast<std::size_t>(o.submap_scans) ? i - o.submap_scans : 0;
-  const std::vector<Eigen::Vector2d> submap = Submap(s.points, s.T_world_scan, i - 1, first, i - 1);
-  ScanMatchSummary m = s.matcher.Match(submap, s.points[i], odometry);
-  if (o.recovery_below_score > 0.0 && (!m.ok || m.score < o.recovery_below_score)) {
-    const ScanMatchSummary wide = s.recovery_matcher.Match(submap, s.points[i], odometry);
-    if (wide.ok && wide.score >= o.recovery_min_score && (!m.ok || wide.score > m.score)) {
-      m = wide;
-      u.recovered = true;
-    }
-  }
-  u.matched = m.ok && m.score >= o.min_match_score;
-  u.match_score = m.ok ? m.score : 0.0;
-  s.T_world_scan.push_back(s.T_world_scan[i - 1] * (u.matched ? m.T_ref_scan : odometry));
-  s.graph.AddPose(i, s.T_world_scan[i]);
-  // A step the recovery search placed has odometry known to be wrong beyond
-  // the normal window (a slip or a heading jump): it gets no odometry factor.
-  if (!(u.matched && u.recovered)) {
-    s.graph.AddBetween(
-        i - 1, i, odometry, s.OdometryInformation(odometry), ConstraintKind::kOdometry);
-  }
-  if (u.matched) {
-    u.match_information = s.MatchInformation(m, o.match_sigma_m, o.match_sigma_rad);
-    s.graph.AddBetween(i - 1, i, m.T_ref_scan, u.match_information, ConstraintKind::kScanMatch);
-    ++s.summary.matches_accepted;
-    if (u.recovered) ++s.summary.matches_recovered;
-  } else {
-    u.recovered = false;
-    ++s.summary.matches_rejected;
-  }
-
-  // Local anchors (Options::anchor_*); they do not count toward
-  // solve_every_loops: the final solve takes them in.
-  const bool anchor_now = o.anchor_gap > 0 && i % o.anchor_every == 0;
-  for (int a = 1; anchor_now && a <= o.anchors_per_scan; ++a) {
-    const auto back = static_cast<std::size_t>(a) * o.anchor_gap;
-    if (i < back) break;
-    const std::size_t j = i - back;
-    const auto count = static_cast<std::size_t>(o.anchor_submap_scans);
-    const std::size_t lo = j + 1 > count ? j + 1 - count : 0;
-    const ScanMatchSummary am =
-        s.anchor_matcher.Match(Submap(s.points, s.T_world_scan, j, lo, j),
-                               s.points[i],
-                               s.T_world_scan[j].between(s.T_world_scan[i]));
-    if (am.ok && am.score >= o.min_loop_score) {
-      s.graph.AddBetween(j,
-                         i,
-                         am.T_ref_scan,
-                         s.MatchInformation(am, o.loop_sigma_m, o.loop_sigma_rad),
-                         ConstraintKind::kLoopClosure);
-      ++s.summary.anchors_accepted;
-    } else {
-      ++s.summary.anchors_rejected;
-    }
-  }
-
-  const auto gap = static_cast<std::size_t>(o.loop_min_index_gap);
-  if (i % o.loop_search_every == 0 && i >= gap) {
-    // Candidates: nearest first, at most one per stretch of `gap` scans.
-    std::vector<std::pair<double, std::size_t>> near;
-    for (std::size_t j = 0; j + gap <= i; ++j) {
-      const double d = (s.T_world_scan[j].translation() - s.T_world_scan[i].translation()).norm();
-      if (d <= o.loop_search_radius_m) near.emplace_back(d, j);
-    }
-    std::sort(near.begin(), near.end());
-    std::vector<std::size_t> chosen;
-    for (const auto& [d, j] : near) {
-      if (static_cast<int>(chosen.size()) >= o.max_loop_candidates) break;
-      const bool separate = std::all_of(chosen.begin(), chosen.end(), [&](std::size_t c) {
-        return (c > j ? c - j : j - c) >= gap;
-      });
-      if (separate) chosen.push_back(j);
-    }
-    for (std::size_t j : chosen) {
-      ++u.loop_candidates;
-      ++s.summary.loop_candidates;
-      const std::size_t lo = j >= 2 ? j - 2 : 0;
-      const std::size_t hi = std::min(j + 2, i - gap);
-      const ScanMatchSummary lm =
-          s.loop_matcher.Match(Submap(s.points, s.T_world_scan, j, lo, hi),
-                               s.points[i],
-                               s.T_world_scan[j].between(s.T_world_scan[i]));
-      u.loop_scores.emplace_back(j, lm.ok ? lm.score : 0.0);
-      if (lm.ok && lm.score >= o.min_loop_score) {
-        s.graph.AddBetween(j,
-                           i,
-                           lm.T_ref_scan,
-                           s.MatchInformation(lm, o.loop_sigma_m, o.loop_sigma_rad),
-                           ConstraintKind::kLoopClosure);
-        ++u.loops_accepted;
-        ++s.summary.loops_accepted;
-        ++s.loops_since_solve;
-      } else {
-        ++s.summary.loops_rejected;
-      }
-    }
-  }
-  if (s.loops_since_solve >= o.solve_every_loops) {
-    PoseGraph::SolveBudget budget;
-    budget.max_solver_time_s = o.online_solve_budget_s;
-    budget.max_iterations = o.online_max_iterations;
-    budget.function_tolerance = o.online_function_tolerance;
-    s.Solve(budget, &s.summary, &u.solve);
-    u.solved = true;
-    s.loops_since_solve = 0;
-  }
+  s.AddStep(i, &u);
+  s.AddAnchors(i);
+  s.AddLoopClosures(i, &u);
+  s.SolveIfDue(&u);
   u.T_world_scan = s.T_world_scan[i];
   return u;
 }

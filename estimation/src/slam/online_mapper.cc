@@ -279,48 +279,61 @@ void OnlineMapper::Insert(const LaserScan& scan,
   const std::uint32_t index = ++scans_inserted_;
   ++summary_.scans_inserted;
   const Pose2 T_map_laser = T_map_base * T_base_laser;
-  // Free space first: voxels a beam passes through (up to clear_margin_m
-  // before its end) lose a hit, and go when they have none: people who
-  // walked there, or stood and left, do not stay in the map.
-  if (options_.clear_free_space) {
-    const double step = options_.voxel_m;
-    for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
-      const double r = scan.IsReturn(i) ? scan.ranges_m[i] : scan.range_max_m;
-      const double end = std::min(r, options_.filter.max_range_m) - options_.clear_margin_m;
-      if (end <= options_.filter.min_range_m) continue;
-      const double a = scan.BeamAngle(i);
-      const Eigen::Vector2d o = T_map_laser.translation();
-      const Eigen::Vector2d d = T_map_laser.rotation() * Eigen::Vector2d(std::cos(a), std::sin(a));
-      std::int64_t last_ix = std::numeric_limits<std::int64_t>::min(), last_iy = 0;
-      std::int64_t tile_key = 0;
-      Tile* tile = nullptr;
-      bool tile_valid = false;
-      for (double s = options_.filter.min_range_m; s < end; s += step) {
-        const Eigen::Vector2d q = o + s * d;
-        const std::int64_t ix = Cell(q.x()), iy = Cell(q.y());
-        if (ix == last_ix && iy == last_iy) continue;
-        last_ix = ix;
-        last_iy = iy;
-        const std::int64_t key = Key(TileOf(ix), TileOf(iy));
-        if (!tile_valid || key != tile_key) {
-          const auto it = tiles_.find(key);
-          tile = it == tiles_.end() ? nullptr : it->second.get();
-          tile_key = key;
-          tile_valid = true;
-        }
-        if (tile == nullptr) continue;
-        const int cell = InTile(ix, iy);
-        Voxel& voxel = tile->cells[cell];
-        if (voxel.points == 0 || voxel.last_miss_scan == index) continue;
-        voxel.last_miss_scan = index;
-        if (--voxel.hits > 0) continue;
-        const bool last_in_tile = tile->used == 1;
-        RemoveVoxel(tile_key, tile, cell);
-        if (last_in_tile) tile = nullptr;  // the tile is gone
-        ++summary_.voxels_cleared;
+  // Free space first, then the endpoints of this scan.
+  if (options_.clear_free_space) ClearFreeSpace(scan, T_map_laser, index);
+  AddEndpoints(scan, T_map_laser, exclude_beam, index);
+  PromoteStatic(scan.t);
+}
+
+// Voxels a beam passes through (up to clear_margin_m before its end) lose
+// a hit, and go when they have none: people who walked there, or stood and
+// left, do not stay in the map.
+void OnlineMapper::ClearFreeSpace(const LaserScan& scan,
+                                  const Pose2& T_map_laser,
+                                  std::uint32_t index) {
+  const double step = options_.voxel_m;
+  for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
+    const double r = scan.IsReturn(i) ? scan.ranges_m[i] : scan.range_max_m;
+    const double end = std::min(r, options_.filter.max_range_m) - options_.clear_margin_m;
+    if (end <= options_.filter.min_range_m) continue;
+    const double a = scan.BeamAngle(i);
+    const Eigen::Vector2d o = T_map_laser.translation();
+    const Eigen::Vector2d d = T_map_laser.rotation() * Eigen::Vector2d(std::cos(a), std::sin(a));
+    std::int64_t last_ix = std::numeric_limits<std::int64_t>::min(), last_iy = 0;
+    std::int64_t tile_key = 0;
+    Tile* tile = nullptr;
+    bool tile_valid = false;
+    for (double s = options_.filter.min_range_m; s < end; s += step) {
+      const Eigen::Vector2d q = o + s * d;
+      const std::int64_t ix = Cell(q.x()), iy = Cell(q.y());
+      if (ix == last_ix && iy == last_iy) continue;
+      last_ix = ix;
+      last_iy = iy;
+      const std::int64_t key = Key(TileOf(ix), TileOf(iy));
+      if (!tile_valid || key != tile_key) {
+        const auto it = tiles_.find(key);
+        tile = it == tiles_.end() ? nullptr : it->second.get();
+        tile_key = key;
+        tile_valid = true;
       }
+      if (tile == nullptr) continue;
+      const int cell = InTile(ix, iy);
+      Voxel& voxel = tile->cells[cell];
+      if (voxel.points == 0 || voxel.last_miss_scan == index) continue;
+      voxel.last_miss_scan = index;
+      if (--voxel.hits > 0) continue;
+      const bool last_in_tile = tile->used == 1;
+      RemoveVoxel(tile_key, tile, cell);
+      if (last_in_tile) tile = nullptr;  // the tile is gone
+      ++summary_.voxels_cleared;
     }
   }
+}
+
+void OnlineMapper::AddEndpoints(const LaserScan& scan,
+                                const Pose2& T_map_laser,
+                                const std::vector<char>& exclude_beam,
+                                std::uint32_t index) {
   std::int64_t tile_key = 0;
   Tile* tile = nullptr;
   for (int i = 0; i < static_cast<int>(scan.ranges_m.size()); ++i) {
@@ -365,9 +378,12 @@ void OnlineMapper::Insert(const LaserScan& scan,
       }
     }
   }
-  // Voxels with min_hits hits become static once min_static_span_s has
-  // passed since their first hit.
-  while (!pending_.empty() && scan.t - pending_.begin()->first >= options_.min_static_span_s) {
+}
+
+// Voxels with min_hits hits become static once min_static_span_s has
+// passed since their first hit.
+void OnlineMapper::PromoteStatic(double t) {
+  while (!pending_.empty() && t - pending_.begin()->first >= options_.min_static_span_s) {
     const auto [ix, iy] = pending_.begin()->second;
     pending_.erase(pending_.begin());
     const std::int64_t key = Key(TileOf(ix), TileOf(iy));

@@ -206,6 +206,15 @@ class OnlineMapper {
   const Voxel* Find(std::int64_t ix, std::int64_t iy, TileCache* cache) const;
   Eigen::Vector2d Centre(const Voxel& v) const { return v.sum / v.points; }
   void RemoveVoxel(std::int64_t tile_key, Tile* tile, int cell);
+  // The stages of Insert, for the scan with 1-based index `index`: voxels
+  // the beams pass through lose a hit; the endpoints (but the excluded
+  // beams) are added; pending voxels old enough at time t become static.
+  void ClearFreeSpace(const LaserScan& scan, const Pose2& T_map_laser, std::uint32_t index);
+  void AddEndpoints(const LaserScan& scan,
+                    const Pose2& T_map_laser,
+                    const std::vector<char>& exclude_beam,
+                    std::uint32_t index);
+  void PromoteStatic(double t);
   // Static voxel centres of the tiles that hold a cell within reach_m of one
   // of the points (map frame): a superset of the static points within reach_m.
   // With unconfirmed_too, every voxel's centre (static or not).
