@@ -16,6 +16,7 @@ bcm_add_module(NAME estimation
     src/slam/occupancy_grid.cc
     src/slam/online_mapper.cc
     src/slam/pose_graph.cc
+    src/slam/ros_map.cc
     src/slam/scan_matcher.cc
     src/slam/scan_refinement.cc
     src/slammot/slammot.cc

@@ -1,12 +1,11 @@
-// `bcm map render | query | eval`: the behavior cognitive map (issue 8,
-// cognition/README.md) — its figures over the occupancy map, one cell's
+// `bcm map render | query | eval`: the behavior cognitive map
+// (cognition/README.md) — its figures over the occupancy map, one cell's
 // posterior as JSON, and the exhibition experiment (map_experiment.h).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -18,6 +17,7 @@
 #include "bcm/cognition/map_render.h"
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/estimation/slam/ros_map.h"
 #include "bcm/evaluation/map/map_experiment.h"
 
 #include "command.h"
@@ -38,127 +38,12 @@ struct MapArgs {
   evaluation::MapExperimentOptions experiment;
 };
 
-// Reads the ROS map_server pair `bcm slam` writes (occupancy_grid.h,
-// WriteRosMap): a YAML file with image, resolution, origin, negate,
-// occupied_thresh, free_thresh, and a binary (P5) or ASCII (P2) PGM whose
-// top row is the highest y. Occupied: (255 - v) / 255 > occupied_thresh
-// (v inverted when negate is 1), as map_server reads it.
-cognition::OccupancyBackground ReadRosMap(const std::string& yaml_path) {
-  RequireRegularFile(yaml_path, "occupancy map YAML");
-  std::ifstream in(yaml_path);
-  std::string line, image;
-  double resolution = -1.0, ox = 0.0, oy = 0.0, occupied_thresh = 0.65;
-  int negate = 0;
-  bool have_origin = false;
-  std::size_t number = 0;
-  auto fail = [&](const std::string& field, const std::string& message) {
-    throw ParseError(yaml_path, number, field, message);
-  };
-  auto number_of = [&](const std::string& field, std::string text) {
-    text.erase(0, text.find_first_not_of(" \t"));
-    text.erase(text.find_last_not_of(" \t\r") + 1);
-    return ParseDouble(text, SourceLocation{yaml_path, number, field});
-  };
-  while (std::getline(in, line)) {
-    ++number;
-    const std::size_t hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    const std::size_t colon = line.find(':');
-    if (colon == std::string::npos) continue;
-    std::string key = line.substr(0, colon), value = line.substr(colon + 1);
-    key.erase(0, key.find_first_not_of(" \t"));
-    key.erase(key.find_last_not_of(" \t") + 1);
-    if (key == "image") {
-      value.erase(0, value.find_first_not_of(" \t\"'"));
-      value.erase(value.find_last_not_of(" \t\r\"'") + 1);
-      image = value;
-    } else if (key == "resolution") {
-      resolution = number_of(key, value);
-      if (!(resolution > 0)) fail(key, "must be > 0");
-    } else if (key == "origin") {
-      const std::size_t a = value.find('['), b = value.find(']');
-      if (a == std::string::npos || b == std::string::npos || b < a) {
-        fail(key, "must be a list [x, y, yaw]");
-      }
-      std::vector<std::string> parts;
-      std::stringstream ss(value.substr(a + 1, b - a - 1));
-      std::string part;
-      while (std::getline(ss, part, ',')) parts.push_back(part);
-      if (parts.size() != 3) fail(key, "must have 3 entries [x, y, yaw]");
-      ox = number_of(key, parts[0]);
-      oy = number_of(key, parts[1]);
-      if (number_of(key, parts[2]) != 0.0) fail(key, "a rotated map (yaw != 0) is not supported");
-      have_origin = true;
-    } else if (key == "negate") {
-      negate = static_cast<int>(number_of(key, value));
-      if (negate != 0 && negate != 1) fail(key, "must be 0 or 1");
-    } else if (key == "occupied_thresh") {
-      occupied_thresh = number_of(key, value);
-      if (!(occupied_thresh > 0 && occupied_thresh < 1)) fail(key, "must be in (0, 1)");
-    }
-  }
-  number = 0;
-  if (image.empty()) fail("image", "missing");
-  if (resolution <= 0) fail("resolution", "missing");
-  if (!have_origin) fail("origin", "missing");
-  const std::filesystem::path pgm_path =
-      std::filesystem::path(image).is_absolute()
-          ? std::filesystem::path(image)
-          : std::filesystem::path(yaml_path).parent_path() / image;
-  RequireRegularFile(pgm_path.string(), "occupancy map image");
-  std::ifstream pgm(pgm_path, std::ios::binary);
-  const std::string pgm_name = pgm_path.string();
-  auto token = [&]() {
-    std::string t;
-    while (pgm) {
-      const int c = pgm.get();
-      if (c == '#') {
-        while (pgm && pgm.get() != '\n') {
-        }
-        continue;
-      }
-      if (c == EOF) break;
-      if (std::isspace(c)) {
-        if (!t.empty()) break;
-        continue;
-      }
-      t.push_back(static_cast<char>(c));
-    }
-    return t;
-  };
-  const std::string magic = token();
-  if (magic != "P5" && magic != "P2") {
-    throw ParseError(pgm_name, 1, "magic", "'" + magic + "' is not a PGM (P5 or P2)");
-  }
-  const SourceLocation where{pgm_name, 1, "header"};
-  const long long w = ParseInt(token(), where), h = ParseInt(token(), where);
-  const long long max_value = ParseInt(token(), where);
-  if (w <= 0 || h <= 0 || w > 32768 || h > 32768 || max_value <= 0 || max_value > 255) {
-    throw ParseError(pgm_name, 1, "header", "size or maximum out of range (8-bit PGM only)");
-  }
-  cognition::OccupancyBackground g;
-  g.origin_x_m = ox;
-  g.origin_y_m = oy;
-  g.resolution_m = resolution;
-  g.width = static_cast<int>(w);
-  g.height = static_cast<int>(h);
-  g.occupied.assign(static_cast<std::size_t>(w * h), false);
-  for (long long row = 0; row < h; ++row) {
-    for (long long col = 0; col < w; ++col) {
-      int v;
-      if (magic == "P5") {
-        v = pgm.get();
-        if (v == EOF) throw ParseError(pgm_name, 1, "pixels", "truncated image data");
-      } else {
-        const std::string t = token();
-        if (t.empty()) throw ParseError(pgm_name, 1, "pixels", "truncated image data");
-        v = static_cast<int>(ParseInt(t, SourceLocation{pgm_name, 1, "pixels"}));
-      }
-      double occ = (max_value - v) / static_cast<double>(max_value);
-      if (negate) occ = 1.0 - occ;
-      g.occupied[static_cast<std::size_t>((h - 1 - row) * w + col)] = occ > occupied_thresh;
-    }
-  }
+// The ROS map_server pair `bcm slam` writes (ros_map.h) as the renderer's
+// background.
+cognition::OccupancyBackground ReadOccupancyBackground(const std::string& yaml_path) {
+  const estimation::RosMap map = estimation::ReadRosMap(yaml_path);
+  cognition::OccupancyBackground g{
+      map.origin_x_m, map.origin_y_m, map.resolution_m, map.width, map.height, map.occupied};
   g.Validate();
   return g;
 }
@@ -167,7 +52,7 @@ int RunRender(const MapArgs& a) {
   RequireRegularFile(a.map, "map");
   const CognitiveMap map = CognitiveMap::Load(a.map);
   cognition::MapRenderer renderer;
-  if (!a.occupancy.empty()) renderer.SetBackground(ReadRosMap(a.occupancy));
+  if (!a.occupancy.empty()) renderer.SetBackground(ReadOccupancyBackground(a.occupancy));
   std::filesystem::create_directories(a.out);
   const std::vector<std::string> paths = renderer.WriteAll(map, a.out);
   if (a.json) {

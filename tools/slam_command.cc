@@ -19,6 +19,7 @@
 #include "bcm/estimation/log/log.h"
 #include "bcm/estimation/slam/laser_slam.h"
 #include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/estimation/slam/ros_map.h"
 #include "bcm/evaluation/datasets/carmen_reader.h"
 #include "bcm/evaluation/datasets/relations_reader.h"
 #include "bcm/evaluation/slam/slam_evaluation.h"

@@ -27,6 +27,7 @@
 #include "bcm/core/line_reader.h"
 #include "bcm/estimation/log/log.h"
 #include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/estimation/slam/ros_map.h"
 #include "bcm/estimation/slammot/slammot.h"
 #include "bcm/evaluation/mot/track_csv.h"
 #include "bcm/evaluation/slam/trajectory_io.h"

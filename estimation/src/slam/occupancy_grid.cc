@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -16,11 +14,6 @@ namespace {
 constexpr int kMaxCells = 20000;
 
 double ToProbability(double log_odds) { return 1.0 - 1.0 / (1.0 + std::exp(log_odds)); }
-
-std::string BaseName(const std::string& path) {
-  const std::size_t slash = path.find_last_of('/');
-  return slash == std::string::npos ? path : path.substr(slash + 1);
-}
 
 // Calls visit(ix, iy) for the cells on the line from (x0, y0) to (x1, y1),
 // both ends included (Bresenham).
@@ -239,44 +232,6 @@ CellState OccupancyGrid::StateAt(const Eigen::Vector2d& p_world) const {
   int ix = 0, iy = 0;
   if (!CellOf(p_world, &ix, &iy)) return CellState::kUnknown;
   return State(ix, iy);
-}
-
-void WriteRosMap(const OccupancyGrid& grid,
-                 const std::string& pgm_path,
-                 const std::string& yaml_path) {
-  if (grid.empty()) throw InputError("WriteRosMap: the grid is empty (Build it first)");
-  {
-    std::ofstream pgm(pgm_path, std::ios::binary);
-    if (!pgm) throw IoError("WriteRosMap: cannot open '" + pgm_path + "' for writing");
-    pgm << "P5\n# bcm occupancy grid, " << grid.resolution_m() << " m/pixel\n"
-        << grid.width() << " " << grid.height() << "\n255\n";
-    std::string row(static_cast<std::size_t>(grid.width()), '\0');
-    for (int y = grid.height() - 1; y >= 0; --y) {
-      for (int x = 0; x < grid.width(); ++x) {
-        const CellState s = grid.State(x, y);
-        row[x] = static_cast<char>(s == CellState::kOccupied ? 0
-                                   : s == CellState::kFree   ? 254
-                                                             : 205);
-      }
-      pgm.write(row.data(), static_cast<std::streamsize>(row.size()));
-    }
-    if (!pgm.flush()) throw IoError("WriteRosMap: cannot write '" + pgm_path + "'");
-  }
-  std::ofstream yaml(yaml_path);
-  if (!yaml) throw IoError("WriteRosMap: cannot open '" + yaml_path + "' for writing");
-  char buf[256];
-  std::snprintf(buf,
-                sizeof(buf),
-                "image: %s\nresolution: %.6f\norigin: [%.6f, %.6f, 0.0]\nnegate: 0\n"
-                "occupied_thresh: %.6f\nfree_thresh: %.6f\n",
-                BaseName(pgm_path).c_str(),
-                grid.resolution_m(),
-                grid.origin_m().x(),
-                grid.origin_m().y(),
-                grid.options().occupied_threshold,
-                grid.options().free_threshold);
-  yaml << buf;
-  if (!yaml.flush()) throw IoError("WriteRosMap: cannot write '" + yaml_path + "'");
 }
 
 Image RenderMap(const OccupancyGrid& grid, const std::vector<Pose2>& trajectory) {

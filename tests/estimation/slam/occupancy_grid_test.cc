@@ -10,6 +10,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/estimation/slam/likelihood_field.h"
+#include "bcm/estimation/slam/ros_map.h"
 
 #include "testing/test_data.h"
 

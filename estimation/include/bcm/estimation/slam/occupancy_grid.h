@@ -1,13 +1,12 @@
 // Occupancy grid map (log-odds, ray casting) rebuilt from the optimised
-// poses of the SLAM back end, and its exports: the ROS map_server format
-// (map.pgm + map.yaml) and a PNG. It sits after LaserSlam (laser_slam.h):
+// poses of the SLAM back end, and its PNG export (the ROS map_server files
+// are in ros_map.h). It sits after LaserSlam (laser_slam.h):
 // the graph gives T_world_scan, the grid turns the scans into the static map
 // M of paper Eq. 14; LikelihoodField (likelihood_field.h) makes it a
 // localisation model.
 //
 //   OccupancyGrid grid;  // 5 cm cells
 //   OccupancyGridSummary s = grid.Build(scans, result.T_world_scan);
-//   WriteRosMap(grid, "out/map.pgm", "out/map.yaml");
 //   bcm::WritePng(RenderMap(grid), "out/map.png");
 //
 // Each beam with a return is traced from the sensor cell to the endpoint
@@ -118,15 +117,6 @@ class OccupancyGrid {
   Eigen::Vector2d origin_m_ = Eigen::Vector2d::Zero();
   std::vector<float> log_odds_;  // row-major, row iy = 0 at the bottom
 };
-
-// Writes the ROS map_server format: `pgm_path` a binary P5 image, top row
-// the largest y, occupied 0, free 254, unknown 205 (as map_saver writes);
-// `yaml_path` with image (the pgm's file name), resolution, origin
-// [x, y, 0.0], negate 0, occupied_thresh and free_thresh. Throws InputError
-// for an empty grid, IoError if a file cannot be written.
-void WriteRosMap(const OccupancyGrid& grid,
-                 const std::string& pgm_path,
-                 const std::string& yaml_path);
 
 // The grid as an image, one pixel per cell, top row the largest y: occupied
 // black, free white, unknown grey; with `trajectory`, the poses drawn as a
