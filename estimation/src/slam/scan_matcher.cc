@@ -202,6 +202,7 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
   s.score = refined.score;
   s.message = refined.message;
 
+  // The variance cap of ScanMatchSummary::covariance (scan_matcher.h).
   constexpr double kMaxVariance = 1e6;
   const internal::MatchCovariance covariance =
       options_.covariance == ScanCovariance::kPointToLine
