@@ -137,7 +137,7 @@ int RunBodyTrain(const BodyTrainArgs& a) {
   std::cerr << summary.BriefReport() << "\n";
   SaveBodyModel(model, a.out);
   if (!a.curve.empty()) WriteFileAtomically(a.curve, csv.str());
-  std::cout << "saved " << a.out << " (" << evaluation::ToString(kind) << ", "
+  std::cout << "saved " << a.out << " (" << perception::ToString(kind) << ", "
             << model.network.NumParameters() << " parameters, best epoch " << summary.best_epoch
             << ")\n";
   return 0;

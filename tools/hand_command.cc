@@ -206,7 +206,7 @@ int RunHandEval(const HandEvalArgs& args) {
     j["best_recordings"] = args.best_recordings;
     std::vector<std::string> names;
     for (int f = 0; f < perception::kNumLmaFeatures; ++f) {
-      names.emplace_back(evaluation::ToString(static_cast<perception::LmaFeature>(f)));
+      names.emplace_back(perception::ToString(static_cast<perception::LmaFeature>(f)));
     }
     j["feature_names"] = names;
     j["set"] = args.set;

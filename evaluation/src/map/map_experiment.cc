@@ -384,7 +384,7 @@ MapExperimentResult RunMapExperiment(const MapExperimentOptions& options) {
     if (!cell) return std::string("outside");
     const auto q = result.map.Query(*cell);
     if (!q.frequency_ratio) return std::string("none");
-    return std::string(evaluation::ToString(q.most_likely));
+    return std::string(perception::ToString(q.most_likely));
   };
   result.most_likely_table = zone_behavior("table", a.world);
   result.most_likely_bench = zone_behavior("bench", a.world);
