@@ -115,6 +115,163 @@ struct Person {
   Person() { peak.fill(-1); }
 };
 
+using PeaksPerPart = std::array<std::vector<Peak>, kNumCoco18>;
+
+Grid MapGrid(const PoseMaps& maps, const MapChannel& m) {
+  return Grid{m.data(), maps.width(), maps.height()};
+}
+
+// Joints. With upsampling, each confidence map is resized (bicubic;
+// cv::resize aligns cell centres as the grid convention says) into one
+// reused buffer, its peaks found there and converted back to map cells:
+// upsampled cell u is map cell (u + 0.5) / f - 0.5. The PAFs are not
+// upsampled: Eq. (7) samples them by bilinear interpolation anyway.
+PeaksPerPart FindJoints(const PoseMaps& maps, const PafDecoder::Options& o) {
+  const int f = o.upsample_factor;
+  const int w = maps.width();
+  const int h = maps.height();
+  PeaksPerPart peaks;
+  cv::Mat upsampled;
+  for (int j = 0; j < kNumCoco18; ++j) {
+    const MapChannel& m = maps.heatmaps[j];
+    if (f == 1) {
+      peaks[j] = FindPeaks(MapGrid(maps, m), j, 1, o);
+    } else {
+      const cv::Mat src(h, w, CV_32F, const_cast<float*>(m.data()));
+      cv::resize(src, upsampled, cv::Size(w * f, h * f), 0, 0, cv::INTER_CUBIC);
+      peaks[j] = FindPeaks(Grid{upsampled.ptr<float>(), w * f, h * f}, j, f, o);
+      for (Peak& p : peaks[j]) p.cell = (p.cell.array() + 0.5) / f - 0.5;
+    }
+  }
+  return peaks;
+}
+
+// Every pair of peaks (pa[a], pb[b]) whose PAF line integral (Eqs. 7-8),
+// plus the limb-length prior, passes the candidate tests, in (a, b) order.
+void FindLimbCandidates(const PoseMaps& maps,
+                        const Limb& limb,
+                        const std::vector<Peak>& pa,
+                        const std::vector<Peak>& pb,
+                        const PafDecoder::Options& o,
+                        std::vector<Connection>* candidates) {
+  const double image_height_px = maps.height() * maps.stride_px;
+  const Grid lx = MapGrid(maps, maps.pafs[limb.paf_x_channel]);
+  const Grid ly = MapGrid(maps, maps.pafs[limb.paf_y_channel]);
+  candidates->clear();
+  for (int a = 0; a < static_cast<int>(pa.size()); ++a) {
+    for (int b = 0; b < static_cast<int>(pb.size()); ++b) {
+      const Eigen::Vector2d d = pb[b].cell - pa[a].cell;
+      const double norm = d.norm();
+      if (norm < 1e-9) continue;
+      const Eigen::Vector2d v = d / norm;
+      double sum = 0.0;
+      int positive = 0;
+      for (int k = 0; k < o.num_samples; ++k) {
+        const double u = static_cast<double>(k) / (o.num_samples - 1);
+        const Eigen::Vector2d p = pa[a].cell + u * d;
+        const double dot = lx.Bilinear(p.x(), p.y()) * v.x() + ly.Bilinear(p.x(), p.y()) * v.y();
+        sum += dot;
+        positive += dot > o.paf_sample_threshold ? 1 : 0;
+      }
+      const double length_px = norm * maps.stride_px;
+      const double prior = std::min(o.max_limb_fraction * image_height_px / length_px - 1.0, 0.0);
+      const double score = sum / o.num_samples + prior;
+      if (positive >= o.min_positive_fraction * o.num_samples && score > 0.0) {
+        candidates->push_back(Connection{a, b, score});
+      }
+    }
+  }
+}
+
+// Greedy bipartite matching, best score first (ties in candidate order),
+// each peak used at most once; sorts `candidates`.
+std::vector<Connection> MatchLimbCandidates(std::vector<Connection>* candidates,
+                                            std::size_t num_from,
+                                            std::size_t num_to) {
+  std::stable_sort(candidates->begin(),
+                   candidates->end(),
+                   [](const Connection& x, const Connection& y) { return x.score > y.score; });
+  std::vector<Connection> connections;
+  std::vector<bool> used_a(num_from, false);
+  std::vector<bool> used_b(num_to, false);
+  const std::size_t max_connections = std::min(num_from, num_to);
+  for (const Connection& k : *candidates) {
+    if (used_a[k.a] || used_b[k.b]) continue;
+    used_a[k.a] = used_b[k.b] = true;
+    connections.push_back(k);
+    if (connections.size() == max_connections) break;
+  }
+  return connections;
+}
+
+// Adds the limb k (joint ja -> jb) to the people: starts a person when no
+// one holds either end (unless the limb only confirms), merges two disjoint
+// people it links, or attaches its free end to the person holding the other.
+void AddLimbToPeople(const Limb& limb,
+                     const Connection& k,
+                     const PeaksPerPart& peaks,
+                     std::vector<Person>* people) {
+  const int ja = static_cast<int>(limb.from);
+  const int jb = static_cast<int>(limb.to);
+  const double gain_b = peaks[jb][k.b].value + k.score;
+  int found[2] = {-1, -1};
+  int num_found = 0;
+  for (int i = 0; i < static_cast<int>(people->size()) && num_found < 2; ++i) {
+    if ((*people)[i].peak[ja] == k.a || (*people)[i].peak[jb] == k.b) found[num_found++] = i;
+  }
+  if (num_found == 0) {
+    if (IsRedundantLimb(limb)) return;
+    Person p;
+    p.peak[ja] = k.a;
+    p.peak[jb] = k.b;
+    p.count = 2;
+    p.score = peaks[ja][k.a].value + gain_b;
+    people->push_back(p);
+    return;
+  }
+  if (num_found == 2) {
+    Person& p1 = (*people)[found[0]];
+    const Person& p2 = (*people)[found[1]];
+    bool disjoint = true;
+    for (int j = 0; j < kNumCoco18; ++j) {
+      if (p1.peak[j] >= 0 && p2.peak[j] >= 0) disjoint = false;
+    }
+    if (disjoint) {
+      for (int j = 0; j < kNumCoco18; ++j) {
+        if (p2.peak[j] >= 0) p1.peak[j] = p2.peak[j];
+      }
+      p1.count += p2.count;
+      p1.score += p2.score + k.score;
+      people->erase(people->begin() + found[1]);
+      return;
+    }
+  }
+  // One person holds one end (or two overlapping people: the first):
+  // attach the other end where that keypoint is still free.
+  Person& p = (*people)[found[0]];
+  if (p.peak[ja] == k.a && p.peak[jb] < 0) {
+    p.peak[jb] = k.b;
+    p.count += 1;
+    p.score += gain_b;
+  } else if (p.peak[jb] == k.b && p.peak[ja] < 0) {
+    p.peak[ja] = k.a;
+    p.count += 1;
+    p.score += peaks[ja][k.a].value + k.score;
+  }
+}
+
+// Assembly: limbs sharing joints make people, in kAssemblyOrder.
+std::vector<Person> AssemblePeople(
+    const std::array<std::vector<Connection>, kNumCocoLimbs>& connections,
+    const PeaksPerPart& peaks) {
+  const auto& limbs = CocoLimbs();
+  std::vector<Person> people;
+  for (int c : kAssemblyOrder) {
+    for (const Connection& k : connections[c]) AddLimbToPeople(limbs[c], k, peaks, &people);
+  }
+  return people;
+}
+
 }  // namespace
 
 bool PafDecoder::Options::IsValid(std::string* why) const {
@@ -174,31 +331,10 @@ PafDecoder::PafDecoder(const Options& options) : options_(options) {
 PafDecoder::Result PafDecoder::Decode(const PoseMaps& maps) const {
   ValidatePoseMaps(maps, "PafDecoder::Decode");
   const Options& o = options_;
-  const int f = o.upsample_factor;
-  const int w = maps.width();
-  const int h = maps.height();
-  const double image_height_px = h * maps.stride_px;
-  auto grid = [w, h](const MapChannel& m) { return Grid{m.data(), w, h}; };
-
-  // Joints. With upsampling, each confidence map is resized (bicubic;
-  // cv::resize aligns cell centres as the grid convention says) into one
-  // reused buffer, its peaks found there and converted back to map cells:
-  // upsampled cell u is map cell (u + 0.5) / f - 0.5. The PAFs are not
-  // upsampled: Eq. (7) samples them by bilinear interpolation anyway.
   Result result;
-  std::array<std::vector<Peak>, kNumCoco18> peaks;
-  cv::Mat upsampled;
-  for (int j = 0; j < kNumCoco18; ++j) {
-    const MapChannel& m = maps.heatmaps[j];
-    if (f == 1) {
-      peaks[j] = FindPeaks(grid(m), j, 1, o);
-    } else {
-      const cv::Mat src(h, w, CV_32F, const_cast<float*>(m.data()));
-      cv::resize(src, upsampled, cv::Size(w * f, h * f), 0, 0, cv::INTER_CUBIC);
-      peaks[j] = FindPeaks(Grid{upsampled.ptr<float>(), w * f, h * f}, j, f, o);
-      for (Peak& p : peaks[j]) p.cell = (p.cell.array() + 0.5) / f - 0.5;
-    }
-    result.num_peaks += static_cast<int>(peaks[j].size());
+  const PeaksPerPart peaks = FindJoints(maps, o);
+  for (const std::vector<Peak>& part_peaks : peaks) {
+    result.num_peaks += static_cast<int>(part_peaks.size());
   }
 
   // Limb scores (Eqs. 7-8) and greedy matching per limb type.
@@ -210,104 +346,13 @@ PafDecoder::Result PafDecoder::Decode(const PoseMaps& maps) const {
     const auto& pa = peaks[static_cast<int>(limb.from)];
     const auto& pb = peaks[static_cast<int>(limb.to)];
     if (pa.empty() || pb.empty()) continue;
-    const Grid lx = grid(maps.pafs[limb.paf_x_channel]);
-    const Grid ly = grid(maps.pafs[limb.paf_y_channel]);
-    candidates.clear();
-    for (int a = 0; a < static_cast<int>(pa.size()); ++a) {
-      for (int b = 0; b < static_cast<int>(pb.size()); ++b) {
-        const Eigen::Vector2d d = pb[b].cell - pa[a].cell;
-        const double norm = d.norm();
-        if (norm < 1e-9) continue;
-        const Eigen::Vector2d v = d / norm;
-        double sum = 0.0;
-        int positive = 0;
-        for (int k = 0; k < o.num_samples; ++k) {
-          const double u = static_cast<double>(k) / (o.num_samples - 1);
-          const Eigen::Vector2d p = pa[a].cell + u * d;
-          const double dot = lx.Bilinear(p.x(), p.y()) * v.x() + ly.Bilinear(p.x(), p.y()) * v.y();
-          sum += dot;
-          positive += dot > o.paf_sample_threshold ? 1 : 0;
-        }
-        const double length_px = norm * maps.stride_px;
-        const double prior = std::min(o.max_limb_fraction * image_height_px / length_px - 1.0, 0.0);
-        const double score = sum / o.num_samples + prior;
-        if (positive >= o.min_positive_fraction * o.num_samples && score > 0.0) {
-          candidates.push_back(Connection{a, b, score});
-        }
-      }
-    }
+    FindLimbCandidates(maps, limb, pa, pb, o, &candidates);
     result.num_limb_candidates += static_cast<int>(candidates.size());
-    std::stable_sort(candidates.begin(),
-                     candidates.end(),
-                     [](const Connection& x, const Connection& y) { return x.score > y.score; });
-    std::vector<bool> used_a(pa.size(), false);
-    std::vector<bool> used_b(pb.size(), false);
-    const std::size_t max_connections = std::min(pa.size(), pb.size());
-    for (const Connection& k : candidates) {
-      if (used_a[k.a] || used_b[k.b]) continue;
-      used_a[k.a] = used_b[k.b] = true;
-      connections[c].push_back(k);
-      if (connections[c].size() == max_connections) break;
-    }
+    connections[c] = MatchLimbCandidates(&candidates, pa.size(), pb.size());
     result.num_limbs += static_cast<int>(connections[c].size());
   }
 
-  // Assembly: limbs sharing joints make people.
-  std::vector<Person> people;
-  for (int c : kAssemblyOrder) {
-    const Limb& limb = limbs[c];
-    const int ja = static_cast<int>(limb.from);
-    const int jb = static_cast<int>(limb.to);
-    for (const Connection& k : connections[c]) {
-      const double gain_b = peaks[jb][k.b].value + k.score;
-      int found[2] = {-1, -1};
-      int num_found = 0;
-      for (int i = 0; i < static_cast<int>(people.size()) && num_found < 2; ++i) {
-        if (people[i].peak[ja] == k.a || people[i].peak[jb] == k.b) found[num_found++] = i;
-      }
-      if (num_found == 0) {
-        if (IsRedundantLimb(limb)) continue;
-        Person p;
-        p.peak[ja] = k.a;
-        p.peak[jb] = k.b;
-        p.count = 2;
-        p.score = peaks[ja][k.a].value + gain_b;
-        people.push_back(p);
-        continue;
-      }
-      if (num_found == 2) {
-        Person& p1 = people[found[0]];
-        const Person& p2 = people[found[1]];
-        bool disjoint = true;
-        for (int j = 0; j < kNumCoco18; ++j) {
-          if (p1.peak[j] >= 0 && p2.peak[j] >= 0) disjoint = false;
-        }
-        if (disjoint) {
-          for (int j = 0; j < kNumCoco18; ++j) {
-            if (p2.peak[j] >= 0) p1.peak[j] = p2.peak[j];
-          }
-          p1.count += p2.count;
-          p1.score += p2.score + k.score;
-          people.erase(people.begin() + found[1]);
-          continue;
-        }
-      }
-      // One person holds one end (or two overlapping people: the first):
-      // attach the other end where that keypoint is still free.
-      Person& p = people[found[0]];
-      if (p.peak[ja] == k.a && p.peak[jb] < 0) {
-        p.peak[jb] = k.b;
-        p.count += 1;
-        p.score += gain_b;
-      } else if (p.peak[jb] == k.b && p.peak[ja] < 0) {
-        p.peak[ja] = k.a;
-        p.count += 1;
-        p.score += peaks[ja][k.a].value + k.score;
-      }
-    }
-  }
-
-  for (const Person& p : people) {
+  for (const Person& p : AssemblePeople(connections, peaks)) {
     if (p.count < o.min_parts || p.score / p.count < o.min_mean_score) {
       ++result.num_people_removed;
       continue;
