@@ -118,6 +118,217 @@ void ValidateSamples(const std::vector<BodySample>& samples, const BodyNetworkCo
   }
 }
 
+// A Fisher-Yates shuffle of `order` drawing from `rng` (the order of the
+// draws is part of the reproducibility of a training run).
+void Shuffle(BodyRandom* rng, std::vector<int>* order) {
+  for (std::size_t i = order->size(); i > 1; --i)
+    std::swap((*order)[i - 1], (*order)[rng->Index(static_cast<int>(i))]);
+}
+
+// Splits the samples into training and validation sets by groups (the
+// samples of one group, e.g. one recording, stay together; group < 0 is a
+// group of its own): the groups are shuffled and filled into validation up
+// to validation_fraction of the samples. Both sets sorted.
+void SplitByGroups(const std::vector<BodySample>& samples,
+                   double validation_fraction,
+                   BodyRandom* rng,
+                   std::vector<int>* train,
+                   std::vector<int>* validation) {
+  std::vector<int> group_ids;
+  std::vector<std::vector<int>> groups;
+  std::vector<int> lone;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (samples[i].group < 0) {
+      groups.push_back({static_cast<int>(i)});
+      continue;
+    }
+    auto it = std::find(group_ids.begin(), group_ids.end(), samples[i].group);
+    if (it == group_ids.end()) {
+      group_ids.push_back(samples[i].group);
+      lone.push_back(static_cast<int>(groups.size()));
+      groups.push_back({static_cast<int>(i)});
+    } else {
+      groups[lone[it - group_ids.begin()]].push_back(static_cast<int>(i));
+    }
+  }
+  std::vector<int> order(groups.size());
+  std::iota(order.begin(), order.end(), 0);
+  Shuffle(rng, &order);
+  const double target = validation_fraction * samples.size();
+  for (int g : order) {
+    auto& dst = validation->size() + groups[g].size() <= target + 0.5 ? *validation : *train;
+    dst.insert(dst.end(), groups[g].begin(), groups[g].end());
+  }
+  std::sort(train->begin(), train->end());
+  std::sort(validation->begin(), validation->end());
+}
+
+void CheckEveryClassInTraining(const std::vector<BodySample>& samples,
+                               const std::vector<int>& train,
+                               int num_classes) {
+  std::vector<int> per_class(num_classes, 0);
+  for (int i : train) ++per_class[samples[i].label];
+  for (int k = 0; k < num_classes; ++k) {
+    if (per_class[k] == 0) {
+      throw InputError("TrainBodyNetwork: class " + std::to_string(k) +
+                       " has no samples left for training after the validation split "
+                       "(lower validation_fraction or add samples)");
+    }
+  }
+}
+
+// The optimiser state and the buffers reused by every batch.
+struct TrainingState {
+  explicit TrainingState(const BodyNetworkParams& params)
+      : m1(ZeroLike(params)), m2(ZeroLike(params)), grad(ZeroLike(params)) {}
+  BodyNetworkParams m1;  // Adam first moments
+  BodyNetworkParams m2;  // Adam second moments
+  BodyNetworkParams grad;
+  long long step = 0;
+  BodyNetwork::Workspace ws;
+  Eigen::MatrixXd batch;
+  std::vector<int> labels;
+};
+
+// One Adam step with decoupled weight decay (biases are not decayed) on the
+// gradient in state->grad.
+void AdamStep(const BodyTrainerOptions& options, BodyNetwork* network, TrainingState* state) {
+  ++state->step;
+  const double c1 = 1.0 - std::pow(options.beta1, static_cast<double>(state->step));
+  const double c2 = 1.0 - std::pow(options.beta2, static_cast<double>(state->step));
+  auto p = Tensors(&network->mutable_params());
+  auto g = Tensors(&state->grad);
+  auto a = Tensors(&state->m1);
+  auto v = Tensors(&state->m2);
+  const std::vector<bool> weight = IsWeight(network->params());
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    a[k]->array() = options.beta1 * a[k]->array() + (1.0 - options.beta1) * g[k]->array();
+    v[k]->array() = options.beta2 * v[k]->array() + (1.0 - options.beta2) * g[k]->array().square();
+    if (weight[k] && options.weight_decay > 0.0)
+      p[k]->array() *= 1.0 - options.learning_rate * options.weight_decay;
+    p[k]->array() -= options.learning_rate * (a[k]->array() / c1) /
+                     ((v[k]->array() / c2).sqrt() + options.epsilon);
+  }
+}
+
+// One pass over the training set in a fresh random order (`order` is
+// shuffled in place); fills the training loss and accuracy of `record`.
+void TrainOneEpoch(const BodyTrainerOptions& options,
+                   const std::vector<BodySample>& samples,
+                   BodyRandom* rng,
+                   std::vector<int>* order,
+                   BodyNetwork* network,
+                   TrainingState* state,
+                   BodyEpochRecord* record) {
+  Shuffle(rng, order);
+  double loss_sum = 0.0;
+  int correct = 0;
+  for (std::size_t begin = 0; begin < order->size(); begin += options.batch_size) {
+    const std::size_t end = std::min(order->size(), begin + options.batch_size);
+    AssembleBatch(samples,
+                  *order,
+                  begin,
+                  end,
+                  network->config().window_frames,
+                  options.augment ? &options.augmentation : nullptr,
+                  rng,
+                  &state->batch,
+                  &state->labels);
+    network->Forward(state->batch, &state->ws);
+    for (std::size_t b = 0; b < state->labels.size(); ++b) {
+      Eigen::Index top = 0;
+      state->ws.probabilities.col(b).maxCoeff(&top);
+      if (top == state->labels[b]) ++correct;
+    }
+    BodyNetworkParams::ForEach(
+        state->grad, "", [](const std::string&, Eigen::MatrixXd& t) { t.setZero(); });
+    loss_sum += network->Backward(&state->ws, state->labels, &state->grad) * state->labels.size();
+    AdamStep(options, network, state);
+  }
+  record->train_loss = loss_sum / order->size();
+  record->train_accuracy = static_cast<double>(correct) / order->size();
+}
+
+// Keeps the best network so far (highest validation accuracy, then lowest
+// validation loss; without validation data the latest) and counts the
+// epochs since it for early stopping.
+class BestNetworkKeeper {
+ public:
+  BestNetworkKeeper(const BodyNetwork& network, bool use_validation)
+      : best_(network), use_validation_(use_validation) {}
+
+  // Returns true when `patience` epochs in a row did not improve.
+  bool Update(const BodyEpochRecord& record,
+              const BodyNetwork& network,
+              int patience,
+              BodyTrainingSummary* summary) {
+    bool improved = !use_validation_;
+    if (use_validation_) {
+      improved =
+          record.validation_accuracy > best_accuracy_ ||
+          (record.validation_accuracy == best_accuracy_ && record.validation_loss < best_loss_);
+    }
+    if (improved) {
+      best_ = network;
+      best_accuracy_ = record.validation_accuracy;
+      best_loss_ = record.validation_loss;
+      summary->best_epoch = record.epoch;
+      since_best_ = 0;
+      return false;
+    }
+    return ++since_best_ >= patience;
+  }
+
+  // A grown network deserves a fresh patience.
+  void RestartPatience() { since_best_ = 0; }
+
+  const BodyNetwork& best() const { return best_; }
+
+ private:
+  BodyNetwork best_;
+  bool use_validation_;
+  double best_accuracy_ = -1.0;
+  double best_loss_ = 0.0;
+  int since_best_ = 0;
+};
+
+// The growth decision after an epoch: each still growing layer whose newest
+// units' gates are open on average (mean > gate_threshold) gets growth.step
+// more units, up to max_units; the others stop growing. Each decision is
+// logged in summary->growth. Returns true if any layer grew.
+bool GrowOpenLayers(const BodyTrainerOptions& options,
+                    int epoch,
+                    BodyRandom* rng,
+                    BodyNetwork* network,
+                    TrainingState* state,
+                    std::vector<bool>* growing,
+                    std::vector<int>* newest,
+                    BodyTrainingSummary* summary) {
+  bool grew = false;
+  for (int l = 0; l < static_cast<int>(growing->size()); ++l) {
+    if (!(*growing)[l]) continue;
+    const Eigen::VectorXd gates = network->GrowingGates(l);
+    const int n = static_cast<int>(gates.size());
+    const double mean = gates.tail((*newest)[l]).mean();
+    std::ostringstream line;
+    line << "epoch " << epoch << " layer " << l << ": newest " << (*newest)[l] << " gates mean "
+         << mean;
+    const int room = options.growth.max_units - n;
+    if (mean > options.growth.gate_threshold && room > 0) {
+      const int added = std::min(options.growth.step, room);
+      network->GrowUnits(l, added, rng->Next(), {&state->m1, &state->m2});
+      (*newest)[l] = added;
+      grew = true;
+      line << " > " << options.growth.gate_threshold << ": n " << n << " -> " << n + added;
+    } else {
+      (*growing)[l] = false;
+      line << (room > 0 ? " <= threshold" : " at max_units") << ": stop at n " << n;
+    }
+    summary->growth.push_back(line.str());
+  }
+  return grew;
+}
+
 }  // namespace
 
 bool BodyTrainerOptions::IsValid(std::string* why) const {
@@ -185,49 +396,9 @@ BodyTrainingSummary TrainBodyNetwork(const BodyTrainerOptions& options,
   ValidateSamples(samples, start);
   BodyRandom rng(options.seed);
 
-  // Split by groups.
   std::vector<int> train, validation;
-  {
-    std::vector<int> group_ids;
-    std::vector<std::vector<int>> groups;
-    std::vector<int> lone;
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      if (samples[i].group < 0) {
-        groups.push_back({static_cast<int>(i)});
-        continue;
-      }
-      auto it = std::find(group_ids.begin(), group_ids.end(), samples[i].group);
-      if (it == group_ids.end()) {
-        group_ids.push_back(samples[i].group);
-        lone.push_back(static_cast<int>(groups.size()));
-        groups.push_back({static_cast<int>(i)});
-      } else {
-        groups[lone[it - group_ids.begin()]].push_back(static_cast<int>(i));
-      }
-    }
-    std::vector<int> order(groups.size());
-    std::iota(order.begin(), order.end(), 0);
-    for (std::size_t i = order.size(); i > 1; --i)
-      std::swap(order[i - 1], order[rng.Index(static_cast<int>(i))]);
-    const double target = options.validation_fraction * samples.size();
-    for (int g : order) {
-      auto& dst = validation.size() + groups[g].size() <= target + 0.5 ? validation : train;
-      dst.insert(dst.end(), groups[g].begin(), groups[g].end());
-    }
-    std::sort(train.begin(), train.end());
-    std::sort(validation.begin(), validation.end());
-  }
-  {
-    std::vector<int> per_class(start.num_classes, 0);
-    for (int i : train) ++per_class[samples[i].label];
-    for (int k = 0; k < start.num_classes; ++k) {
-      if (per_class[k] == 0) {
-        throw InputError("TrainBodyNetwork: class " + std::to_string(k) +
-                         " has no samples left for training after the validation split "
-                         "(lower validation_fraction or add samples)");
-      }
-    }
-  }
+  SplitByGroups(samples, options.validation_fraction, &rng, &train, &validation);
+  CheckEveryClassInTraining(samples, train, start.num_classes);
 
   BodyTrainingSummary summary;
   summary.train_samples = static_cast<int>(train.size());
@@ -239,119 +410,29 @@ BodyTrainingSummary TrainBodyNetwork(const BodyTrainerOptions& options,
   std::vector<int> newest(start.layers, 0);
   for (int l = 0; l < start.layers && dhn_kind; ++l) newest[l] = start.growing_units[l];
 
-  BodyNetworkParams m1 = ZeroLike(network->params());
-  BodyNetworkParams m2 = ZeroLike(network->params());
-  BodyNetworkParams grad = ZeroLike(network->params());
-  long long step = 0;
-  BodyNetwork best = *network;
-  double best_accuracy = -1.0, best_loss = 0.0;
-  int since_best = 0;
-  const bool use_validation = !validation.empty();
-
-  BodyNetwork::Workspace ws;
-  Eigen::MatrixXd batch;
-  std::vector<int> labels;
+  TrainingState state(network->params());
+  BestNetworkKeeper keeper(*network, !validation.empty());
   std::vector<int> order = train;
   for (int epoch = 1; epoch <= options.max_epochs; ++epoch) {
-    for (std::size_t i = order.size(); i > 1; --i)
-      std::swap(order[i - 1], order[rng.Index(static_cast<int>(i))]);
-    double loss_sum = 0.0;
-    int correct = 0;
-    for (std::size_t begin = 0; begin < order.size(); begin += options.batch_size) {
-      const std::size_t end = std::min(order.size(), begin + options.batch_size);
-      AssembleBatch(samples,
-                    order,
-                    begin,
-                    end,
-                    start.window_frames,
-                    options.augment ? &options.augmentation : nullptr,
-                    &rng,
-                    &batch,
-                    &labels);
-      network->Forward(batch, &ws);
-      for (std::size_t b = 0; b < labels.size(); ++b) {
-        Eigen::Index top = 0;
-        ws.probabilities.col(b).maxCoeff(&top);
-        if (top == labels[b]) ++correct;
-      }
-      BodyNetworkParams::ForEach(
-          grad, "", [](const std::string&, Eigen::MatrixXd& t) { t.setZero(); });
-      loss_sum += network->Backward(&ws, labels, &grad) * labels.size();
-      // Adam with decoupled weight decay.
-      ++step;
-      const double c1 = 1.0 - std::pow(options.beta1, static_cast<double>(step));
-      const double c2 = 1.0 - std::pow(options.beta2, static_cast<double>(step));
-      auto p = Tensors(&network->mutable_params());
-      auto g = Tensors(&grad);
-      auto a = Tensors(&m1);
-      auto v = Tensors(&m2);
-      const std::vector<bool> weight = IsWeight(network->params());
-      for (std::size_t k = 0; k < p.size(); ++k) {
-        a[k]->array() = options.beta1 * a[k]->array() + (1.0 - options.beta1) * g[k]->array();
-        v[k]->array() =
-            options.beta2 * v[k]->array() + (1.0 - options.beta2) * g[k]->array().square();
-        if (weight[k] && options.weight_decay > 0.0)
-          p[k]->array() *= 1.0 - options.learning_rate * options.weight_decay;
-        p[k]->array() -= options.learning_rate * (a[k]->array() / c1) /
-                         ((v[k]->array() / c2).sqrt() + options.epsilon);
-      }
-    }
     BodyEpochRecord record;
     record.epoch = epoch;
-    record.train_loss = loss_sum / order.size();
-    record.train_accuracy = static_cast<double>(correct) / order.size();
+    TrainOneEpoch(options, samples, &rng, &order, network, &state, &record);
     Evaluate(*network, samples, validation, &record.validation_loss, &record.validation_accuracy);
     record.growing_units = network->config().growing_units;
     summary.epochs.push_back(record);
     if (progress) progress(record);
 
-    bool improved = !use_validation;
-    if (use_validation) {
-      improved =
-          record.validation_accuracy > best_accuracy ||
-          (record.validation_accuracy == best_accuracy && record.validation_loss < best_loss);
-    }
-    if (improved) {
-      best = *network;
-      best_accuracy = record.validation_accuracy;
-      best_loss = record.validation_loss;
-      summary.best_epoch = epoch;
-      since_best = 0;
-    } else if (++since_best >= options.patience) {
+    if (keeper.Update(record, *network, options.patience, &summary)) {
       summary.early_stopped = true;
       break;
     }
-
-    if (grow && epoch % options.growth.every_epochs == 0 && epoch < options.max_epochs) {
-      bool grew = false;
-      for (int l = 0; l < start.layers; ++l) {
-        if (!growing[l]) continue;
-        const Eigen::VectorXd gates = network->GrowingGates(l);
-        const int n = static_cast<int>(gates.size());
-        const double mean = gates.tail(newest[l]).mean();
-        std::ostringstream line;
-        line << "epoch " << epoch << " layer " << l << ": newest " << newest[l] << " gates mean "
-             << mean;
-        const int room = options.growth.max_units - n;
-        if (mean > options.growth.gate_threshold && room > 0) {
-          const int added = std::min(options.growth.step, room);
-          network->GrowUnits(l, added, rng.Next(), {&m1, &m2});
-          newest[l] = added;
-          grew = true;
-          line << " > " << options.growth.gate_threshold << ": n " << n << " -> " << n + added;
-        } else {
-          growing[l] = false;
-          line << (room > 0 ? " <= threshold" : " at max_units") << ": stop at n " << n;
-        }
-        summary.growth.push_back(line.str());
-      }
-      if (grew) {
-        grad = ZeroLike(network->params());
-        since_best = 0;
-      }
+    if (grow && epoch % options.growth.every_epochs == 0 && epoch < options.max_epochs &&
+        GrowOpenLayers(options, epoch, &rng, network, &state, &growing, &newest, &summary)) {
+      state.grad = ZeroLike(network->params());
+      keeper.RestartPatience();
     }
   }
-  *network = best;
+  *network = keeper.best();
   summary.growing_units = network->config().growing_units;
   return summary;
 }
