@@ -80,6 +80,131 @@ class Reader {
   LineReader reader_;
 };
 
+// The stages of HandBehaviorLibrary::Load, in file order; each fails with
+// the path and line of the offending line.
+
+// The magic line; returns the format version.
+long long ReadHeader(Reader* in) {
+  auto t = in->Next(kMagic);
+  if (t[0] != kMagic) {
+    in->Fail("magic",
+             "not a hand behavior library: expected '" + std::string(kMagic) + "', found '" + t[0] +
+                 "'");
+  }
+  if (t.size() != 2) in->Fail("version", "expected one version number");
+  const long long version = ParseInt(t[1], in->Where("version"));
+  if (version != 1 && version != kFormatVersion) {
+    in->Fail("version",
+             "unsupported version " + t[1] + " (this build reads versions 1 and " +
+                 std::to_string(kFormatVersion) + ")");
+  }
+  return version;
+}
+
+// The option lines (adaptive_scale_multiplier from version 2 on), each
+// value range-checked where the file could hold any integer.
+HandBehaviorLibrary::Options ReadOptions(Reader* in, long long version) {
+  HandBehaviorLibrary::Options options;
+  {
+    auto t = in->Key("num_samples", 1);
+    const long long n = ParseInt(t[1], in->Where("num_samples"));
+    if (n < 2 || n > 1000) in->Fail("num_samples", "num_samples " + t[1] + " must be in [2, 1000]");
+    options.num_samples = static_cast<int>(n);
+  }
+  options.similarity.slope =
+      ParseDouble(in->Key("similarity_slope", 1)[1], in->Where("similarity_slope"));
+  options.similarity.offset =
+      ParseDouble(in->Key("similarity_offset", 1)[1], in->Where("similarity_offset"));
+  {
+    auto t = in->Key("integral", 1);
+    try {
+      options.integral = FuzzyIntegralFromString(t[1]);
+    } catch (const InputError& e) {
+      in->Fail("integral", e.what());
+    }
+  }
+  options.same_threshold =
+      ParseDouble(in->Key("same_threshold", 1)[1], in->Where("same_threshold"));
+  {
+    auto t = in->Key("best_recordings", 1);
+    const long long k = ParseInt(t[1], in->Where("best_recordings"));
+    if (k < 1 || k > 1000000) {
+      in->Fail("best_recordings", "best_recordings " + t[1] + " must be in [1, 1000000]");
+    }
+    options.best_recordings = static_cast<int>(k);
+  }
+  if (version >= 2) {
+    options.adaptive_scale_multiplier = ParseDouble(in->Key("adaptive_scale_multiplier", 1)[1],
+                                                    in->Where("adaptive_scale_multiplier"));
+  }
+  return options;
+}
+
+// Tokens 1 .. kNumLmaFeatures of a line, one value per LMA feature.
+std::array<double, kNumLmaFeatures> ParseFeatureValues(Reader* in,
+                                                       const std::vector<std::string>& t,
+                                                       const std::string& field) {
+  std::array<double, kNumLmaFeatures> values{};
+  for (int f = 0; f < kNumLmaFeatures; ++f) values[f] = ParseDouble(t[f + 1], in->Where(field));
+  return values;
+}
+
+// The densities line ('none' leaves them unset) and the feature_scales line.
+void ReadDensitiesAndScales(Reader* in, HandBehaviorLibrary* library) {
+  {
+    auto t = in->Key("densities", -1);
+    if (!(t.size() == 2 && t[1] == "none")) {
+      if (t.size() != kNumLmaFeatures + 1) {
+        in->Fail("densities",
+                 "expected " + std::to_string(kNumLmaFeatures) + " densities or 'none', found " +
+                     std::to_string(t.size() - 1));
+      }
+      const std::array<double, kNumLmaFeatures> g = ParseFeatureValues(in, t, "densities");
+      try {
+        library->SetDensities(g);
+      } catch (const InputError& e) {
+        in->Fail("densities", e.what());
+      }
+    }
+  }
+  auto t = in->Key("feature_scales", kNumLmaFeatures);
+  const FeatureScales scales = ParseFeatureValues(in, t, "feature_scales");
+  try {
+    library->SetFeatureScales(scales);
+  } catch (const InputError& e) {
+    in->Fail("feature_scales", e.what());
+  }
+}
+
+// One "recording" line and its feature lines, added to the library.
+void ReadRecording(Reader* in, int num_samples, HandBehaviorLibrary* library) {
+  auto t = in->Key("recording", 2);
+  const std::string behavior = t[1];
+  if (!IsValidName(behavior)) {
+    in->Fail("behavior", "behavior name '" + behavior + "' must be made of [a-z0-9_]");
+  }
+  LmaInterval interval;
+  interval.t_end_s = ParseDouble(t[2], in->Where("t_end_s"));
+  for (int f = 0; f < kNumLmaFeatures; ++f) {
+    const std::string name(ToString(static_cast<LmaFeature>(f)));
+    auto v = in->Key(name, -1);
+    if (v.size() == 2 && v[1] == "missing") continue;
+    if (static_cast<int>(v.size()) != num_samples + 1) {
+      in->Fail(name,
+               "expected " + std::to_string(num_samples) + " values or 'missing', found " +
+                   std::to_string(v.size() - 1));
+    }
+    Eigen::VectorXd x(num_samples);
+    for (int k = 0; k < num_samples; ++k) x[k] = ParseDouble(v[k + 1], in->Where(name));
+    interval.values[f] = std::move(x);
+  }
+  try {
+    library->AddRecording(behavior, interval);
+  } catch (const InputError& e) {
+    in->Fail("recording", e.what());
+  }
+}
+
 }  // namespace
 
 bool HandBehaviorLibrary::Options::IsValid(std::string* why) const {
@@ -330,121 +455,19 @@ void HandBehaviorLibrary::Save(const std::string& path) const {
 HandBehaviorLibrary HandBehaviorLibrary::Load(const std::string& path) {
   RequireRegularFile(path, "hand behavior library");
   Reader in(path);
-  long long version = 0;
-  {
-    auto t = in.Next(kMagic);
-    if (t[0] != kMagic) {
-      in.Fail("magic",
-              "not a hand behavior library: expected '" + std::string(kMagic) + "', found '" +
-                  t[0] + "'");
-    }
-    if (t.size() != 2) in.Fail("version", "expected one version number");
-    version = ParseInt(t[1], in.Where("version"));
-    if (version != 1 && version != kFormatVersion) {
-      in.Fail("version",
-              "unsupported version " + t[1] + " (this build reads versions 1 and " +
-                  std::to_string(kFormatVersion) + ")");
-    }
-  }
-  Options options;
-  {
-    auto t = in.Key("num_samples", 1);
-    const long long n = ParseInt(t[1], in.Where("num_samples"));
-    if (n < 2 || n > 1000) in.Fail("num_samples", "num_samples " + t[1] + " must be in [2, 1000]");
-    options.num_samples = static_cast<int>(n);
-  }
-  options.similarity.slope =
-      ParseDouble(in.Key("similarity_slope", 1)[1], in.Where("similarity_slope"));
-  options.similarity.offset =
-      ParseDouble(in.Key("similarity_offset", 1)[1], in.Where("similarity_offset"));
-  {
-    auto t = in.Key("integral", 1);
-    try {
-      options.integral = FuzzyIntegralFromString(t[1]);
-    } catch (const InputError& e) {
-      in.Fail("integral", e.what());
-    }
-  }
-  options.same_threshold = ParseDouble(in.Key("same_threshold", 1)[1], in.Where("same_threshold"));
-  {
-    auto t = in.Key("best_recordings", 1);
-    const long long k = ParseInt(t[1], in.Where("best_recordings"));
-    if (k < 1 || k > 1000000) {
-      in.Fail("best_recordings", "best_recordings " + t[1] + " must be in [1, 1000000]");
-    }
-    options.best_recordings = static_cast<int>(k);
-  }
-  if (version >= 2) {
-    options.adaptive_scale_multiplier = ParseDouble(in.Key("adaptive_scale_multiplier", 1)[1],
-                                                    in.Where("adaptive_scale_multiplier"));
-  }
+  const long long version = ReadHeader(&in);
+  const Options options = ReadOptions(&in, version);
   std::string why;
   if (!options.IsValid(&why)) in.Fail("options", "invalid options: " + why);
   HandBehaviorLibrary library(options);
-  {
-    auto t = in.Key("densities", -1);
-    if (!(t.size() == 2 && t[1] == "none")) {
-      if (t.size() != kNumLmaFeatures + 1) {
-        in.Fail("densities",
-                "expected " + std::to_string(kNumLmaFeatures) + " densities or 'none', found " +
-                    std::to_string(t.size() - 1));
-      }
-      std::array<double, kNumLmaFeatures> g{};
-      for (int f = 0; f < kNumLmaFeatures; ++f) {
-        g[f] = ParseDouble(t[f + 1], in.Where("densities"));
-      }
-      try {
-        library.SetDensities(g);
-      } catch (const InputError& e) {
-        in.Fail("densities", e.what());
-      }
-    }
-  }
-  {
-    auto t = in.Key("feature_scales", kNumLmaFeatures);
-    FeatureScales scales{};
-    for (int f = 0; f < kNumLmaFeatures; ++f) {
-      scales[f] = ParseDouble(t[f + 1], in.Where("feature_scales"));
-    }
-    try {
-      library.SetFeatureScales(scales);
-    } catch (const InputError& e) {
-      in.Fail("feature_scales", e.what());
-    }
-  }
+  ReadDensitiesAndScales(&in, &library);
   long long count = 0;
   {
     auto t = in.Key("recordings", 1);
     count = ParseInt(t[1], in.Where("recordings"));
     if (count < 0) in.Fail("recordings", "recordings " + t[1] + " must be >= 0");
   }
-  for (long long i = 0; i < count; ++i) {
-    auto t = in.Key("recording", 2);
-    const std::string behavior = t[1];
-    if (!IsValidName(behavior)) {
-      in.Fail("behavior", "behavior name '" + behavior + "' must be made of [a-z0-9_]");
-    }
-    LmaInterval interval;
-    interval.t_end_s = ParseDouble(t[2], in.Where("t_end_s"));
-    for (int f = 0; f < kNumLmaFeatures; ++f) {
-      const std::string name(ToString(static_cast<LmaFeature>(f)));
-      auto v = in.Key(name, -1);
-      if (v.size() == 2 && v[1] == "missing") continue;
-      if (static_cast<int>(v.size()) != options.num_samples + 1) {
-        in.Fail(name,
-                "expected " + std::to_string(options.num_samples) + " values or 'missing', found " +
-                    std::to_string(v.size() - 1));
-      }
-      Eigen::VectorXd x(options.num_samples);
-      for (int k = 0; k < options.num_samples; ++k) x[k] = ParseDouble(v[k + 1], in.Where(name));
-      interval.values[f] = std::move(x);
-    }
-    try {
-      library.AddRecording(behavior, interval);
-    } catch (const InputError& e) {
-      in.Fail("recording", e.what());
-    }
-  }
+  for (long long i = 0; i < count; ++i) ReadRecording(&in, options.num_samples, &library);
   in.Key("end", 0);
   if (!in.AtEnd()) in.Fail("end", "content after 'end'");
   return library;
