@@ -13,6 +13,9 @@ bcm_add_module(NAME evaluation
     src/hand/hand_evaluation.cc
     src/hand/hand_reference_classifiers.cc
     src/map/map_experiment.cc
+    src/mot/clear_mot.cc
+    src/mot/hota.cc
+    src/mot/identity_metrics.cc
     src/mot/mot_evaluation.cc
     src/mot/track_csv.cc
     src/slam/slam_evaluation.cc

@@ -8,19 +8,16 @@
 #include <numeric>
 #include <stdexcept>
 #include <unordered_map>
+#include <utility>
 
 #include "bcm/core/error.h"
 #include "bcm/estimation/people/assignment.h"
 
-namespace bcm::evaluation {
-namespace {
+#include "mot/mot_metrics_internal.h"
 
-// An allowed pair of a bipartite problem: row r, column c, its value.
-struct Edge {
-  int r;
-  int c;
-  double value;
-};
+namespace bcm::evaluation {
+namespace mot_internal {
+namespace {
 
 // Union-find over rows [0, rows) and columns [rows, rows + cols).
 int Find(std::vector<int>& parent, int i) {
@@ -31,13 +28,7 @@ int Find(std::vector<int>& parent, int i) {
   return i;
 }
 
-enum class Objective {
-  // Most pairs, then least summed value (edge values are costs; the
-  // CLEAR-MOT distance assignment).
-  kMostPairsLeastCost,
-  // Greatest summed value (edge values > 0 are weights; IDF1, HOTA).
-  kMaxWeight,
-};
+}  // namespace
 
 // Optimal bipartite matching over the edges, solved per connected component
 // of the edge graph (an optimum of the whole is the union of the
@@ -112,10 +103,11 @@ std::vector<std::size_t> Match(int rows,
   return chosen;
 }
 
-std::uint64_t PairKey(int g, int h) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(g)) << 32) |
-         static_cast<std::uint32_t>(h);
-}
+}  // namespace mot_internal
+
+namespace {
+
+using mot_internal::Frame;
 
 std::string Describe(const char* set, std::size_t index, const TrackPoint& p) {
   char buf[160];
@@ -132,13 +124,6 @@ void CheckFinite(const std::vector<TrackPoint>& points, const char* set) {
     }
   }
 }
-
-// One frame: indices (into the dense id numbering) and positions.
-struct Frame {
-  double t = 0.0;
-  std::vector<int> gt_ids, hyp_ids;
-  std::vector<Eigen::Vector2d> gt_p, hyp_p;
-};
 
 // Dense numbering of the ids of a set, in order of first appearance.
 struct IdIndex {
@@ -163,6 +148,145 @@ void CheckUniqueInFrame(const std::vector<int>& ids,
     }
     seen_frame[ids[k]] = frame;
   }
+}
+
+// The frames of an evaluation, and per frame the input index of each point
+// (to name it in an error).
+struct MotFrames {
+  std::vector<Frame> frames;  // ground-truth frames first (in time order)
+  std::size_t gt_frame_count = 0;
+  std::vector<std::vector<std::size_t>> gt_point_of, hyp_point_of;
+  IdIndex gt_index, hyp_index;
+  std::size_t ignored_hyp_points = 0;
+};
+
+std::vector<std::size_t> SortedByTime(const std::vector<TrackPoint>& points,
+                                      std::vector<std::size_t> indices) {
+  std::stable_sort(indices.begin(), indices.end(), [&](std::size_t a, std::size_t b) {
+    return points[a].t < points[b].t;
+  });
+  return indices;
+}
+
+void AddPoint(
+    const TrackPoint& p, std::size_t index, bool hypothesis, std::size_t frame, MotFrames* f) {
+  Frame& fr = f->frames[frame];
+  if (hypothesis) {
+    fr.hyp_ids.push_back(f->hyp_index.Get(p.id));
+    fr.hyp_p.push_back(p.p);
+    f->hyp_point_of[frame].push_back(index);
+  } else {
+    fr.gt_ids.push_back(f->gt_index.Get(p.id));
+    fr.gt_p.push_back(p.p);
+    f->gt_point_of[frame].push_back(index);
+  }
+}
+
+// Appends the points `order` (sorted by time) as new frames: a point within
+// the time tolerance of the previous one joins its frame, and a frame may
+// span no more than the tolerance (`times` names the points in that error).
+void AppendFrames(const std::vector<TrackPoint>& points,
+                  const std::vector<std::size_t>& order,
+                  bool hypothesis,
+                  const char* times,
+                  double tol,
+                  MotFrames* f) {
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::size_t i = order[k];
+    if (k == 0 || points[i].t - points[order[k - 1]].t > tol) {
+      f->frames.emplace_back();
+      f->frames.back().t = points[i].t;
+      f->gt_point_of.emplace_back();
+      f->hyp_point_of.emplace_back();
+    } else if (points[i].t - f->frames.back().t > tol) {
+      char buf[200];
+      std::snprintf(buf,
+                    sizeof(buf),
+                    "the %s from %.6f s to %.6f s follow each other within the time tolerance "
+                    "%.6g s but span more than it: the frames are ambiguous",
+                    times,
+                    f->frames.back().t,
+                    points[i].t,
+                    tol);
+      throw InputError(std::string("EvaluateMot: ") + buf);
+    }
+    AddPoint(points[i], i, hypothesis, f->frames.size() - 1, f);
+  }
+}
+
+// Puts each hypothesis point into the nearest ground-truth frame within the
+// time tolerance; the others are counted as ignored, refused, or returned
+// (kFalsePositives) as the options say.
+std::vector<std::size_t> AssignHypothesisPoints(const std::vector<TrackPoint>& hyp,
+                                                const MotEvaluationOptions& options,
+                                                MotFrames* f) {
+  const double tol = options.time_tolerance_s;
+  const std::vector<Frame>& frames = f->frames;
+  std::vector<std::size_t> orphans;
+  for (std::size_t i = 0; i < hyp.size(); ++i) {
+    const double t = hyp[i].t;
+    auto it = std::lower_bound(
+        frames.begin(), frames.end(), t, [](const Frame& fr, double v) { return fr.t < v; });
+    std::size_t best = frames.size();
+    double best_dt = std::numeric_limits<double>::infinity();
+    if (it != frames.end()) {
+      best = static_cast<std::size_t>(it - frames.begin());
+      best_dt = std::abs(it->t - t);
+    }
+    if (it != frames.begin() && std::abs((it - 1)->t - t) < best_dt) {
+      best = static_cast<std::size_t>(it - 1 - frames.begin());
+      best_dt = std::abs((it - 1)->t - t);
+    }
+    if (best_dt > tol) {
+      if (options.unmatched_track_times == UnmatchedTrackTimes::kIgnore) {
+        ++f->ignored_hyp_points;
+        continue;
+      }
+      if (options.unmatched_track_times == UnmatchedTrackTimes::kFalsePositives) {
+        orphans.push_back(i);
+        continue;
+      }
+      char buf[200];
+      std::snprintf(buf,
+                    sizeof(buf),
+                    ": the nearest ground-truth frame is at %.6f s, more than the time tolerance "
+                    "%.6g s away (every track time must be a ground-truth time)",
+                    frames[best].t,
+                    tol);
+      throw InputError("EvaluateMot: " + Describe("hypothesis", i, hyp[i]) + buf);
+    }
+    AddPoint(hyp[i], i, true, best, f);
+  }
+  return orphans;
+}
+
+// The frames of the points, every check on them done.
+MotFrames BuildFrames(const std::vector<TrackPoint>& gt,
+                      const std::vector<TrackPoint>& hyp,
+                      const MotEvaluationOptions& options) {
+  const double tol = options.time_tolerance_s;
+  MotFrames f;
+  std::vector<std::size_t> all_gt(gt.size());
+  std::iota(all_gt.begin(), all_gt.end(), 0);
+  AppendFrames(gt, SortedByTime(gt, std::move(all_gt)), false, "ground-truth times", tol, &f);
+  f.gt_frame_count = f.frames.size();
+  std::vector<std::size_t> orphans = AssignHypothesisPoints(hyp, options, &f);
+  // Frames of their own, without ground truth, for the orphans (after the
+  // ground-truth frames: frames without ground truth change no CLEAR state).
+  AppendFrames(hyp,
+               SortedByTime(hyp, std::move(orphans)),
+               true,
+               "hypothesis times without ground truth",
+               tol,
+               &f);
+  std::vector<int> seen_gt(f.gt_index.size(), -1), seen_hyp(f.hyp_index.size(), -1);
+  for (std::size_t i = 0; i < f.frames.size(); ++i) {
+    const Frame& fr = f.frames[i];
+    const int frame = static_cast<int>(i);
+    CheckUniqueInFrame(fr.gt_ids, seen_gt, frame, "ground-truth", f.gt_point_of[i], gt);
+    CheckUniqueInFrame(fr.hyp_ids, seen_hyp, frame, "hypothesis", f.hyp_point_of[i], hyp);
+  }
+  return f;
 }
 
 }  // namespace
@@ -269,311 +393,20 @@ MotMetrics EvaluateMot(const std::vector<TrackPoint>& gt,
   }
   CheckFinite(gt, "ground-truth");
   CheckFinite(hyp, "hypothesis");
-  const double tol = options.time_tolerance_s;
-  const double thr = options.threshold_m;
-
-  // Frames from the sorted ground-truth times.
-  std::vector<std::size_t> gt_order(gt.size());
-  std::iota(gt_order.begin(), gt_order.end(), 0);
-  std::stable_sort(gt_order.begin(), gt_order.end(), [&](std::size_t a, std::size_t b) {
-    return gt[a].t < gt[b].t;
-  });
-  std::vector<Frame> frames;
-  std::vector<std::vector<std::size_t>> gt_point_of, hyp_point_of;  // per frame
-  IdIndex gt_index, hyp_index;
-  for (std::size_t k = 0; k < gt_order.size(); ++k) {
-    const std::size_t i = gt_order[k];
-    if (k == 0 || gt[i].t - gt[gt_order[k - 1]].t > tol) {
-      frames.emplace_back();
-      frames.back().t = gt[i].t;
-      gt_point_of.emplace_back();
-    } else if (gt[i].t - frames.back().t > tol) {
-      char buf[200];
-      std::snprintf(buf,
-                    sizeof(buf),
-                    "the ground-truth times from %.6f s to %.6f s follow each other within the "
-                    "time tolerance %.6g s but span more than it: the frames are ambiguous",
-                    frames.back().t,
-                    gt[i].t,
-                    tol);
-      throw InputError(std::string("EvaluateMot: ") + buf);
-    }
-    frames.back().gt_ids.push_back(gt_index.Get(gt[i].id));
-    frames.back().gt_p.push_back(gt[i].p);
-    gt_point_of.back().push_back(i);
-  }
-  hyp_point_of.resize(frames.size());
-  const std::size_t gt_frame_count = frames.size();
-  std::size_t ignored = 0;
-  std::vector<std::size_t> orphans;  // kFalsePositives: points near no ground-truth frame
-  for (std::size_t i = 0; i < hyp.size(); ++i) {
-    const double t = hyp[i].t;
-    auto it = std::lower_bound(
-        frames.begin(), frames.end(), t, [](const Frame& f, double v) { return f.t < v; });
-    std::size_t best = frames.size();
-    double best_dt = std::numeric_limits<double>::infinity();
-    if (it != frames.end()) {
-      best = static_cast<std::size_t>(it - frames.begin());
-      best_dt = std::abs(it->t - t);
-    }
-    if (it != frames.begin() && std::abs((it - 1)->t - t) < best_dt) {
-      best = static_cast<std::size_t>(it - 1 - frames.begin());
-      best_dt = std::abs((it - 1)->t - t);
-    }
-    if (best_dt > tol) {
-      if (options.unmatched_track_times == UnmatchedTrackTimes::kIgnore) {
-        ++ignored;
-        continue;
-      }
-      if (options.unmatched_track_times == UnmatchedTrackTimes::kFalsePositives) {
-        orphans.push_back(i);
-        continue;
-      }
-      char buf[200];
-      std::snprintf(buf,
-                    sizeof(buf),
-                    ": the nearest ground-truth frame is at %.6f s, more than the time tolerance "
-                    "%.6g s away (every track time must be a ground-truth time)",
-                    frames[best].t,
-                    tol);
-      throw InputError("EvaluateMot: " + Describe("hypothesis", i, hyp[i]) + buf);
-    }
-    frames[best].hyp_ids.push_back(hyp_index.Get(hyp[i].id));
-    frames[best].hyp_p.push_back(hyp[i].p);
-    hyp_point_of[best].push_back(i);
-  }
-  // Frames of their own, without ground truth, for the orphans (after the
-  // ground-truth frames: frames without ground truth change no CLEAR state).
-  std::stable_sort(orphans.begin(), orphans.end(), [&](std::size_t a, std::size_t b) {
-    return hyp[a].t < hyp[b].t;
-  });
-  for (std::size_t k = 0; k < orphans.size(); ++k) {
-    const std::size_t i = orphans[k];
-    if (k == 0 || hyp[i].t - hyp[orphans[k - 1]].t > tol) {
-      frames.emplace_back();
-      frames.back().t = hyp[i].t;
-      hyp_point_of.emplace_back();
-      gt_point_of.emplace_back();
-    } else if (hyp[i].t - frames.back().t > tol) {
-      char buf[200];
-      std::snprintf(buf,
-                    sizeof(buf),
-                    "the hypothesis times without ground truth from %.6f s to %.6f s follow "
-                    "each other within the time tolerance %.6g s but span more than it: the "
-                    "frames are ambiguous",
-                    frames.back().t,
-                    hyp[i].t,
-                    tol);
-      throw InputError(std::string("EvaluateMot: ") + buf);
-    }
-    frames.back().hyp_ids.push_back(hyp_index.Get(hyp[i].id));
-    frames.back().hyp_p.push_back(hyp[i].p);
-    hyp_point_of.back().push_back(i);
-  }
-  const int G = gt_index.size(), H = hyp_index.size();
-  {
-    std::vector<int> seen_gt(G, -1), seen_hyp(H, -1);
-    for (std::size_t f = 0; f < frames.size(); ++f) {
-      CheckUniqueInFrame(
-          frames[f].gt_ids, seen_gt, static_cast<int>(f), "ground-truth", gt_point_of[f], gt);
-      CheckUniqueInFrame(
-          frames[f].hyp_ids, seen_hyp, static_cast<int>(f), "hypothesis", hyp_point_of[f], hyp);
-    }
-  }
+  const MotFrames f = BuildFrames(gt, hyp, options);
+  const int G = f.gt_index.size(), H = f.hyp_index.size();
 
   MotMetrics m;
-  m.frames = gt_frame_count;
-  m.hyp_only_frames = frames.size() - gt_frame_count;
+  m.frames = f.gt_frame_count;
+  m.hyp_only_frames = f.frames.size() - f.gt_frame_count;
   m.gt_points = gt.size();
   m.gt_tracks = static_cast<std::size_t>(G);
-  m.hyp_points = hyp.size() - ignored;
+  m.hyp_points = hyp.size() - f.ignored_hyp_points;
   m.hyp_tracks = static_cast<std::size_t>(H);
-  m.ignored_hyp_points = ignored;
-
-  // CLEAR-MOT state.
-  std::vector<int> gt_last_hyp(G, -1), hyp_last_gt(H, -1);
-  std::vector<std::size_t> gt_frames(G, 0), gt_tracked_frames(G, 0);
-  std::vector<char> gt_prev_tracked(G, 0), gt_ever_tracked(G, 0);
-  double distance_sum = 0.0;
-  // IDF1: frames in which each id pair matches.
-  std::unordered_map<std::uint64_t, std::size_t> id_pair_matches;
-  // HOTA: potential association per pair, frames per id.
-  std::unordered_map<std::uint64_t, double> potential;
-  std::vector<double> gt_count(G, 0.0), hyp_count(H, 0.0);
-
-  std::vector<int> col_of_hyp(H, -1);  // this frame's column of each hyp id
-  std::vector<double> dist, sim, row_sum, col_sum;
-  std::vector<int> row_match, col_match;
-  std::vector<Edge> edges;
-  for (const Frame& fr : frames) {
-    const int ng = static_cast<int>(fr.gt_ids.size()), nh = static_cast<int>(fr.hyp_ids.size());
-    dist.assign(static_cast<std::size_t>(ng) * nh, 0.0);
-    for (int r = 0; r < ng; ++r) {
-      for (int c = 0; c < nh; ++c) dist[r * nh + c] = (fr.gt_p[r] - fr.hyp_p[c]).norm();
-    }
-    for (int c = 0; c < nh; ++c) col_of_hyp[fr.hyp_ids[c]] = c;
-
-    // CLEAR-MOT: kept correspondences, then the optimal assignment of the rest.
-    row_match.assign(ng, -1);
-    col_match.assign(nh, -1);
-    for (int r = 0; r < ng; ++r) {
-      const int g = fr.gt_ids[r], h = gt_last_hyp[g];
-      if (h < 0 || hyp_last_gt[h] != g) continue;
-      const int c = col_of_hyp[h];
-      if (c < 0 || dist[r * nh + c] > thr) continue;
-      row_match[r] = c;
-      col_match[c] = r;
-    }
-    edges.clear();
-    for (int r = 0; r < ng; ++r) {
-      if (row_match[r] >= 0) continue;
-      for (int c = 0; c < nh; ++c) {
-        if (col_match[c] < 0 && dist[r * nh + c] <= thr) edges.push_back({r, c, dist[r * nh + c]});
-      }
-    }
-    for (std::size_t k : Match(ng, nh, edges, Objective::kMostPairsLeastCost)) {
-      const int r = edges[k].r, c = edges[k].c;
-      const int g = fr.gt_ids[r], h = fr.hyp_ids[c];
-      if (gt_last_hyp[g] >= 0 && gt_last_hyp[g] != h) ++m.id_switches;
-      gt_last_hyp[g] = h;
-      hyp_last_gt[h] = g;
-      row_match[r] = c;
-      col_match[c] = r;
-    }
-    std::size_t frame_matches = 0;
-    for (int r = 0; r < ng; ++r) {
-      const int g = fr.gt_ids[r];
-      const bool tracked = row_match[r] >= 0;
-      ++gt_frames[g];
-      if (tracked) {
-        ++frame_matches;
-        ++gt_tracked_frames[g];
-        distance_sum += dist[r * nh + row_match[r]];
-        if (gt_ever_tracked[g] && !gt_prev_tracked[g]) ++m.fragmentations;
-        gt_ever_tracked[g] = 1;
-      }
-      gt_prev_tracked[g] = tracked ? 1 : 0;
-    }
-    m.matches += frame_matches;
-    m.misses += static_cast<std::size_t>(ng) - frame_matches;
-    m.false_positives += static_cast<std::size_t>(nh) - frame_matches;
-
-    // IDF1 counts and the HOTA potential association.
-    sim.assign(dist.size(), 0.0);
-    row_sum.assign(ng, 0.0);
-    col_sum.assign(nh, 0.0);
-    for (int r = 0; r < ng; ++r) {
-      for (int c = 0; c < nh; ++c) {
-        const double d = dist[r * nh + c];
-        if (d <= thr) ++id_pair_matches[PairKey(fr.gt_ids[r], fr.hyp_ids[c])];
-        const double s = std::max(0.0, 1.0 - d / thr);
-        sim[r * nh + c] = s;
-        row_sum[r] += s;
-        col_sum[c] += s;
-      }
-    }
-    for (int r = 0; r < ng; ++r) {
-      for (int c = 0; c < nh; ++c) {
-        const double s = sim[r * nh + c];
-        if (s <= 0.0) continue;
-        potential[PairKey(fr.gt_ids[r], fr.hyp_ids[c])] += s / (row_sum[r] + col_sum[c] - s);
-      }
-    }
-    for (int g : fr.gt_ids) gt_count[g] += 1.0;
-    for (int h : fr.hyp_ids) hyp_count[h] += 1.0;
-    for (int h : fr.hyp_ids) col_of_hyp[h] = -1;
-  }
-
-  // CLEAR-MOT figures.
-  const double gt_n = static_cast<double>(m.gt_points);
-  m.mota = 1.0 - static_cast<double>(m.misses + m.false_positives + m.id_switches) / gt_n;
-  m.motp_m = m.matches > 0 ? distance_sum / static_cast<double>(m.matches) : thr;
-  for (int g = 0; g < G; ++g) {
-    const double ratio =
-        static_cast<double>(gt_tracked_frames[g]) / static_cast<double>(gt_frames[g]);
-    if (ratio >= 0.8) {
-      ++m.mostly_tracked;
-    } else if (ratio < 0.2) {
-      ++m.mostly_lost;
-    } else {
-      ++m.partially_tracked;
-    }
-  }
-
-  // Identity measures: the id matching of greatest IDTP.
-  {
-    std::vector<Edge> id_edges;
-    id_edges.reserve(id_pair_matches.size());
-    for (const auto& [key, count] : id_pair_matches) {
-      id_edges.push_back({static_cast<int>(key >> 32),
-                          static_cast<int>(key & 0xffffffffu),
-                          static_cast<double>(count)});
-    }
-    // Deterministic order (the map's is not).
-    std::sort(id_edges.begin(), id_edges.end(), [](const Edge& a, const Edge& b) {
-      return a.r != b.r ? a.r < b.r : a.c < b.c;
-    });
-    for (std::size_t k : Match(G, H, id_edges, Objective::kMaxWeight)) {
-      m.idtp += static_cast<std::size_t>(id_edges[k].value);
-    }
-    const double idtp = static_cast<double>(m.idtp);
-    const double hyp_n = static_cast<double>(m.hyp_points);
-    m.idr = idtp / gt_n;
-    m.idp = m.hyp_points > 0 ? idtp / hyp_n : 0.0;
-    m.idf1 = 2.0 * idtp / (gt_n + hyp_n);
-  }
-
-  // HOTA: per frame, the assignment of greatest sum A(g, h) S(g, h).
-  std::array<double, kHotaAlphaCount> tp{}, loc_sum{};
-  std::unordered_map<std::uint64_t, std::array<double, kHotaAlphaCount>> match_count;
-  for (const Frame& fr : frames) {
-    const int ng = static_cast<int>(fr.gt_ids.size()), nh = static_cast<int>(fr.hyp_ids.size());
-    edges.clear();
-    std::vector<double> pair_sim;
-    for (int r = 0; r < ng; ++r) {
-      for (int c = 0; c < nh; ++c) {
-        const double s = std::max(0.0, 1.0 - (fr.gt_p[r] - fr.hyp_p[c]).norm() / thr);
-        if (s <= 0.0) continue;
-        const int g = fr.gt_ids[r], h = fr.hyp_ids[c];
-        const double pot = potential.at(PairKey(g, h));
-        const double a = pot / (gt_count[g] + hyp_count[h] - pot);
-        edges.push_back({r, c, a * s});
-        pair_sim.push_back(s);
-      }
-    }
-    for (std::size_t k : Match(ng, nh, edges, Objective::kMaxWeight)) {
-      const double s = pair_sim[k];
-      const std::uint64_t key = PairKey(fr.gt_ids[edges[k].r], fr.hyp_ids[edges[k].c]);
-      for (int a = 0; a < kHotaAlphaCount; ++a) {
-        if (s < HotaAlpha(a) - std::numeric_limits<double>::epsilon()) continue;
-        tp[a] += 1.0;
-        loc_sum[a] += s;
-        match_count[key][a] += 1.0;  // value-initialised to zeros on first use
-      }
-    }
-  }
-  const double hyp_n = static_cast<double>(m.hyp_points);
-  for (int a = 0; a < kHotaAlphaCount; ++a) {
-    // TP + FN = GT and TP + FP = HYP: TP + FN + FP = GT + HYP - TP.
-    m.deta_alpha[a] = tp[a] / std::max(1.0, gt_n + hyp_n - tp[a]);
-    double ass = 0.0;
-    for (const auto& [key, counts] : match_count) {
-      const double c = counts[a];
-      if (c <= 0.0) continue;
-      const int g = static_cast<int>(key >> 32), h = static_cast<int>(key & 0xffffffffu);
-      ass += c * c / std::max(1.0, gt_count[g] + hyp_count[h] - c);
-    }
-    m.assa_alpha[a] = ass / std::max(1.0, tp[a]);
-    m.hota_alpha[a] = std::sqrt(m.deta_alpha[a] * m.assa_alpha[a]);
-    m.loca_alpha[a] = tp[a] > 0.0 ? loc_sum[a] / tp[a] : 1.0;
-  }
-  auto mean = [](const std::array<double, kHotaAlphaCount>& v) {
-    return std::accumulate(v.begin(), v.end(), 0.0) / kHotaAlphaCount;
-  };
-  m.hota = mean(m.hota_alpha);
-  m.deta = mean(m.deta_alpha);
-  m.assa = mean(m.assa_alpha);
-  m.loca = mean(m.loca_alpha);
+  m.ignored_hyp_points = f.ignored_hyp_points;
+  mot_internal::ComputeClearMot(f.frames, G, H, options.threshold_m, &m);
+  mot_internal::ComputeIdentityMetrics(f.frames, G, H, options.threshold_m, &m);
+  mot_internal::ComputeHota(f.frames, G, H, options.threshold_m, &m);
   return m;
 }
 
