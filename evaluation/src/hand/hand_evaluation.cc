@@ -7,6 +7,7 @@
 #include <random>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "bcm/core/error.h"
 
@@ -329,16 +330,16 @@ std::array<double, perception::kNumLmaFeatures> ScaleDensitiesToSum(
   return out;
 }
 
-HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>& train,
-                                     const std::vector<LabelledSkeletonSequence>& test,
-                                     const HandEvaluationOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("HandEvaluationOptions: " + why);
-  if (train.empty() || test.empty()) {
-    throw InputError("EvaluateHandBehaviors: " + std::to_string(train.size()) + " training and " +
-                     std::to_string(test.size()) + " test sequences (need at least one of each)");
-  }
-  HandEvaluation e;
+namespace {
+
+int LabelIndex(const std::vector<std::string>& labels, const std::string& l) {
+  return static_cast<int>(std::lower_bound(labels.begin(), labels.end(), l) - labels.begin());
+}
+
+// The sorted distinct training labels; every label must be a name and
+// every test label a training label.
+std::vector<std::string> CheckedLabels(const std::vector<LabelledSkeletonSequence>& train,
+                                       const std::vector<LabelledSkeletonSequence>& test) {
   for (const auto* set : {&train, &test}) {
     for (const auto& s : *set) {
       if (!IsName(s.label)) {
@@ -347,50 +348,53 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
       }
     }
   }
-  for (const auto& s : train) e.labels.push_back(s.label);
-  std::sort(e.labels.begin(), e.labels.end());
-  e.labels.erase(std::unique(e.labels.begin(), e.labels.end()), e.labels.end());
-  auto label_index = [&e](const std::string& l) {
-    return static_cast<int>(std::lower_bound(e.labels.begin(), e.labels.end(), l) -
-                            e.labels.begin());
-  };
+  std::vector<std::string> labels;
+  for (const auto& s : train) labels.push_back(s.label);
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
   for (const auto& s : test) {
-    if (!std::binary_search(e.labels.begin(), e.labels.end(), s.label)) {
+    if (!std::binary_search(labels.begin(), labels.end(), s.label)) {
       throw InputError("EvaluateHandBehaviors: test sequence '" + s.name + "' has label '" +
                        s.label + "', which no training sequence has");
     }
   }
+  return labels;
+}
 
-  // Training intervals.
+// The intervals of the training sequences, with their label indices; at
+// least one.
+std::vector<Recorded> RecordTrainingIntervals(const std::vector<LabelledSkeletonSequence>& train,
+                                              const HandEvaluationOptions& options,
+                                              HandEvaluation* e) {
   std::vector<Recorded> rec;
   for (std::size_t i = 0; i < train.size(); ++i) {
     for (auto& in : RecordSequenceIntervals(train[i],
                                             options.features,
                                             options.intervals,
                                             "EvaluateHandBehaviors: training",
-                                            &e.train_intervals_not_recorded)) {
-      rec.push_back(Recorded{std::move(in), label_index(train[i].label), i});
+                                            &e->train_intervals_not_recorded)) {
+      rec.push_back(Recorded{std::move(in), LabelIndex(e->labels, train[i].label), i});
     }
   }
-  e.train_intervals = rec.size();
+  e->train_intervals = rec.size();
   if (rec.empty()) {
     throw InputError("EvaluateHandBehaviors: no interval could be recorded from the " +
                      std::to_string(train.size()) + " training sequences (too short or gappy)");
   }
-  std::vector<std::vector<perception::LmaInterval>> test_intervals;
-  for (const auto& s : test) {
-    test_intervals.push_back(RecordSequenceIntervals(s,
-                                                     options.features,
-                                                     options.intervals,
-                                                     "EvaluateHandBehaviors: test",
-                                                     &e.test_intervals_not_recorded));
-  }
+  return rec;
+}
 
-  // Pairs of intervals from different training sequences.
+// Pairs of intervals from different training sequences: all of them when
+// there are at most max_pairs, else max_pairs drawn at random (with
+// replacement) from options.seed.
+std::vector<std::pair<std::size_t, std::size_t>> CrossSequencePairs(
+    const std::vector<Recorded>& rec,
+    std::size_t num_sequences,
+    const HandEvaluationOptions& options) {
   std::vector<std::pair<std::size_t, std::size_t>> pairs;
   std::size_t cross = 0;
   {
-    std::vector<std::size_t> per_seq(train.size(), 0);
+    std::vector<std::size_t> per_seq(num_sequences, 0);
     for (const auto& r : rec) ++per_seq[r.sequence];
     for (std::size_t c : per_seq) cross += c * (rec.size() - c);
     cross /= 2;
@@ -409,35 +413,50 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
       if (rec[i].sequence != rec[j].sequence) pairs.emplace_back(i, j);
     }
   }
-  std::vector<perception::FeatureDistances> distances;
-  distances.reserve(pairs.size());
-  for (const auto& [i, j] : pairs) {
-    distances.push_back(perception::HandSimilarity::Distances(rec[i].interval, rec[j].interval));
+  return pairs;
+}
+
+// The training intervals as the parallel arrays the within-class scales
+// and the leave-one-subject-out densities take; empty when neither is used.
+struct TrainingColumns {
+  std::vector<perception::LmaInterval> intervals;
+  std::vector<int> labels, sequences, groups;
+};
+
+TrainingColumns ColumnsOf(const std::vector<Recorded>& rec,
+                          const std::vector<LabelledSkeletonSequence>& train,
+                          const HandEvaluationOptions& options) {
+  TrainingColumns out;
+  if (options.scale_method != HandScaleMethod::kWithinClass &&
+      options.density_method != HandDensityMethod::kLoso) {
+    return out;
   }
-  // Feature scales: the within-class spread, or the quantile pair, lands
-  // at the logistic's midpoint.
+  std::map<std::string, int> group_index;
+  for (const Recorded& r : rec) {
+    out.intervals.push_back(r.interval);
+    out.labels.push_back(r.label);
+    out.sequences.push_back(static_cast<int>(r.sequence));
+    // An empty group: the sequence is its own group.
+    const std::string& g = train[r.sequence].group;
+    const std::string key = g.empty() ? "sequence " + std::to_string(r.sequence) : "group " + g;
+    out.groups.push_back(
+        group_index.emplace(key, static_cast<int>(group_index.size())).first->second);
+  }
+  return out;
+}
+
+// Feature scales: the within-class spread, or the quantile pair, lands at
+// the logistic's midpoint (e->feature_scales).
+void LearnFeatureScales(const HandEvaluationOptions& options,
+                        const TrainingColumns& columns,
+                        const std::vector<perception::FeatureDistances>& distances,
+                        HandEvaluation* e) {
   const double offset = options.library.similarity.offset;
-  std::vector<perception::LmaInterval> rec_intervals;
-  std::vector<int> rec_labels, rec_sequences, rec_groups;
-  if (options.scale_method == HandScaleMethod::kWithinClass ||
-      options.density_method == HandDensityMethod::kLoso) {
-    std::map<std::string, int> group_index;
-    for (const Recorded& r : rec) {
-      rec_intervals.push_back(r.interval);
-      rec_labels.push_back(r.label);
-      rec_sequences.push_back(static_cast<int>(r.sequence));
-      // An empty group: the sequence is its own group.
-      const std::string& g = train[r.sequence].group;
-      const std::string key = g.empty() ? "sequence " + std::to_string(r.sequence) : "group " + g;
-      rec_groups.push_back(
-          group_index.emplace(key, static_cast<int>(group_index.size())).first->second);
-    }
-  }
   if (options.scale_method == HandScaleMethod::kWithinClass) {
     const perception::WithinClassScales w = LearnWithinClassScales(
-        rec_intervals, rec_labels, rec_sequences, options.scale_multiplier, offset);
-    e.feature_scales = w.scales;
-    e.scales_kept_at_one = w.kept_at_one;
+        columns.intervals, columns.labels, columns.sequences, options.scale_multiplier, offset);
+    e->feature_scales = w.scales;
+    e->scales_kept_at_one = w.kept_at_one;
   } else if (options.scale_quantile > 0.0 && offset > 0.0) {
     for (int f = 0; f < perception::kNumLmaFeatures; ++f) {
       std::vector<double> d;
@@ -449,24 +468,35 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
           d.size() - 1, static_cast<std::size_t>(options.scale_quantile * (d.size() - 1) + 0.5));
       std::nth_element(d.begin(), d.begin() + k, d.end());
       // A feature constant over the training data keeps scale 1.
-      if (d[k] > 0.0) e.feature_scales[f] = d[k] / offset;
+      if (d[k] > 0.0) e->feature_scales[f] = d[k] / offset;
     }
   }
+}
+
+// The fuzzy densities (F-score of the pairs' similarities, or leave one
+// subject out), scaled to density_sum when asked, into e->densities_used.
+void LearnDensities(const HandEvaluationOptions& options,
+                    const std::vector<Recorded>& rec,
+                    const std::vector<std::pair<std::size_t, std::size_t>>& pairs,
+                    const std::vector<perception::FeatureDistances>& distances,
+                    const TrainingColumns& columns,
+                    HandEvaluation* e) {
   perception::HandSimilarity similarity(options.library.similarity);
   perception::DensityLearner learner;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     perception::FeatureSimilarities h{};
     for (int f = 0; f < perception::kNumLmaFeatures; ++f) {
-      if (distances[p][f]) h[f] = similarity.FromDistance(*distances[p][f] / e.feature_scales[f]);
+      if (distances[p][f]) h[f] = similarity.FromDistance(*distances[p][f] / e->feature_scales[f]);
     }
     learner.AddPair(h, rec[pairs[p].first].label == rec[pairs[p].second].label);
   }
-  e.densities = learner.Learn();
-  e.feature_fscore = e.densities.Densities();
+  e->densities = learner.Learn();
+  e->feature_fscore = e->densities.Densities();
   std::array<double, perception::kNumLmaFeatures> densities{};
   if (options.density_method == HandDensityMethod::kLoso) {
     try {
-      e.loso_densities = perception::LearnLosoDensities(rec_intervals, rec_labels, rec_groups);
+      e->loso_densities =
+          perception::LearnLosoDensities(columns.intervals, columns.labels, columns.groups);
     } catch (const InputError& err) {
       throw InputError(
           "EvaluateHandBehaviors: leave-one-subject-out densities (density_method loso) need "
@@ -474,27 +504,34 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
           "fscore otherwise: " +
           std::string(err.what()));
     }
-    densities = e.loso_densities.density;
+    densities = e->loso_densities.density;
   } else {
-    densities = options.chance_corrected_densities ? e.densities.ChanceCorrectedDensities()
-                                                   : e.feature_fscore;
+    densities = options.chance_corrected_densities ? e->densities.ChanceCorrectedDensities()
+                                                   : e->feature_fscore;
   }
   if (options.density_sum > 0.0) {
     try {
-      densities = ScaleDensitiesToSum(densities, options.density_sum, &e.densities_capped);
+      densities = ScaleDensitiesToSum(densities, options.density_sum, &e->densities_capped);
     } catch (const InputError& err) {
       throw InputError(
           "EvaluateHandBehaviors: the learnt densities cannot be scaled (density_sum): " +
           std::string(err.what()));
     }
   }
-  e.densities_used = densities;
+  e->densities_used = densities;
+}
 
+// The library: every library_stride-th training interval, and as many of
+// the intervals of each training sequence played at each library speed.
+perception::HandBehaviorLibrary BuildLibrary(const HandEvaluationOptions& options,
+                                             const std::vector<LabelledSkeletonSequence>& train,
+                                             const std::vector<Recorded>& rec,
+                                             HandEvaluation* e) {
   perception::HandBehaviorLibrary library(options.library);
-  library.SetDensities(densities);
-  library.SetFeatureScales(e.feature_scales);
+  library.SetDensities(e->densities_used);
+  library.SetFeatureScales(e->feature_scales);
   for (std::size_t i = 0; i < rec.size(); i += options.library_stride) {
-    library.AddRecording(e.labels[rec[i].label], rec[i].interval);
+    library.AddRecording(e->labels[rec[i].label], rec[i].interval);
   }
   for (double speed : options.library_speeds) {
     for (const auto& s : train) {
@@ -508,31 +545,74 @@ HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>
                                   &not_recorded);
       for (std::size_t i = 0; i < copies.size(); i += options.library_stride) {
         library.AddRecording(s.label, copies[i]);
-        ++e.recordings_time_scaled;
+        ++e->recordings_time_scaled;
       }
     }
   }
-  e.recordings = library.num_recordings();
+  e->recordings = library.num_recordings();
+  return library;
+}
 
-  const std::size_t n = e.labels.size();
+// Identifies every test interval and tallies the predictions into e.
+void ClassifyTestIntervals(const std::vector<LabelledSkeletonSequence>& test,
+                           const std::vector<std::vector<perception::LmaInterval>>& test_intervals,
+                           const perception::HandBehaviorLibrary& library,
+                           HandEvaluation* e) {
   std::vector<std::vector<int>> predicted(test.size());
   std::vector<int> truth(test.size());
   for (std::size_t s = 0; s < test.size(); ++s) {
-    truth[s] = label_index(test[s].label);
+    truth[s] = LabelIndex(e->labels, test[s].label);
     for (const perception::LmaInterval& in : test_intervals[s]) {
       const perception::HandBehaviorLibrary::Match m = library.Identify(in);
-      predicted[s].push_back(m.computable ? label_index(m.behavior) : -1);
+      predicted[s].push_back(m.computable ? LabelIndex(e->labels, m.behavior) : -1);
     }
   }
-  PredictionTally t = TallyPredictions(predicted, truth, n);
-  e.confusion = std::move(t.confusion);
-  e.unidentified = std::move(t.unidentified);
-  e.intervals = t.intervals;
-  e.correct = t.correct;
-  e.accuracy = t.accuracy;
-  e.sequences = t.sequences;
-  e.sequences_correct = t.sequences_correct;
-  e.sequence_accuracy = t.sequence_accuracy;
+  PredictionTally t = TallyPredictions(predicted, truth, e->labels.size());
+  e->confusion = std::move(t.confusion);
+  e->unidentified = std::move(t.unidentified);
+  e->intervals = t.intervals;
+  e->correct = t.correct;
+  e->accuracy = t.accuracy;
+  e->sequences = t.sequences;
+  e->sequences_correct = t.sequences_correct;
+  e->sequence_accuracy = t.sequence_accuracy;
+}
+
+}  // namespace
+
+HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>& train,
+                                     const std::vector<LabelledSkeletonSequence>& test,
+                                     const HandEvaluationOptions& options) {
+  std::string why;
+  if (!options.IsValid(&why)) throw std::invalid_argument("HandEvaluationOptions: " + why);
+  if (train.empty() || test.empty()) {
+    throw InputError("EvaluateHandBehaviors: " + std::to_string(train.size()) + " training and " +
+                     std::to_string(test.size()) + " test sequences (need at least one of each)");
+  }
+  HandEvaluation e;
+  e.labels = CheckedLabels(train, test);
+  const std::vector<Recorded> rec = RecordTrainingIntervals(train, options, &e);
+  std::vector<std::vector<perception::LmaInterval>> test_intervals;
+  for (const auto& s : test) {
+    test_intervals.push_back(RecordSequenceIntervals(s,
+                                                     options.features,
+                                                     options.intervals,
+                                                     "EvaluateHandBehaviors: test",
+                                                     &e.test_intervals_not_recorded));
+  }
+
+  const std::vector<std::pair<std::size_t, std::size_t>> pairs =
+      CrossSequencePairs(rec, train.size(), options);
+  std::vector<perception::FeatureDistances> distances;
+  distances.reserve(pairs.size());
+  for (const auto& [i, j] : pairs) {
+    distances.push_back(perception::HandSimilarity::Distances(rec[i].interval, rec[j].interval));
+  }
+  const TrainingColumns columns = ColumnsOf(rec, train, options);
+  LearnFeatureScales(options, columns, distances, &e);
+  LearnDensities(options, rec, pairs, distances, columns, &e);
+  const perception::HandBehaviorLibrary library = BuildLibrary(options, train, rec, &e);
+  ClassifyTestIntervals(test, test_intervals, library, &e);
   return e;
 }
 
