@@ -103,9 +103,8 @@ void CheckFinite(const IntervalVector& x, const std::string& where) {
   }
 }
 
-}  // namespace
-
-void IntervalClassifier::Fit(const std::vector<IntervalVector>& x,
+// The training set's checks; returns the length of its vectors.
+std::size_t CheckTrainingSet(const std::vector<IntervalVector>& x,
                              const std::vector<int>& labels,
                              int num_classes) {
   if (x.empty()) throw InputError("IntervalClassifier::Fit: no training vector");
@@ -130,9 +129,18 @@ void IntervalClassifier::Fit(const std::vector<IntervalVector>& x,
                        std::to_string(num_classes) + ")");
     }
   }
-  // Per-dimension mean and spread over the present training values.
+  return n_in;
+}
+
+// The dimensions with a spread over the present training values, with
+// their mean and standard deviation.
+struct Standardisation {
   std::vector<int> dims;
   std::vector<double> mean, sd;
+};
+
+Standardisation SpreadOfDimensions(const std::vector<IntervalVector>& x, std::size_t n_in) {
+  Standardisation out;
   for (std::size_t d = 0; d < n_in; ++d) {
     double sum = 0.0, sum2 = 0.0;
     std::size_t n = 0;
@@ -148,19 +156,103 @@ void IntervalClassifier::Fit(const std::vector<IntervalVector>& x,
     }
     const double s = std::sqrt(sum2 / n);
     if (!(s > 0.0)) continue;
-    dims.push_back(static_cast<int>(d));
-    mean.push_back(m);
-    sd.push_back(s);
+    out.dims.push_back(static_cast<int>(d));
+    out.mean.push_back(m);
+    out.sd.push_back(s);
   }
-  if (dims.empty()) throw InputError("IntervalClassifier::Fit: no dimension has a spread");
+  if (out.dims.empty()) throw InputError("IntervalClassifier::Fit: no dimension has a spread");
+  return out;
+}
+
+// Linear discriminant weights (num_classes x (D + 1), the bias last) of the
+// standardised vectors z with a pooled covariance shrunk towards its mean
+// variance; equal class priors, and a class without training vectors never
+// wins.
+Eigen::MatrixXd FitShrinkageLda(const std::vector<Eigen::VectorXd>& z,
+                                const std::vector<int>& labels,
+                                int num_classes,
+                                int D,
+                                double shrinkage) {
+  std::vector<Eigen::VectorXd> means(num_classes, Eigen::VectorXd::Zero(D));
+  std::vector<std::size_t> count(num_classes, 0);
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    means[labels[j]] += z[j];
+    ++count[labels[j]];
+  }
+  for (int c = 0; c < num_classes; ++c) {
+    if (count[c] > 0) means[c] /= static_cast<double>(count[c]);
+  }
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(D, D);
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    const Eigen::VectorXd e = z[j] - means[labels[j]];
+    S.noalias() += e * e.transpose();
+  }
+  S /= static_cast<double>(z.size());
+  const double mean_variance = S.trace() / D;
+  const Eigen::MatrixXd shrunk =
+      (1.0 - shrinkage) * S + shrinkage * mean_variance * Eigen::MatrixXd::Identity(D, D);
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(shrunk);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) {
+    throw InputError("IntervalClassifier::Fit: the pooled covariance is singular (shrinkage " +
+                     std::to_string(shrinkage) + "); raise the shrinkage");
+  }
+  Eigen::MatrixXd weights = Eigen::MatrixXd::Zero(num_classes, D + 1);
+  for (int c = 0; c < num_classes; ++c) {
+    if (count[c] == 0) {
+      weights(c, D) = -std::numeric_limits<double>::infinity();
+      continue;
+    }
+    const Eigen::VectorXd w = ldlt.solve(means[c]);
+    weights.row(c).head(D) = w.transpose();
+    weights(c, D) = -0.5 * w.dot(means[c]);
+  }
+  return weights;
+}
+
+// Multinomial logistic regression weights (num_classes x (D + 1), the bias
+// last) by full-batch gradient descent, L2 on the weights but not the bias.
+Eigen::MatrixXd FitSoftmax(const std::vector<Eigen::VectorXd>& z,
+                           const std::vector<int>& labels,
+                           int num_classes,
+                           int D,
+                           const IntervalClassifier::Options& options) {
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(z.size()), D + 1);
+  for (std::size_t j = 0; j < z.size(); ++j) {
+    X.row(j).head(D) = z[j].transpose();
+    X(j, D) = 1.0;
+  }
+  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(X.rows(), num_classes);
+  for (std::size_t j = 0; j < z.size(); ++j) Y(j, labels[j]) = 1.0;
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(num_classes, D + 1);
+  for (int it = 0; it < options.iterations; ++it) {
+    Eigen::MatrixXd P = X * W.transpose();  // n x C scores
+    for (Eigen::Index j = 0; j < P.rows(); ++j) {
+      P.row(j).array() -= P.row(j).maxCoeff();
+      P.row(j) = P.row(j).array().exp().matrix();
+      P.row(j) /= P.row(j).sum();
+    }
+    Eigen::MatrixXd G = (P - Y).transpose() * X / static_cast<double>(X.rows());
+    G.leftCols(D) += options.l2 * W.leftCols(D);
+    W -= options.step * G;
+  }
+  return W;
+}
+
+}  // namespace
+
+void IntervalClassifier::Fit(const std::vector<IntervalVector>& x,
+                             const std::vector<int>& labels,
+                             int num_classes) {
+  const std::size_t n_in = CheckTrainingSet(x, labels, num_classes);
+  Standardisation st = SpreadOfDimensions(x, n_in);
 
   IntervalClassifier next(options_);
   next.num_classes_ = num_classes;
   next.input_size_ = n_in;
-  next.dims_ = dims;
-  next.mean_ = Eigen::Map<Eigen::VectorXd>(mean.data(), mean.size());
-  next.sd_ = Eigen::Map<Eigen::VectorXd>(sd.data(), sd.size());
-  const int D = static_cast<int>(dims.size());
+  next.dims_ = st.dims;
+  next.mean_ = Eigen::Map<Eigen::VectorXd>(st.mean.data(), st.mean.size());
+  next.sd_ = Eigen::Map<Eigen::VectorXd>(st.sd.data(), st.sd.size());
+  const int D = static_cast<int>(st.dims.size());
   std::vector<Eigen::VectorXd> z;
   z.reserve(x.size());
   for (const auto& v : x) z.push_back(next.Standardise(v));
@@ -170,67 +262,12 @@ void IntervalClassifier::Fit(const std::vector<IntervalVector>& x,
       next.train_ = std::move(z);
       next.train_labels_ = labels;
       break;
-    case IntervalClassifierMethod::kShrinkageLda: {
-      std::vector<Eigen::VectorXd> means(num_classes, Eigen::VectorXd::Zero(D));
-      std::vector<std::size_t> count(num_classes, 0);
-      for (std::size_t j = 0; j < z.size(); ++j) {
-        means[labels[j]] += z[j];
-        ++count[labels[j]];
-      }
-      for (int c = 0; c < num_classes; ++c) {
-        if (count[c] > 0) means[c] /= static_cast<double>(count[c]);
-      }
-      Eigen::MatrixXd S = Eigen::MatrixXd::Zero(D, D);
-      for (std::size_t j = 0; j < z.size(); ++j) {
-        const Eigen::VectorXd e = z[j] - means[labels[j]];
-        S.noalias() += e * e.transpose();
-      }
-      S /= static_cast<double>(z.size());
-      const double mean_variance = S.trace() / D;
-      const Eigen::MatrixXd shrunk =
-          (1.0 - options_.shrinkage) * S +
-          options_.shrinkage * mean_variance * Eigen::MatrixXd::Identity(D, D);
-      const Eigen::LDLT<Eigen::MatrixXd> ldlt(shrunk);
-      if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) {
-        throw InputError("IntervalClassifier::Fit: the pooled covariance is singular (shrinkage " +
-                         std::to_string(options_.shrinkage) + "); raise the shrinkage");
-      }
-      // Equal class priors; a class without training vectors never wins.
-      next.weights_ = Eigen::MatrixXd::Zero(num_classes, D + 1);
-      for (int c = 0; c < num_classes; ++c) {
-        if (count[c] == 0) {
-          next.weights_(c, D) = -std::numeric_limits<double>::infinity();
-          continue;
-        }
-        const Eigen::VectorXd w = ldlt.solve(means[c]);
-        next.weights_.row(c).head(D) = w.transpose();
-        next.weights_(c, D) = -0.5 * w.dot(means[c]);
-      }
+    case IntervalClassifierMethod::kShrinkageLda:
+      next.weights_ = FitShrinkageLda(z, labels, num_classes, D, options_.shrinkage);
       break;
-    }
-    case IntervalClassifierMethod::kSoftmax: {
-      Eigen::MatrixXd X(static_cast<Eigen::Index>(z.size()), D + 1);
-      for (std::size_t j = 0; j < z.size(); ++j) {
-        X.row(j).head(D) = z[j].transpose();
-        X(j, D) = 1.0;
-      }
-      Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(X.rows(), num_classes);
-      for (std::size_t j = 0; j < z.size(); ++j) Y(j, labels[j]) = 1.0;
-      Eigen::MatrixXd W = Eigen::MatrixXd::Zero(num_classes, D + 1);
-      for (int it = 0; it < options_.iterations; ++it) {
-        Eigen::MatrixXd P = X * W.transpose();  // n x C scores
-        for (Eigen::Index j = 0; j < P.rows(); ++j) {
-          P.row(j).array() -= P.row(j).maxCoeff();
-          P.row(j) = P.row(j).array().exp().matrix();
-          P.row(j) /= P.row(j).sum();
-        }
-        Eigen::MatrixXd G = (P - Y).transpose() * X / static_cast<double>(X.rows());
-        G.leftCols(D) += options_.l2 * W.leftCols(D);
-        W -= options_.step * G;
-      }
-      next.weights_ = W;
+    case IntervalClassifierMethod::kSoftmax:
+      next.weights_ = FitSoftmax(z, labels, num_classes, D, options_);
       break;
-    }
   }
   *this = std::move(next);
 }
