@@ -204,6 +204,205 @@ CarmenReader::CarmenReader(Options options) : options_(std::move(options)) {
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
 }
 
+namespace {
+
+// One non-blank, non-comment line of a log.
+struct LogLine {
+  const std::vector<std::string_view>& tokens;
+  std::size_t number;
+  bool is_last;  // the last line of the file (a short one may be truncated)
+};
+
+// Fills a CarmenLog line by line: the state of one Read (each laser's beam
+// count and clock, the odometry clock). A bad line throws LineFailure
+// before it changes anything.
+class CarmenLogBuilder {
+ public:
+  CarmenLogBuilder(const std::string& path, const CarmenReader::Options& options, CarmenLog* log)
+      : path_(path), options_(options), log_(log) {}
+
+  // A FLASER line, or an RLASER line when the rear laser is read.
+  void AddLaser(const LogLine& l) {
+    const std::string_view kind = l.tokens[0];
+    CarmenReadSummary& summary = log_->summary;
+    const bool is_front = kind == "FLASER";
+    LaserState& state = is_front ? front_ : rear_;
+    CarmenScan scan;
+    ParseLaser(l, state, &scan);
+    const bool regression =
+        CheckTime(state.clock, scan.scan.t, kind, options_.allow_time_regressions, path_, l.number);
+    // Commit.
+    if (state.num_beams == 0) {
+      state.num_beams = static_cast<int>(scan.scan.ranges_m.size());
+      state.first_line = l.number;
+    }
+    state.clock = StreamClock{true, scan.scan.t, l.number};
+    scan.odometry_before = log_->odometry.size();
+    for (const double r : scan.scan.ranges_m) {
+      if (r >= options_.max_range_m) ++summary.no_return_beams;
+      if (r < options_.min_range_m) ++summary.invalid_beams;
+      if (r > summary.max_reading_m) summary.max_reading_m = r;
+    }
+    if (is_front) {
+      if (regression) ++summary.scan_time_regressions;
+      summary.beams_per_scan = state.num_beams;
+      log_->scans.push_back(std::move(scan));
+      ++summary.scans;
+    } else {
+      log_->rear_scans.push_back(std::move(scan));
+      ++summary.rear_scans;
+    }
+  }
+
+  void AddOdometry(const LogLine& l) {
+    const std::string_view kind = l.tokens[0];
+    const auto& tokens = l.tokens;
+    constexpr std::size_t kOdomTokens = 10;
+    if (tokens.size() != kOdomTokens) {
+      const bool truncated = l.is_last && tokens.size() < kOdomTokens;
+      Fail(truncated ? CarmenSkipReason::kTruncatedLastLine : CarmenSkipReason::kWrongTokenCount,
+           path_,
+           l.number,
+           "",
+           CountMismatch(kind, kOdomTokens, tokens.size(), "") +
+               (truncated ? " (the last line of the file is truncated)" : ""));
+    }
+    CarmenOdometry odom;
+    const double x = Number(tokens[1], path_, l.number, "x");
+    const double y = Number(tokens[2], path_, l.number, "y");
+    const double theta = Number(tokens[3], path_, l.number, "theta");
+    odom.T_odom_base = estimation::Pose2(x, y, theta);
+    odom.tv_mps = Number(tokens[4], path_, l.number, "tv");
+    odom.rv_radps = Number(tokens[5], path_, l.number, "rv");
+    odom.accel_mps2 = Number(tokens[6], path_, l.number, "accel");
+    odom.t = Number(tokens[7], path_, l.number, "t");
+    odom.host = std::string(tokens[8]);
+    odom.logger_t_s = Number(tokens[9], path_, l.number, "t_log");
+    odom.line = l.number;
+    const bool regression =
+        CheckTime(odom_clock_, odom.t, kind, options_.allow_time_regressions, path_, l.number);
+    if (regression) ++log_->summary.odometry_time_regressions;
+    odom_clock_ = StreamClock{true, odom.t, l.number};
+    log_->odometry.push_back(std::move(odom));
+    ++log_->summary.odometry;
+  }
+
+  // Any other kind: counted when CARMEN's (or RLASER when the rear laser is
+  // not read), else an unknown kind.
+  void AddOther(const LogLine& l) {
+    const std::string_view kind = l.tokens[0];
+    bool ignored = kind == "RLASER";  // here only when !read_rear_laser
+    for (const std::string& k : IgnoredCarmenKinds()) ignored = ignored || kind == k;
+    if (!ignored) {
+      Fail(CarmenSkipReason::kUnknownKind,
+           path_,
+           l.number,
+           "kind",
+           "unknown message kind '" + std::string(kind) +
+               "': expected FLASER, RLASER, ODOM, a comment or an ignored CARMEN kind" +
+               (l.is_last ? " (or the last line of the file is truncated)" : ""));
+    }
+    ++log_->summary.ignored_by_kind[std::string(kind)];
+  }
+
+ private:
+  // The beam count n of a laser line, checked against the line's length and
+  // the laser's earlier lines.
+  long long BeamCount(const LogLine& l, const LaserState& state) const {
+    const std::string_view kind = l.tokens[0];
+    if (l.tokens.size() < 2) {
+      Fail(l.is_last ? CarmenSkipReason::kTruncatedLastLine : CarmenSkipReason::kWrongTokenCount,
+           path_,
+           l.number,
+           "n",
+           std::string(kind) + " line has no beam count n" +
+               (l.is_last ? " (the last line of the file is truncated)" : ""));
+    }
+    long long n = 0;
+    try {
+      n = ParseInt(l.tokens[1], SourceLocation{path_, l.number, "n"});
+    } catch (const ParseError& e) {
+      throw LineFailure{CarmenSkipReason::kBadNumber, e};
+    }
+    if (!IsSupportedBeamCount(n)) {
+      Fail(CarmenSkipReason::kUnsupportedBeamCount,
+           path_,
+           l.number,
+           "n",
+           "beam count " + std::to_string(n) + " is not one of 180, 181, 360, 361");
+    }
+    const std::size_t expected = static_cast<std::size_t>(n) + 11;
+    if (l.tokens.size() != expected) {
+      const bool truncated = l.is_last && l.tokens.size() < expected;
+      Fail(truncated ? CarmenSkipReason::kTruncatedLastLine : CarmenSkipReason::kWrongTokenCount,
+           path_,
+           l.number,
+           "",
+           CountMismatch(kind, expected, l.tokens.size(), " with n = " + std::to_string(n)) +
+               (truncated ? " (the last line of the file is truncated)" : ""));
+    }
+    if (state.num_beams != 0 && n != state.num_beams) {
+      Fail(CarmenSkipReason::kBeamCountChanged,
+           path_,
+           l.number,
+           "n",
+           "beam count changes mid-log: n = " + std::to_string(n) + ", but the first " +
+               std::string(kind) + " (line " + std::to_string(state.first_line) + ") has " +
+               std::to_string(state.num_beams));
+    }
+    return n;
+  }
+
+  // Parses a FLASER/RLASER line into *out; throws LineFailure.
+  void ParseLaser(const LogLine& l, const LaserState& state, CarmenScan* out) const {
+    const long long n = BeamCount(l, state);
+    const auto& tokens = l.tokens;
+    const std::size_t line_no = l.number;
+    estimation::LaserScan& scan = out->scan;
+    scan.ranges_m.resize(static_cast<std::size_t>(n));
+    for (long long i = 0; i < n; ++i) {
+      const double r =
+          Number(tokens[2 + i], path_, line_no, [i] { return "r_" + std::to_string(i + 1); });
+      if (r < 0.0) {
+        std::ostringstream message;
+        message << "range " << r << " is negative";
+        Fail(CarmenSkipReason::kNegativeRange,
+             path_,
+             line_no,
+             "r_" + std::to_string(i + 1),
+             message.str());
+      }
+      scan.ranges_m[i] = r;
+    }
+    const std::size_t p = 2 + static_cast<std::size_t>(n);
+    const double x = Number(tokens[p], path_, line_no, "x");
+    const double y = Number(tokens[p + 1], path_, line_no, "y");
+    const double theta = Number(tokens[p + 2], path_, line_no, "theta");
+    const double odom_x = Number(tokens[p + 3], path_, line_no, "odom_x");
+    const double odom_y = Number(tokens[p + 4], path_, line_no, "odom_y");
+    const double odom_theta = Number(tokens[p + 5], path_, line_no, "odom_theta");
+    scan.t = Number(tokens[p + 6], path_, line_no, "t");
+    out->host = std::string(tokens[p + 7]);
+    out->logger_t_s = Number(tokens[p + 8], path_, line_no, "t_log");
+    scan.angle_min_rad = -M_PI / 2.0;
+    scan.angle_increment_rad = CarmenBeamIncrement(static_cast<int>(n));
+    scan.range_min_m = options_.min_range_m;
+    scan.range_max_m = options_.max_range_m;
+    out->reference_T_world_base = estimation::Pose2(x, y, theta);
+    out->T_odom_base = estimation::Pose2(odom_x, odom_y, odom_theta);
+    out->line = line_no;
+  }
+
+  const std::string& path_;
+  const CarmenReader::Options& options_;
+  CarmenLog* log_;
+  LaserState front_;
+  LaserState rear_;
+  StreamClock odom_clock_;
+};
+
+}  // namespace
+
 CarmenLog CarmenReader::Read(const std::string& path) const {
   LineReader reader(path);  // InputError: missing file, directory
   CarmenLog log;
@@ -215,97 +414,11 @@ CarmenLog CarmenReader::Read(const std::string& path) const {
   bool have_next = reader.Next(&next);
   if (!have_next) throw ParseError(path, 0, "", "empty file: a CARMEN log needs at least one scan");
 
-  LaserState front;
-  LaserState rear;
-  StreamClock odom_clock;
-
-  // Parses a FLASER/RLASER line into *out; throws LineFailure.
-  auto parse_laser = [&](const std::vector<std::string_view>& tokens,
-                         std::size_t line_no,
-                         bool is_last,
-                         const LaserState& state,
-                         CarmenScan* out) {
-    const std::string_view kind = tokens[0];
-    if (tokens.size() < 2) {
-      Fail(is_last ? CarmenSkipReason::kTruncatedLastLine : CarmenSkipReason::kWrongTokenCount,
-           path,
-           line_no,
-           "n",
-           std::string(kind) + " line has no beam count n" +
-               (is_last ? " (the last line of the file is truncated)" : ""));
-    }
-    long long n = 0;
-    try {
-      n = ParseInt(tokens[1], SourceLocation{path, line_no, "n"});
-    } catch (const ParseError& e) {
-      throw LineFailure{CarmenSkipReason::kBadNumber, e};
-    }
-    if (!IsSupportedBeamCount(n)) {
-      Fail(CarmenSkipReason::kUnsupportedBeamCount,
-           path,
-           line_no,
-           "n",
-           "beam count " + std::to_string(n) + " is not one of 180, 181, 360, 361");
-    }
-    const std::size_t expected = static_cast<std::size_t>(n) + 11;
-    if (tokens.size() != expected) {
-      const bool truncated = is_last && tokens.size() < expected;
-      Fail(truncated ? CarmenSkipReason::kTruncatedLastLine : CarmenSkipReason::kWrongTokenCount,
-           path,
-           line_no,
-           "",
-           CountMismatch(kind, expected, tokens.size(), " with n = " + std::to_string(n)) +
-               (truncated ? " (the last line of the file is truncated)" : ""));
-    }
-    if (state.num_beams != 0 && n != state.num_beams) {
-      Fail(CarmenSkipReason::kBeamCountChanged,
-           path,
-           line_no,
-           "n",
-           "beam count changes mid-log: n = " + std::to_string(n) + ", but the first " +
-               std::string(kind) + " (line " + std::to_string(state.first_line) + ") has " +
-               std::to_string(state.num_beams));
-    }
-    estimation::LaserScan& scan = out->scan;
-    scan.ranges_m.resize(static_cast<std::size_t>(n));
-    for (long long i = 0; i < n; ++i) {
-      const double r =
-          Number(tokens[2 + i], path, line_no, [i] { return "r_" + std::to_string(i + 1); });
-      if (r < 0.0) {
-        std::ostringstream message;
-        message << "range " << r << " is negative";
-        Fail(CarmenSkipReason::kNegativeRange,
-             path,
-             line_no,
-             "r_" + std::to_string(i + 1),
-             message.str());
-      }
-      scan.ranges_m[i] = r;
-    }
-    const std::size_t p = 2 + static_cast<std::size_t>(n);
-    const double x = Number(tokens[p], path, line_no, "x");
-    const double y = Number(tokens[p + 1], path, line_no, "y");
-    const double theta = Number(tokens[p + 2], path, line_no, "theta");
-    const double odom_x = Number(tokens[p + 3], path, line_no, "odom_x");
-    const double odom_y = Number(tokens[p + 4], path, line_no, "odom_y");
-    const double odom_theta = Number(tokens[p + 5], path, line_no, "odom_theta");
-    scan.t = Number(tokens[p + 6], path, line_no, "t");
-    out->host = std::string(tokens[p + 7]);
-    out->logger_t_s = Number(tokens[p + 8], path, line_no, "t_log");
-    scan.angle_min_rad = -M_PI / 2.0;
-    scan.angle_increment_rad = CarmenBeamIncrement(static_cast<int>(n));
-    scan.range_min_m = options_.min_range_m;
-    scan.range_max_m = options_.max_range_m;
-    out->reference_T_world_base = estimation::Pose2(x, y, theta);
-    out->T_odom_base = estimation::Pose2(odom_x, odom_y, odom_theta);
-    out->line = line_no;
-  };
-
+  CarmenLogBuilder builder(path, options_, &log);
   while (have_next) {
     line.swap(next);
     const std::size_t line_no = reader.line_number();
     have_next = reader.Next(&next);  // look ahead: is this the last line?
-    const bool is_last = !have_next;
     ++summary.lines;
     const std::vector<std::string_view> tokens = SplitWhitespace(line);
     if (tokens.empty()) {
@@ -322,78 +435,14 @@ CarmenLog CarmenReader::Read(const std::string& path) const {
       continue;
     }
     const std::string_view kind = tokens[0];
+    const LogLine l{tokens, line_no, !have_next};
     try {
       if (kind == "FLASER" || (kind == "RLASER" && options_.read_rear_laser)) {
-        const bool is_front = kind == "FLASER";
-        LaserState& state = is_front ? front : rear;
-        CarmenScan scan;
-        parse_laser(tokens, line_no, is_last, state, &scan);
-        const bool regression = CheckTime(
-            state.clock, scan.scan.t, kind, options_.allow_time_regressions, path, line_no);
-        // Commit.
-        if (state.num_beams == 0) {
-          state.num_beams = static_cast<int>(scan.scan.ranges_m.size());
-          state.first_line = line_no;
-        }
-        state.clock = StreamClock{true, scan.scan.t, line_no};
-        scan.odometry_before = log.odometry.size();
-        for (const double r : scan.scan.ranges_m) {
-          if (r >= options_.max_range_m) ++summary.no_return_beams;
-          if (r < options_.min_range_m) ++summary.invalid_beams;
-          if (r > summary.max_reading_m) summary.max_reading_m = r;
-        }
-        if (is_front) {
-          if (regression) ++summary.scan_time_regressions;
-          summary.beams_per_scan = state.num_beams;
-          log.scans.push_back(std::move(scan));
-          ++summary.scans;
-        } else {
-          log.rear_scans.push_back(std::move(scan));
-          ++summary.rear_scans;
-        }
+        builder.AddLaser(l);
       } else if (kind == "ODOM") {
-        constexpr std::size_t kOdomTokens = 10;
-        if (tokens.size() != kOdomTokens) {
-          const bool truncated = is_last && tokens.size() < kOdomTokens;
-          Fail(
-              truncated ? CarmenSkipReason::kTruncatedLastLine : CarmenSkipReason::kWrongTokenCount,
-              path,
-              line_no,
-              "",
-              CountMismatch(kind, kOdomTokens, tokens.size(), "") +
-                  (truncated ? " (the last line of the file is truncated)" : ""));
-        }
-        CarmenOdometry odom;
-        const double x = Number(tokens[1], path, line_no, "x");
-        const double y = Number(tokens[2], path, line_no, "y");
-        const double theta = Number(tokens[3], path, line_no, "theta");
-        odom.T_odom_base = estimation::Pose2(x, y, theta);
-        odom.tv_mps = Number(tokens[4], path, line_no, "tv");
-        odom.rv_radps = Number(tokens[5], path, line_no, "rv");
-        odom.accel_mps2 = Number(tokens[6], path, line_no, "accel");
-        odom.t = Number(tokens[7], path, line_no, "t");
-        odom.host = std::string(tokens[8]);
-        odom.logger_t_s = Number(tokens[9], path, line_no, "t_log");
-        odom.line = line_no;
-        const bool regression =
-            CheckTime(odom_clock, odom.t, kind, options_.allow_time_regressions, path, line_no);
-        if (regression) ++summary.odometry_time_regressions;
-        odom_clock = StreamClock{true, odom.t, line_no};
-        log.odometry.push_back(std::move(odom));
-        ++summary.odometry;
+        builder.AddOdometry(l);
       } else {
-        bool ignored = kind == "RLASER";  // here only when !read_rear_laser
-        for (const std::string& k : IgnoredCarmenKinds()) ignored = ignored || kind == k;
-        if (!ignored) {
-          Fail(CarmenSkipReason::kUnknownKind,
-               path,
-               line_no,
-               "kind",
-               "unknown message kind '" + std::string(kind) +
-                   "': expected FLASER, RLASER, ODOM, a comment or an ignored CARMEN kind" +
-                   (is_last ? " (or the last line of the file is truncated)" : ""));
-        }
-        ++summary.ignored_by_kind[std::string(kind)];
+        builder.AddOther(l);
       }
     } catch (const LineFailure& failure) {
       if (!options_.lenient) throw failure.error;
