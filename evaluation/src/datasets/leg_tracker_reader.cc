@@ -178,6 +178,153 @@ LegTrackerReader::LegTrackerReader(Options options) : options_(std::move(options
   if (!options_.IsValid(&why)) throw std::invalid_argument(why);
 }
 
+namespace {
+
+// The seven header tokens of a scan line (stamp frame angle_min
+// angle_increment range_min range_max n), checked, and the beam count n,
+// checked against the line's length.
+LegTrackerScan ParseScanHeader(const std::vector<std::string_view>& tokens,
+                               const LineReader& reader,
+                               long long* num_beams) {
+  if (tokens.size() < 7) {
+    Fail(LegTrackerSkipReason::kWrongTokenCount,
+         reader,
+         "",
+         "a scan line needs at least 7 tokens (stamp frame angle_min angle_increment "
+         "range_min range_max n), found " +
+             std::to_string(tokens.size()));
+  }
+  LegTrackerScan s;
+  estimation::LaserScan& scan = s.scan;
+  scan.t = Number(tokens[0], reader, "stamp");
+  s.frame = std::string(tokens[1]);
+  scan.angle_min_rad = Number(tokens[2], reader, "angle_min");
+  scan.angle_increment_rad = Number(tokens[3], reader, "angle_increment");
+  scan.range_min_m = Number(tokens[4], reader, "range_min");
+  scan.range_max_m = Number(tokens[5], reader, "range_max");
+  const long long n = Integer(tokens[6], reader, "n");
+  if (n < 1) {
+    Fail(LegTrackerSkipReason::kBadGeometry, reader, "n", "n = " + std::to_string(n) + " < 1");
+  }
+  if (!(scan.angle_increment_rad > 0.0)) {
+    Fail(LegTrackerSkipReason::kBadGeometry,
+         reader,
+         "angle_increment",
+         "angle_increment = " + Str(scan.angle_increment_rad) + " must be > 0");
+  }
+  if (!(scan.range_min_m >= 0.0) || !(scan.range_min_m < scan.range_max_m)) {
+    Fail(LegTrackerSkipReason::kBadGeometry,
+         reader,
+         "range_min",
+         "range limits [" + Str(scan.range_min_m) + ", " + Str(scan.range_max_m) +
+             "] must satisfy 0 <= range_min < range_max");
+  }
+  if (tokens.size() != 7 + static_cast<std::size_t>(n)) {
+    Fail(LegTrackerSkipReason::kWrongTokenCount,
+         reader,
+         "",
+         "a scan with n = " + std::to_string(n) + " needs " + std::to_string(7 + n) +
+             " tokens, found " + std::to_string(tokens.size()));
+  }
+  *num_beams = n;
+  return s;
+}
+
+// A scan after the first must have the first's geometry and must not go
+// back in time.
+void CheckAgainstEarlierScans(const LegTrackerScan& s,
+                              long long n,
+                              const std::vector<LegTrackerScan>& scans,
+                              const LineReader& reader) {
+  if (scans.empty()) return;
+  const estimation::LaserScan& scan = s.scan;
+  const LegTrackerScan& first = scans.front();
+  const estimation::LaserScan& f = first.scan;
+  const char* changed = nullptr;
+  if (s.frame != first.frame)
+    changed = "frame";
+  else if (scan.angle_min_rad != f.angle_min_rad)
+    changed = "angle_min";
+  else if (scan.angle_increment_rad != f.angle_increment_rad)
+    changed = "angle_increment";
+  else if (scan.range_min_m != f.range_min_m)
+    changed = "range_min";
+  else if (scan.range_max_m != f.range_max_m)
+    changed = "range_max";
+  else if (static_cast<std::size_t>(n) != f.ranges_m.size())
+    changed = "n";
+  if (changed != nullptr) {
+    Fail(LegTrackerSkipReason::kGeometryChanged,
+         reader,
+         changed,
+         std::string("the scan geometry changes mid-file: ") + changed +
+             " differs from the first scan (line " + std::to_string(first.line) + ")");
+  }
+  const LegTrackerScan& previous = scans.back();
+  if (scan.t < previous.scan.t) {
+    Fail(LegTrackerSkipReason::kTimeBackwards,
+         reader,
+         "stamp",
+         "time goes backwards: stamp " + Str(scan.t) + " is before " + Str(previous.scan.t) +
+             " of the previous scan (line " + std::to_string(previous.line) + ")");
+  }
+}
+
+// The beams of one scan by kind, added to the summary once the line is kept.
+struct BeamCounts {
+  std::size_t inf = 0, nan = 0, minus_inf = 0, below = 0, above = 0;
+};
+
+// The n ranges after the header into scan->ranges_m: +inf is no return
+// (range_max), -inf (and NaN with nan_as_invalid) an invalid reading (0).
+BeamCounts ParseRanges(const std::vector<std::string_view>& tokens,
+                       long long n,
+                       bool nan_as_invalid,
+                       const LineReader& reader,
+                       estimation::LaserScan* scan) {
+  BeamCounts c;
+  scan->ranges_m.resize(static_cast<std::size_t>(n));
+  for (long long i = 0; i < n; ++i) {
+    const std::string_view token = tokens[7 + i];
+    double r = 0.0;
+    auto field = [i] { return "r_" + std::to_string(i); };
+    if (IsPlusInf(token)) {
+      r = scan->range_max_m;
+      ++c.inf;
+    } else if (IsMinusInf(token) || (IsNan(token) && nan_as_invalid)) {
+      if (!(scan->range_min_m > 0.0)) {
+        Fail(LegTrackerSkipReason::kBadNumber,
+             reader,
+             field(),
+             "value '" + std::string(token) +
+                 "' cannot be stored as an invalid reading: range_min is 0");
+      }
+      r = 0.0;
+      ++(IsNan(token) ? c.nan : c.minus_inf);
+    } else if (IsNan(token)) {
+      Fail(LegTrackerSkipReason::kBadNumber,
+           reader,
+           field(),
+           "value '" + std::string(token) +
+               "' is NaN (an invalid reading; Options::nan_as_invalid accepts it)");
+    } else {
+      r = Number(token, reader, field);
+      if (r < 0.0) {
+        Fail(LegTrackerSkipReason::kNegativeRange,
+             reader,
+             field(),
+             "range " + Str(r) + " is negative");
+      }
+      if (r < scan->range_min_m) ++c.below;
+      if (r >= scan->range_max_m) ++c.above;
+    }
+    scan->ranges_m[i] = r;
+  }
+  return c;
+}
+
+}  // namespace
+
 LegTrackerScans LegTrackerReader::ReadScans(const std::string& path) const {
   LegTrackerScans out;
   out.path = path;
@@ -185,124 +332,18 @@ LegTrackerScans LegTrackerReader::ReadScans(const std::string& path) const {
   auto parse = [&](const std::vector<std::string_view>& tokens,
                    const LineReader& reader,
                    std::size_t record) {
-    if (tokens.size() < 7) {
-      Fail(LegTrackerSkipReason::kWrongTokenCount,
-           reader,
-           "",
-           "a scan line needs at least 7 tokens (stamp frame angle_min angle_increment "
-           "range_min range_max n), found " +
-               std::to_string(tokens.size()));
-    }
-    LegTrackerScan s;
-    estimation::LaserScan& scan = s.scan;
-    scan.t = Number(tokens[0], reader, "stamp");
-    s.frame = std::string(tokens[1]);
-    scan.angle_min_rad = Number(tokens[2], reader, "angle_min");
-    scan.angle_increment_rad = Number(tokens[3], reader, "angle_increment");
-    scan.range_min_m = Number(tokens[4], reader, "range_min");
-    scan.range_max_m = Number(tokens[5], reader, "range_max");
-    const long long n = Integer(tokens[6], reader, "n");
-    if (n < 1) {
-      Fail(LegTrackerSkipReason::kBadGeometry, reader, "n", "n = " + std::to_string(n) + " < 1");
-    }
-    if (!(scan.angle_increment_rad > 0.0)) {
-      Fail(LegTrackerSkipReason::kBadGeometry,
-           reader,
-           "angle_increment",
-           "angle_increment = " + Str(scan.angle_increment_rad) + " must be > 0");
-    }
-    if (!(scan.range_min_m >= 0.0) || !(scan.range_min_m < scan.range_max_m)) {
-      Fail(LegTrackerSkipReason::kBadGeometry,
-           reader,
-           "range_min",
-           "range limits [" + Str(scan.range_min_m) + ", " + Str(scan.range_max_m) +
-               "] must satisfy 0 <= range_min < range_max");
-    }
-    if (tokens.size() != 7 + static_cast<std::size_t>(n)) {
-      Fail(LegTrackerSkipReason::kWrongTokenCount,
-           reader,
-           "",
-           "a scan with n = " + std::to_string(n) + " needs " + std::to_string(7 + n) +
-               " tokens, found " + std::to_string(tokens.size()));
-    }
-    if (!out.scans.empty()) {
-      const LegTrackerScan& first = out.scans.front();
-      const estimation::LaserScan& f = first.scan;
-      const char* changed = nullptr;
-      if (s.frame != first.frame)
-        changed = "frame";
-      else if (scan.angle_min_rad != f.angle_min_rad)
-        changed = "angle_min";
-      else if (scan.angle_increment_rad != f.angle_increment_rad)
-        changed = "angle_increment";
-      else if (scan.range_min_m != f.range_min_m)
-        changed = "range_min";
-      else if (scan.range_max_m != f.range_max_m)
-        changed = "range_max";
-      else if (static_cast<std::size_t>(n) != f.ranges_m.size())
-        changed = "n";
-      if (changed != nullptr) {
-        Fail(LegTrackerSkipReason::kGeometryChanged,
-             reader,
-             changed,
-             std::string("the scan geometry changes mid-file: ") + changed +
-                 " differs from the first scan (line " + std::to_string(first.line) + ")");
-      }
-      const LegTrackerScan& previous = out.scans.back();
-      if (scan.t < previous.scan.t) {
-        Fail(LegTrackerSkipReason::kTimeBackwards,
-             reader,
-             "stamp",
-             "time goes backwards: stamp " + Str(scan.t) + " is before " + Str(previous.scan.t) +
-                 " of the previous scan (line " + std::to_string(previous.line) + ")");
-      }
-    }
-    std::size_t inf = 0, nan = 0, minus_inf = 0, below = 0, above = 0;
-    scan.ranges_m.resize(static_cast<std::size_t>(n));
-    for (long long i = 0; i < n; ++i) {
-      const std::string_view token = tokens[7 + i];
-      double r = 0.0;
-      auto field = [i] { return "r_" + std::to_string(i); };
-      if (IsPlusInf(token)) {
-        r = scan.range_max_m;
-        ++inf;
-      } else if (IsMinusInf(token) || (IsNan(token) && options_.nan_as_invalid)) {
-        if (!(scan.range_min_m > 0.0)) {
-          Fail(LegTrackerSkipReason::kBadNumber,
-               reader,
-               field(),
-               "value '" + std::string(token) +
-                   "' cannot be stored as an invalid reading: range_min is 0");
-        }
-        r = 0.0;
-        ++(IsNan(token) ? nan : minus_inf);
-      } else if (IsNan(token)) {
-        Fail(LegTrackerSkipReason::kBadNumber,
-             reader,
-             field(),
-             "value '" + std::string(token) +
-                 "' is NaN (an invalid reading; Options::nan_as_invalid accepts it)");
-      } else {
-        r = Number(token, reader, field);
-        if (r < 0.0) {
-          Fail(LegTrackerSkipReason::kNegativeRange,
-               reader,
-               field(),
-               "range " + Str(r) + " is negative");
-        }
-        if (r < scan.range_min_m) ++below;
-        if (r >= scan.range_max_m) ++above;
-      }
-      scan.ranges_m[i] = r;
-    }
+    long long n = 0;
+    LegTrackerScan s = ParseScanHeader(tokens, reader, &n);
+    CheckAgainstEarlierScans(s, n, out.scans, reader);
+    const BeamCounts c = ParseRanges(tokens, n, options_.nan_as_invalid, reader, &s.scan);
     s.line = reader.line_number();
     s.record = record;
     out.scans.push_back(std::move(s));
-    summary.inf_beams += inf;
-    summary.nan_beams += nan;
-    summary.minus_inf_beams += minus_inf;
-    summary.below_min_beams += below;
-    summary.at_or_above_max_beams += above;
+    summary.inf_beams += c.inf;
+    summary.nan_beams += c.nan;
+    summary.minus_inf_beams += c.minus_inf;
+    summary.below_min_beams += c.below;
+    summary.at_or_above_max_beams += c.above;
   };
   ReadRecords(path, options_, "scans", &summary, parse);
   return out;
