@@ -90,5 +90,44 @@ TEST(OptionCheck, ThrowIfInvalidThrowsAnInputErrorWithThePrefix) {
   EXPECT_THROW(ThrowIfInvalid(Range{kNan, 1.0}, ""), std::invalid_argument);
 }
 
+TEST(OptionCheck, AStyleWritesThePrefixAndTheSeparators) {
+  std::string why;
+  EXPECT_FALSE(OptionCheck(&why, {"", " = "}).AtLeast("n", 0, 1).ok());
+  EXPECT_EQ(why, "n = 0 must be >= 1");
+  EXPECT_FALSE(OptionCheck(&why, {"Reader::Options: ", " = ", ": "}).NonNegative("s", -2.5).ok());
+  EXPECT_EQ(why, "Reader::Options: s = -2.5: must be finite and >= 0");
+  EXPECT_FALSE(OptionCheck(&why, {"Planner::Options: "}).Require(false, "text must be set").ok());
+  EXPECT_EQ(why, "Planner::Options: text must be set");
+  EXPECT_FALSE(OptionCheck(&why, {"Map::", " = ", ": ", 17}).Positive("w_m", -0.1).ok());
+  EXPECT_EQ(why, "Map::w_m = -0.10000000000000001: must be finite and > 0");
+}
+
+TEST(OptionCheck, IntegerRangesPrintIntegers) {
+  std::string why;
+  EXPECT_TRUE(OptionCheck(&why).InRange("people", 100000, 1, 100000, "[1, 100000]").ok());
+  EXPECT_FALSE(OptionCheck(&why).InRange("people", 1000000, 1, 100000, "[1, 100000]").ok());
+  EXPECT_EQ(why, "people 1000000 must be in [1, 100000]");
+  EXPECT_FALSE(OptionCheck(&why).InRange("people", 0, 1, 100000, "[1, 100000]").ok());
+  EXPECT_EQ(why, "people 0 must be in [1, 100000]");
+}
+
+TEST(OptionCheck, ValueTextPrintsAsAStream) {
+  EXPECT_EQ(ValueText(0.1), "0.1");
+  EXPECT_EQ(ValueText(1e6), "1e+06");
+  EXPECT_EQ(ValueText(1.0 / 3.0), "0.333333");
+  EXPECT_EQ(ValueText(-7), "-7");
+}
+
+TEST(OptionCheck, RequireAndNestedKeepTheFirstFailure) {
+  std::string why;
+  OptionCheck check(&why, {"Outer: "});
+  check.Nested(Range{}, "range.").Require(true, "never shown");
+  EXPECT_TRUE(check.ok());
+  check.Nested(Range{0.0, -1.0}, "range.").Require(false, "not reached");
+  EXPECT_FALSE(check.ok());
+  EXPECT_EQ(why, "Outer: range.hi -1 must be > lo");
+  EXPECT_FALSE(OptionCheck(nullptr).Nested(Range{kNan, 1.0}, "range: ").ok());
+}
+
 }  // namespace
 }  // namespace bcm

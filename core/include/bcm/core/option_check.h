@@ -17,7 +17,14 @@
 //   }
 //
 // Values print as std::ostream prints them (6 significant digits for a
-// double), so a message shows the value the caller set.
+// double), so a message shows the value the caller set. A Style puts a
+// prefix before every message and other separators around the value, for
+// the messages that read "Class::Options: <field> = <value>: <rule>", and
+// may print doubles with more digits:
+//
+//   OptionCheck check(why, {"CarmenReader::Options: ", " = ", ": "});
+//   check.Nested(filter, "filter.");   // "filter." + filter's own message
+//   check.Require(!empty, "warn_text must not be empty");  // no value to show
 #ifndef BCM_CORE_OPTION_CHECK_H_
 #define BCM_CORE_OPTION_CHECK_H_
 
@@ -30,10 +37,21 @@
 
 namespace bcm {
 
+// How a message is written: prefix + field + after_field + value +
+// after_value + rule. The views must outlive the check (string literals).
+struct OptionStyle {
+  std::string_view prefix = "";
+  std::string_view after_field = " ";
+  std::string_view after_value = " ";
+  int precision = 6;  // significant digits of a floating-point value
+};
+
 class OptionCheck {
  public:
+  using Style = OptionStyle;
+
   // `why` receives the first failure's message (may be null).
-  explicit OptionCheck(std::string* why) : why_(why) {}
+  explicit OptionCheck(std::string* why, Style style = {}) : why_(why), style_(style) {}
 
   // Whether every rule so far held.
   bool ok() const { return ok_; }
@@ -57,6 +75,22 @@ class OptionCheck {
   OptionCheck& Finite(std::string_view field, double value) {
     return Rule(std::isfinite(value), field, value, "must be finite");
   }
+  // Fails with prefix + `message` unless `holds`: a rule over several
+  // fields, or one whose message shows no single value.
+  OptionCheck& Require(bool holds, std::string_view message) {
+    if (ok_ && !holds) Fail(message);
+    return *this;
+  }
+  // Fails with prefix + `label` + the nested options' own message when
+  // `options.IsValid` rejects them (label "tracking." or "camera: ").
+  template <typename NestedOptions>
+  OptionCheck& Nested(const NestedOptions& options, std::string_view label) {
+    if (!ok_) return *this;
+    std::string inner;
+    if (!options.IsValid(&inner)) Fail(std::string(label) + inner);
+    return *this;
+  }
+
   // "must be >= <min>" (integers and other exactly comparable values).
   template <typename T>
   OptionCheck& AtLeast(std::string_view field, const T& value, const T& min) {
@@ -71,6 +105,11 @@ class OptionCheck {
   // message writes it ("[0, 1]", "[0, pi]"). NaN fails.
   OptionCheck& InRange(
       std::string_view field, double value, double lo, double hi, std::string_view interval) {
+    return InInterval(field, value, value >= lo && value <= hi, interval);
+  }
+  // lo <= value <= hi for integers, which print as integers.
+  OptionCheck& InRange(
+      std::string_view field, int value, int lo, int hi, std::string_view interval) {
     return InInterval(field, value, value >= lo && value <= hi, interval);
   }
   // lo < value <= hi, written "(lo, hi]".
@@ -90,8 +129,9 @@ class OptionCheck {
   }
 
  private:
+  template <typename T>
   OptionCheck& InInterval(std::string_view field,
-                          double value,
+                          const T& value,
                           bool holds,
                           std::string_view interval) {
     if (ok_ && !holds) Fail(field, value, "must be in " + std::string(interval));
@@ -102,13 +142,28 @@ class OptionCheck {
     ok_ = false;
     if (why_ == nullptr) return;
     std::ostringstream out;
-    out << field << " " << value << " " << rule;
+    out.precision(style_.precision);
+    out << style_.prefix << field << style_.after_field << value << style_.after_value << rule;
     *why_ = out.str();
+  }
+  void Fail(std::string_view message) {
+    ok_ = false;
+    if (why_ != nullptr) *why_ = std::string(style_.prefix) + std::string(message);
   }
 
   std::string* why_;
+  Style style_;
   bool ok_ = true;
 };
+
+// `value` as std::ostream prints it (6 significant digits for a double),
+// for rules and messages that quote another field's value.
+template <typename T>
+std::string ValueText(const T& value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
 
 // Throws InputError (a std::invalid_argument) with `prefix` + the reason
 // when options.IsValid rejects them; the constructors' one check.
