@@ -23,3 +23,6 @@ bcm_add_test(estimation slammot_covariance SOURCES internal/slammot_covariance_t
 target_include_directories(estimation_slammot_covariance_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
 bcm_add_test(estimation normal_equations SOURCES internal/normal_equations_test.cc DEPS bcm::estimation Ceres::ceres)
 target_include_directories(estimation_normal_equations_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
+# The 2x2 covariance rules shared by the detections and the track manager (estimation/src).
+bcm_add_test(estimation covariance_2d SOURCES internal/covariance_2d_test.cc DEPS bcm::estimation)
+target_include_directories(estimation_covariance_2d_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)

@@ -5,6 +5,8 @@
 
 #include <Eigen/Cholesky>
 
+#include "internal/covariance_2d.h"
+
 namespace bcm::estimation {
 
 std::string_view ToString(DetectionSource source) {
@@ -29,9 +31,7 @@ std::string ValidateDetection(const PersonDetection& d) {
     why << "t = " << d.t << " is not finite";
   } else if (!d.p_base.allFinite()) {
     why << "p_base = (" << d.p_base.x() << ", " << d.p_base.y() << ") is not finite";
-  } else if (!d.covariance_base.allFinite() ||
-             (d.covariance_base - d.covariance_base.transpose()).cwiseAbs().maxCoeff() >
-                 1e-9 * (1.0 + d.covariance_base.cwiseAbs().maxCoeff()) ||
+  } else if (!d.covariance_base.allFinite() || !internal::IsSymmetric2x2(d.covariance_base) ||
              d.covariance_base.llt().info() != Eigen::Success) {
     why << "covariance_base = [" << d.covariance_base(0, 0) << ", " << d.covariance_base(0, 1)
         << "; " << d.covariance_base(1, 0) << ", " << d.covariance_base(1, 1)
