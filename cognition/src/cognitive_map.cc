@@ -9,6 +9,7 @@
 
 #include "bcm/cognition/beta_distribution.h"
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/perception/hand/fuzzy_measure.h"
 
 namespace bcm::cognition {
@@ -195,80 +196,62 @@ std::array<double, kNumLmaFeatures> CognitiveMap::Options::DefaultDensities() {
 }
 
 bool CognitiveMap::Options::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& field, double value, const std::string& rule) {
-    if (why) *why = "CognitiveMap::Options::" + field + " = " + Str(value) + ": " + rule;
-    return false;
-  };
-  if (!std::isfinite(origin_x_m)) return fail("origin_x_m", origin_x_m, "must be finite");
-  if (!std::isfinite(origin_y_m)) return fail("origin_y_m", origin_y_m, "must be finite");
-  if (!(std::isfinite(width_m) && width_m > 0)) return fail("width_m", width_m, "must be > 0");
-  if (!(std::isfinite(height_m) && height_m > 0)) return fail("height_m", height_m, "must be > 0");
-  if (!(std::isfinite(cell_size_m) && cell_size_m > 0))
-    return fail("cell_size_m", cell_size_m, "must be finite and > 0");
-  if (std::ceil(width_m / cell_size_m) > kMaxCellsPerSide)
-    return fail("width_m", width_m, "gives more than 4096 cells along x");
-  if (std::ceil(height_m / cell_size_m) > kMaxCellsPerSide)
-    return fail("height_m", height_m, "gives more than 4096 cells along y");
-  if (!(truncation_sigma >= 1.0 && truncation_sigma <= 10.0))
-    return fail("truncation_sigma", truncation_sigma, "must be in [1, 10]");
-  if (max_cells_per_interval < 1)
-    return fail("max_cells_per_interval", max_cells_per_interval, "must be >= 1");
-  if (!(std::isfinite(pedestrian_speed_mps) && pedestrian_speed_mps > 0))
-    return fail("pedestrian_speed_mps", pedestrian_speed_mps, "must be finite and > 0");
-  if (!(probability_tolerance >= 0.0 && probability_tolerance <= 0.01))
-    return fail("probability_tolerance", probability_tolerance, "must be in [0, 0.01]");
-  if (!(std::isfinite(dirichlet_prior) && dirichlet_prior > 0))
-    return fail("dirichlet_prior", dirichlet_prior, "must be finite and > 0");
-  if (!(std::isfinite(occupancy_prior) && occupancy_prior > 0))
-    return fail("occupancy_prior", occupancy_prior, "must be finite and > 0");
-  if (!(credible_level > 0.0 && credible_level < 1.0))
-    return fail("credible_level", credible_level, "must be in (0, 1)");
-  if (!(half_life_s > 0)) return fail("half_life_s", half_life_s, "must be > 0 (inf allowed)");
-  if (!(std::isfinite(recent_half_life_s) && recent_half_life_s > 0))
-    return fail("recent_half_life_s", recent_half_life_s, "must be finite and > 0");
-  if (change_radius_cells < 0 || change_radius_cells > 20)
-    return fail("change_radius_cells", change_radius_cells, "must be in [0, 20]");
-  if (!(std::isfinite(change_min_recent_s) && change_min_recent_s > 0))
-    return fail("change_min_recent_s", change_min_recent_s, "must be finite and > 0");
-  if (!(change_contradiction > 0.0 && change_contradiction <= 1.0))
-    return fail("change_contradiction", change_contradiction, "must be in (0, 1]");
-  if (!(change_window_s >= 64.0 && change_window_s <= 1e6))
-    return fail("change_window_s", change_window_s, "must be in [64, 1e6]");
-  if (change_min_visits < 1 || change_min_visits > 32)
-    return fail("change_min_visits", change_min_visits, "must be in [1, 32]");
-  if (!(change_visit_gap_s >= 0.0 && change_visit_gap_s <= change_window_s / 4))
-    return fail("change_visit_gap_s", change_visit_gap_s, "must be in [0, change_window_s / 4]");
-  if (max_prototypes < 1 || max_prototypes > 64)
-    return fail("max_prototypes", max_prototypes, "must be in [1, 64]");
-  if (num_samples < 2) return fail("num_samples", num_samples, "must be >= 2");
-  if (!(prototype_merge_similarity >= 0.0 && prototype_merge_similarity <= 1.0))
-    return fail("prototype_merge_similarity", prototype_merge_similarity, "must be in [0, 1]");
-  if (!(prototype_min_probability > 0.0 && prototype_min_probability <= 1.0))
-    return fail("prototype_min_probability", prototype_min_probability, "must be in (0, 1]");
+  // Values print with 17 digits (as Str does), so a message names the exact value.
+  OptionCheck check(why, {"CognitiveMap::Options::", " = ", ": ", 17});
+  check.Finite("origin_x_m", origin_x_m).Finite("origin_y_m", origin_y_m);
+  check.Rule(std::isfinite(width_m) && width_m > 0, "width_m", width_m, "must be > 0");
+  check.Rule(std::isfinite(height_m) && height_m > 0, "height_m", height_m, "must be > 0");
+  check.Positive("cell_size_m", cell_size_m);
+  check.Rule(!(std::ceil(width_m / cell_size_m) > kMaxCellsPerSide),
+             "width_m",
+             width_m,
+             "gives more than 4096 cells along x");
+  check.Rule(!(std::ceil(height_m / cell_size_m) > kMaxCellsPerSide),
+             "height_m",
+             height_m,
+             "gives more than 4096 cells along y");
+  check.InRange("truncation_sigma", truncation_sigma, 1.0, 10.0, "[1, 10]");
+  check.AtLeast("max_cells_per_interval", max_cells_per_interval, 1);
+  check.Positive("pedestrian_speed_mps", pedestrian_speed_mps);
+  check.InRange("probability_tolerance", probability_tolerance, 0.0, 0.01, "[0, 0.01]");
+  check.Positive("dirichlet_prior", dirichlet_prior);
+  check.Positive("occupancy_prior", occupancy_prior);
+  check.InOpenRange("credible_level", credible_level, 0.0, 1.0, "(0, 1)");
+  check.Rule(half_life_s > 0, "half_life_s", half_life_s, "must be > 0 (inf allowed)");
+  check.Positive("recent_half_life_s", recent_half_life_s);
+  check.InRange("change_radius_cells", change_radius_cells, 0, 20, "[0, 20]");
+  check.Positive("change_min_recent_s", change_min_recent_s);
+  check.InLeftOpenRange("change_contradiction", change_contradiction, 0.0, 1.0, "(0, 1]");
+  check.InRange("change_window_s", change_window_s, 64.0, 1e6, "[64, 1e6]");
+  check.InRange("change_min_visits", change_min_visits, 1, 32, "[1, 32]");
+  check.InRange("change_visit_gap_s",
+                change_visit_gap_s,
+                0.0,
+                change_window_s / 4,
+                "[0, change_window_s / 4]");
+  check.InRange("max_prototypes", max_prototypes, 1, 64, "[1, 64]");
+  check.AtLeast("num_samples", num_samples, 2);
+  check.InRange("prototype_merge_similarity", prototype_merge_similarity, 0.0, 1.0, "[0, 1]");
+  check.InLeftOpenRange("prototype_min_probability", prototype_min_probability, 0.0, 1.0, "(0, 1]");
   for (int f = 0; f < kNumLmaFeatures; ++f) {
-    if (!(hand_densities[f] >= 0.0 && hand_densities[f] <= 1.0))
-      return fail(
-          "hand_densities[" + std::to_string(f) + "]", hand_densities[f], "must be in [0, 1]");
+    check.InRange(
+        "hand_densities[" + std::to_string(f) + "]", hand_densities[f], 0.0, 1.0, "[0, 1]");
   }
-  if (!perception::HasLambdaMeasure(
-          std::vector<double>(hand_densities.begin(), hand_densities.end())))
-    return fail("hand_densities", hand_densities[0], "admit no lambda fuzzy measure");
-  std::string similarity_why;
-  if (!similarity.IsValid(&similarity_why)) {
-    if (why) *why = "CognitiveMap::Options::similarity: " + similarity_why;
-    return false;
+  // The measure is only solved for once every density is in [0, 1].
+  if (check.ok()) {
+    check.Rule(perception::HasLambdaMeasure(
+                   std::vector<double>(hand_densities.begin(), hand_densities.end())),
+               "hand_densities",
+               hand_densities[0],
+               "admit no lambda fuzzy measure");
   }
-  if (!(frequency_threshold > 0.0 && frequency_threshold < 1.0))
-    return fail("frequency_threshold", frequency_threshold, "must be in (0, 1)");
-  if (!(occupancy_threshold > 0.0 && occupancy_threshold < 1.0))
-    return fail("occupancy_threshold", occupancy_threshold, "must be in (0, 1)");
-  if (!(occupancy_smoothing_m >= 0.0 && occupancy_smoothing_m <= 2.0))
-    return fail("occupancy_smoothing_m", occupancy_smoothing_m, "must be in [0, 2]");
-  if (hand_search_radius_cells < 0 || hand_search_radius_cells > 10)
-    return fail("hand_search_radius_cells", hand_search_radius_cells, "must be in [0, 10]");
-  if (!(normality_threshold > 0.0 && normality_threshold < 1.0))
-    return fail("normality_threshold", normality_threshold, "must be in (0, 1)");
-  return true;
+  check.Nested(similarity, "similarity: ");
+  check.InOpenRange("frequency_threshold", frequency_threshold, 0.0, 1.0, "(0, 1)");
+  check.InOpenRange("occupancy_threshold", occupancy_threshold, 0.0, 1.0, "(0, 1)");
+  check.InRange("occupancy_smoothing_m", occupancy_smoothing_m, 0.0, 2.0, "[0, 2]");
+  check.InRange("hand_search_radius_cells", hand_search_radius_cells, 0, 10, "[0, 10]");
+  check.InOpenRange("normality_threshold", normality_threshold, 0.0, 1.0, "(0, 1)");
+  return check.ok();
 }
 
 bool CognitiveMap::Options::operator==(const Options& o) const {
@@ -321,8 +304,7 @@ bool CognitiveMap::Prototype::operator==(const Prototype& o) const {
 CognitiveMap::CognitiveMap() : CognitiveMap(Options()) {}
 
 CognitiveMap::CognitiveMap(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options_, "");
   cells_x_ = static_cast<int>(std::ceil(options_.width_m / options_.cell_size_m - 1e-9));
   cells_y_ = static_cast<int>(std::ceil(options_.height_m / options_.cell_size_m - 1e-9));
   cells_x_ = std::max(cells_x_, 1);

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::cognition {
 namespace {
@@ -34,18 +35,13 @@ Rgb TextOver(Rgb fill) {
 }  // namespace
 
 bool MapRenderer::Options::IsValid(std::string* why) const {
-  if (cell_px < 4 || cell_px > 100) {
-    if (why)
-      *why = "MapRenderer::Options::cell_px = " + std::to_string(cell_px) + ": must be in [4, 100]";
-    return false;
-  }
-  if (!(std::isfinite(tick_spacing_m) && tick_spacing_m > 0)) {
-    if (why)
-      *why = "MapRenderer::Options::tick_spacing_m = " + Format(tick_spacing_m, 3) +
-             ": must be finite and > 0";
-    return false;
-  }
-  return true;
+  OptionCheck check(why, {"MapRenderer::Options::", " = ", ": "});
+  check.InRange("cell_px", cell_px, 4, 100, "[4, 100]");
+  check.Rule(std::isfinite(tick_spacing_m) && tick_spacing_m > 0,
+             "tick_spacing_m",
+             Format(tick_spacing_m, 3),
+             "must be finite and > 0");
+  return check.ok();
 }
 
 void OccupancyBackground::Validate() const {
@@ -99,8 +95,7 @@ void MapRenderer::DrawBackground(Image& image, const CognitiveMap& map) const {
 }
 
 MapRenderer::MapRenderer(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options_, "");
 }
 
 Eigen::Vector2i MapRenderer::CellCorner(const CognitiveMap& map, const CellIndex& cell) const {

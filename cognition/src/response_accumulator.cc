@@ -5,23 +5,16 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::cognition {
 
 bool ResponseAccumulators::Options::IsValid(std::string* why) const {
-  std::ostringstream os;
-  if (!(half_life_s > 0)) {
-    os << "ResponseAccumulators::Options::half_life_s = " << half_life_s << ": must be > 0";
-  } else if (!(std::isfinite(threshold) && threshold > 0)) {
-    os << "ResponseAccumulators::Options::threshold = " << threshold << ": must be finite and > 0";
-  } else if (!(release_fraction >= 0 && release_fraction < 1)) {
-    os << "ResponseAccumulators::Options::release_fraction = " << release_fraction
-       << ": must be in [0, 1)";
-  } else {
-    return true;
-  }
-  if (why) *why = os.str();
-  return false;
+  OptionCheck check(why, {"ResponseAccumulators::Options::", " = ", ": "});
+  check.Rule(half_life_s > 0, "half_life_s", half_life_s, "must be > 0");
+  check.Positive("threshold", threshold);
+  check.InRightOpenRange("release_fraction", release_fraction, 0.0, 1.0, "[0, 1)");
+  return check.ok();
 }
 
 ResponseAccumulators::ResponseAccumulators(int cells_x, int cells_y)
@@ -29,8 +22,7 @@ ResponseAccumulators::ResponseAccumulators(int cells_x, int cells_y)
 
 ResponseAccumulators::ResponseAccumulators(int cells_x, int cells_y, const Options& options)
     : options_(options), cells_x_(cells_x), cells_y_(cells_y) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options_, "");
   if (cells_x < 1 || cells_y < 1) {
     throw std::invalid_argument("ResponseAccumulators: grid " + std::to_string(cells_x) + " x " +
                                 std::to_string(cells_y) + " must have at least one cell");
