@@ -19,6 +19,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 
 // The format is specified in docs/log-format.md; keep the two in step.
 //
@@ -917,8 +918,7 @@ struct LogReader::Impl {
 };
 
 LogReader::LogReader(const std::string& path, const LogReadOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("LogReadOptions: " + why);
+  ThrowIfInvalid(options, "LogReadOptions: ");
   impl_ = std::make_unique<Impl>(path, options);
   Impl& s = *impl_;
   if (!s.NextLine()) {

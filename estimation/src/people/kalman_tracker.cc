@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::estimation {
 
@@ -32,32 +33,24 @@ Eigen::Matrix4d ConstantVelocityProcessNoise(double dt_s, double acceleration_sd
 }
 
 bool KalmanPeopleTracker::Options::IsValid(std::string* why) const {
-  std::string inner;
-  std::ostringstream out;
-  if (!manager.IsValid(&inner)) {
-    out << "manager." << inner;
-  } else if (!(acceleration_sd_mps2 > 0.0) || !std::isfinite(acceleration_sd_mps2)) {
-    out << "acceleration_sd_mps2 " << acceleration_sd_mps2 << " must be finite and > 0";
-  } else if (!(initial_velocity_sd_mps > 0.0) || !std::isfinite(initial_velocity_sd_mps)) {
-    out << "initial_velocity_sd_mps " << initial_velocity_sd_mps << " must be finite and > 0";
-  } else if (!(report_coasting_max_s >= 0.0 &&
-               report_coasting_max_s <= manager.confirmed_max_coast_s)) {
-    out << "report_coasting_max_s " << report_coasting_max_s
-        << " must be in [0, manager.confirmed_max_coast_s = " << manager.confirmed_max_coast_s
-        << "]";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Nested(manager, "manager.");
+  check.Positive("acceleration_sd_mps2", acceleration_sd_mps2);
+  check.Positive("initial_velocity_sd_mps", initial_velocity_sd_mps);
+  check.InRange(
+      "report_coasting_max_s",
+      report_coasting_max_s,
+      0.0,
+      manager.confirmed_max_coast_s,
+      "[0, manager.confirmed_max_coast_s = " + ValueText(manager.confirmed_max_coast_s) + "]");
+  return check.ok();
 }
 
 KalmanPeopleTracker::KalmanPeopleTracker() : KalmanPeopleTracker(Options()) {}
 
 namespace {
 const KalmanPeopleTracker::Options& Checked(const KalmanPeopleTracker::Options& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("KalmanPeopleTracker::Options: " + why);
+  ThrowIfInvalid(options, "KalmanPeopleTracker::Options: ");
   return options;
 }
 }  // namespace

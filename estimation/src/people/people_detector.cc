@@ -9,6 +9,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::estimation {
 namespace {
@@ -68,8 +69,7 @@ Eigen::Matrix2d Rotate(const Eigen::Matrix2d& R, const Eigen::Matrix2d& C) {
 }
 
 void CheckOptions(const PeopleDetector::Options& o, const char* where) {
-  std::string why;
-  if (!o.IsValid(&why)) throw std::invalid_argument(std::string(where) + ": " + why);
+  ThrowIfInvalid(o, std::string(where) + ": ");
 }
 
 }  // namespace
@@ -82,54 +82,37 @@ StaticMap::StaticMap(DistanceFunction distance_m) : distance_m_(std::move(distan
 }
 
 bool PeopleDetector::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  auto positive = [](double v) { return v > 0.0 && Finite(v); };
-  auto fraction = [](double v) { return v > 0.0 && v <= 1.0; };
-  if (!positive(max_range_m)) {
-    out << "max_range_m " << max_range_m << " must be finite and > 0";
-  } else if (!positive(cluster_jump_m)) {
-    out << "cluster_jump_m " << cluster_jump_m << " must be finite and > 0";
-  } else if (min_points < 2) {
-    out << "min_points " << min_points << " must be >= 2";
-  } else if (!(leg_min_width_m >= 0.0 && leg_min_width_m < leg_max_width_m &&
-               Finite(leg_max_width_m))) {
-    out << "leg_min_width_m " << leg_min_width_m << " and leg_max_width_m " << leg_max_width_m
-        << " must satisfy 0 <= leg_min_width_m < leg_max_width_m < inf";
-  } else if (!positive(leg_pair_max_separation_m)) {
-    out << "leg_pair_max_separation_m " << leg_pair_max_separation_m << " must be finite and > 0";
-  } else if (!(torso_min_width_m >= leg_max_width_m && torso_min_width_m < torso_max_width_m &&
-               Finite(torso_max_width_m))) {
-    out << "torso_min_width_m " << torso_min_width_m << " and torso_max_width_m "
-        << torso_max_width_m
-        << " must satisfy leg_max_width_m <= torso_min_width_m < torso_max_width_m < inf"
-        << " (leg_max_width_m " << leg_max_width_m << ")";
-  } else if (!(leg_min_bulge_ratio >= 0.0 && leg_min_bulge_ratio < 1.0)) {
-    out << "leg_min_bulge_ratio " << leg_min_bulge_ratio << " must be in [0, 1)";
-  } else if (!(torso_min_bulge_ratio >= 0.0 && torso_min_bulge_ratio < 1.0)) {
-    out << "torso_min_bulge_ratio " << torso_min_bulge_ratio << " must be in [0, 1)";
-  } else if (!(merged_legs_max_width_m >= leg_max_width_m && Finite(merged_legs_max_width_m))) {
-    out << "merged_legs_max_width_m " << merged_legs_max_width_m
-        << " must be finite and >= leg_max_width_m " << leg_max_width_m;
-  } else if (!(merged_legs_min_linearity_m >= 0.0 && Finite(merged_legs_min_linearity_m))) {
-    out << "merged_legs_min_linearity_m " << merged_legs_min_linearity_m
-        << " must be finite and >= 0";
-  } else if (!positive(static_distance_m)) {
-    out << "static_distance_m " << static_distance_m << " must be finite and > 0";
-  } else if (!positive(covariance_floor_m)) {
-    out << "covariance_floor_m " << covariance_floor_m << " must be finite and > 0";
-  } else if (!(single_leg_sd_m >= 0.0 && Finite(single_leg_sd_m))) {
-    out << "single_leg_sd_m " << single_leg_sd_m << " must be finite and >= 0";
-  } else if (!fraction(leg_pair_confidence)) {
-    out << "leg_pair_confidence " << leg_pair_confidence << " must be in (0, 1]";
-  } else if (!fraction(single_leg_confidence)) {
-    out << "single_leg_confidence " << single_leg_confidence << " must be in (0, 1]";
-  } else if (!fraction(torso_confidence)) {
-    out << "torso_confidence " << torso_confidence << " must be in (0, 1]";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Positive("max_range_m", max_range_m);
+  check.Positive("cluster_jump_m", cluster_jump_m);
+  check.AtLeast("min_points", min_points, 2);
+  check.Require(
+      leg_min_width_m >= 0.0 && leg_min_width_m < leg_max_width_m && Finite(leg_max_width_m),
+      "leg_min_width_m " + ValueText(leg_min_width_m) + " and leg_max_width_m " +
+          ValueText(leg_max_width_m) +
+          " must satisfy 0 <= leg_min_width_m < leg_max_width_m < inf");
+  check.Positive("leg_pair_max_separation_m", leg_pair_max_separation_m);
+  check.Require(torso_min_width_m >= leg_max_width_m && torso_min_width_m < torso_max_width_m &&
+                    Finite(torso_max_width_m),
+                "torso_min_width_m " + ValueText(torso_min_width_m) + " and torso_max_width_m " +
+                    ValueText(torso_max_width_m) +
+                    " must satisfy leg_max_width_m <= torso_min_width_m < torso_max_width_m < "
+                    "inf (leg_max_width_m " +
+                    ValueText(leg_max_width_m) + ")");
+  check.InRightOpenRange("leg_min_bulge_ratio", leg_min_bulge_ratio, 0.0, 1.0, "[0, 1)");
+  check.InRightOpenRange("torso_min_bulge_ratio", torso_min_bulge_ratio, 0.0, 1.0, "[0, 1)");
+  check.Rule(merged_legs_max_width_m >= leg_max_width_m && Finite(merged_legs_max_width_m),
+             "merged_legs_max_width_m",
+             merged_legs_max_width_m,
+             "must be finite and >= leg_max_width_m " + ValueText(leg_max_width_m));
+  check.NonNegative("merged_legs_min_linearity_m", merged_legs_min_linearity_m);
+  check.Positive("static_distance_m", static_distance_m);
+  check.Positive("covariance_floor_m", covariance_floor_m);
+  check.NonNegative("single_leg_sd_m", single_leg_sd_m);
+  check.InLeftOpenRange("leg_pair_confidence", leg_pair_confidence, 0.0, 1.0, "(0, 1]");
+  check.InLeftOpenRange("single_leg_confidence", single_leg_confidence, 0.0, 1.0, "(0, 1]");
+  check.InLeftOpenRange("torso_confidence", torso_confidence, 0.0, 1.0, "(0, 1]");
+  return check.ok();
 }
 
 std::string PeopleDetector::Result::BriefReport() const {
@@ -324,34 +307,18 @@ PeopleDetector::Result PeopleDetector::Detect(const LaserScan& scan,
 // Camera.
 
 bool CameraDetectionOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  auto positive = [](double v) { return v > 0.0 && Finite(v); };
-  std::string laser_why;
-  if (min_keypoints < 1 || min_keypoints > perception::kNumCoco18) {
-    out << "min_keypoints " << min_keypoints << " must be in [1, 18]";
-  } else if (!positive(laser_bearing_gate_rad)) {
-    out << "laser_bearing_gate_rad " << laser_bearing_gate_rad << " must be finite and > 0";
-  } else if (!positive(neck_to_ankle_m)) {
-    out << "neck_to_ankle_m " << neck_to_ankle_m << " must be finite and > 0";
-  } else if (!positive(neck_to_hip_m)) {
-    out << "neck_to_hip_m " << neck_to_hip_m << " must be finite and > 0";
-  } else if (!positive(min_pixel_height_px)) {
-    out << "min_pixel_height_px " << min_pixel_height_px << " must be finite and > 0";
-  } else if (!positive(bearing_sd_rad)) {
-    out << "bearing_sd_rad " << bearing_sd_rad << " must be finite and > 0";
-  } else if (!positive(laser_range_sd_m)) {
-    out << "laser_range_sd_m " << laser_range_sd_m << " must be finite and > 0";
-  } else if (!positive(size_range_relative_sd)) {
-    out << "size_range_relative_sd " << size_range_relative_sd << " must be finite and > 0";
-  } else if (!(confidence > 0.0 && confidence <= 1.0)) {
-    out << "confidence " << confidence << " must be in (0, 1]";
-  } else if (!laser.IsValid(&laser_why)) {
-    out << "laser." << laser_why;
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.InRange("min_keypoints", min_keypoints, 1, perception::kNumCoco18, "[1, 18]");
+  check.Positive("laser_bearing_gate_rad", laser_bearing_gate_rad);
+  check.Positive("neck_to_ankle_m", neck_to_ankle_m);
+  check.Positive("neck_to_hip_m", neck_to_hip_m);
+  check.Positive("min_pixel_height_px", min_pixel_height_px);
+  check.Positive("bearing_sd_rad", bearing_sd_rad);
+  check.Positive("laser_range_sd_m", laser_range_sd_m);
+  check.Positive("size_range_relative_sd", size_range_relative_sd);
+  check.InLeftOpenRange("confidence", confidence, 0.0, 1.0, "(0, 1]");
+  check.Nested(laser, "laser.");
+  return check.ok();
 }
 
 namespace {

@@ -9,7 +9,10 @@
 #include <Eigen/Eigenvalues>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/estimation/people/assignment.h"
+
+#include "internal/covariance_2d.h"
 
 namespace bcm::estimation {
 
@@ -46,10 +49,6 @@ double MinEigenvalue(const Eigen::Matrix2d& m) {
   const double half_diff = 0.5 * (m(0, 0) - m(1, 1));
   const double off = 0.5 * (m(0, 1) + m(1, 0));
   return mean - std::hypot(half_diff, off);
-}
-
-bool IsSymmetric(const Eigen::Matrix2d& m) {
-  return std::abs(m(0, 1) - m(1, 0)) <= 1e-9 * (1.0 + m.cwiseAbs().maxCoeff());
 }
 
 std::string MatrixString(const Eigen::Matrix2d& m) {
@@ -120,45 +119,26 @@ std::vector<int> AssignByComponents(const Eigen::MatrixXd& cost, double miss_cos
 }  // namespace
 
 bool TrackManager::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-  auto non_negative = [](double v) { return v >= 0.0 && std::isfinite(v); };
-  if (!positive(gate_chi2)) {
-    out << "gate_chi2 " << gate_chi2 << " must be finite and > 0";
-  } else if (!positive(max_gate_distance_m)) {
-    out << "max_gate_distance_m " << max_gate_distance_m << " must be finite and > 0";
-  } else if (confirm_hits < 1) {
-    out << "confirm_hits " << confirm_hits << " must be >= 1";
-  } else if (evidence_confirm_hits < 1) {
-    out << "evidence_confirm_hits " << evidence_confirm_hits << " must be >= 1";
-  } else if (!non_negative(confirm_window_s)) {
-    out << "confirm_window_s " << confirm_window_s << " must be finite and >= 0";
-  } else if (!non_negative(tentative_max_coast_s)) {
-    out << "tentative_max_coast_s " << tentative_max_coast_s << " must be finite and >= 0";
-  } else if (!(confirmed_max_coast_s >= tentative_max_coast_s) ||
-             !std::isfinite(confirmed_max_coast_s)) {
-    out << "confirmed_max_coast_s " << confirmed_max_coast_s
-        << " must be finite and >= tentative_max_coast_s (" << tentative_max_coast_s << ")";
-  } else if (!positive(reacquire_min_s)) {
-    out << "reacquire_min_s " << reacquire_min_s << " must be finite and > 0";
-  } else if (!non_negative(reacquire_gate_m)) {
-    out << "reacquire_gate_m " << reacquire_gate_m << " must be finite and >= 0";
-  } else if (!(min_birth_confidence >= 0.0 && min_birth_confidence <= 1.0)) {
-    out << "min_birth_confidence " << min_birth_confidence << " must be in [0, 1]";
-  } else if (!non_negative(birth_exclusion_m)) {
-    out << "birth_exclusion_m " << birth_exclusion_m << " must be finite and >= 0";
-  } else if (max_tracks < 1) {
-    out << "max_tracks " << max_tracks << " must be >= 1";
-  } else if (!positive(max_detection_range_m)) {
-    out << "max_detection_range_m " << max_detection_range_m << " must be finite and > 0";
-  } else if (!non_negative(max_detection_time_offset_s)) {
-    out << "max_detection_time_offset_s " << max_detection_time_offset_s
-        << " must be finite and >= 0";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Positive("gate_chi2", gate_chi2);
+  check.Positive("max_gate_distance_m", max_gate_distance_m);
+  check.AtLeast("confirm_hits", confirm_hits, 1);
+  check.AtLeast("evidence_confirm_hits", evidence_confirm_hits, 1);
+  check.NonNegative("confirm_window_s", confirm_window_s);
+  check.NonNegative("tentative_max_coast_s", tentative_max_coast_s);
+  check.Rule(
+      confirmed_max_coast_s >= tentative_max_coast_s && std::isfinite(confirmed_max_coast_s),
+      "confirmed_max_coast_s",
+      confirmed_max_coast_s,
+      "must be finite and >= tentative_max_coast_s (" + ValueText(tentative_max_coast_s) + ")");
+  check.Positive("reacquire_min_s", reacquire_min_s);
+  check.NonNegative("reacquire_gate_m", reacquire_gate_m);
+  check.InRange("min_birth_confidence", min_birth_confidence, 0.0, 1.0, "[0, 1]");
+  check.NonNegative("birth_exclusion_m", birth_exclusion_m);
+  check.AtLeast("max_tracks", max_tracks, 1);
+  check.Positive("max_detection_range_m", max_detection_range_m);
+  check.NonNegative("max_detection_time_offset_s", max_detection_time_offset_s);
+  return check.ok();
 }
 
 std::string TrackManager::Summary::BriefReport() const {
@@ -188,8 +168,7 @@ std::string TrackManager::Summary::BriefReport() const {
 TrackManager::TrackManager() : TrackManager(Options()) {}
 
 TrackManager::TrackManager(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("TrackManager::Options: " + why);
+  ThrowIfInvalid(options_, "TrackManager::Options: ");
 }
 
 std::vector<TrackInfo> TrackManager::LiveTracks() const {
@@ -271,7 +250,7 @@ AssociationResult TrackManager::Step(double t,
           << ", " << p.p_map.y() << ") is not finite";
       throw InputError(out.str());
     }
-    if (!p.covariance_map.allFinite() || !IsSymmetric(p.covariance_map) ||
+    if (!p.covariance_map.allFinite() || !internal::IsSymmetric2x2(p.covariance_map) ||
         MinEigenvalue(p.covariance_map) < -1e-12 * (1.0 + p.covariance_map.cwiseAbs().maxCoeff())) {
       throw InputError("TrackManager::Step: prediction for track id " + std::to_string(p.id) +
                        ": covariance_map = " + MatrixString(p.covariance_map) +
@@ -303,7 +282,7 @@ AssociationResult TrackManager::Step(double t,
       std::ostringstream out;
       out << "p_map = (" << d.p_map.x() << ", " << d.p_map.y() << ") is not finite";
       why = out.str();
-    } else if (!d.covariance_map.allFinite() || !IsSymmetric(d.covariance_map) ||
+    } else if (!d.covariance_map.allFinite() || !internal::IsSymmetric2x2(d.covariance_map) ||
                !(MinEigenvalue(d.covariance_map) > 0.0)) {
       key = "invalid_map_covariance";
       why = "covariance_map = " + MatrixString(d.covariance_map) +

@@ -10,6 +10,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::estimation {
 
@@ -34,94 +35,58 @@ std::string KeyframeUpdate::BriefReport() const {
 }
 
 bool LaserSlam::Options::IsValid(std::string* why) const {
-  std::string inner;
-  std::ostringstream out;
   auto positive = [](double v) { return v > 0.0 && std::isfinite(v); };
-  auto non_negative = [](double v) { return v >= 0.0 && std::isfinite(v); };
-  auto unit = [](double v) { return v >= 0.0 && v <= 1.0; };
-  if (!filter.IsValid(&inner)) {
-    out << "filter." << inner;
-  } else if (!matcher.IsValid(&inner)) {
-    out << "matcher." << inner;
-  } else if (!graph.IsValid(&inner)) {
-    out << "graph." << inner;
-  } else if (!non_negative(loop_search_window_m)) {
-    out << "loop_search_window_m " << loop_search_window_m << " must be finite and >= 0";
-  } else if (!(loop_search_window_rad >= 0.0) || !(loop_search_window_rad <= M_PI)) {
-    out << "loop_search_window_rad " << loop_search_window_rad << " must be in [0, pi]";
-  } else if (submap_scans < 1) {
-    out << "submap_scans " << submap_scans << " must be >= 1";
-  } else if (!positive(odometry_sigma_m) || !positive(odometry_sigma_rad)) {
-    out << "odometry_sigma_m " << odometry_sigma_m << " and odometry_sigma_rad "
-        << odometry_sigma_rad << " must be finite and > 0";
-  } else if (!non_negative(odometry_sigma_m_per_m)) {
-    out << "odometry_sigma_m_per_m " << odometry_sigma_m_per_m << " must be finite and >= 0";
-  } else if (!non_negative(odometry_sigma_rad_per_rad)) {
-    out << "odometry_sigma_rad_per_rad " << odometry_sigma_rad_per_rad
-        << " must be finite and >= 0";
-  } else if (!(match_covariance_scale >= 1.0) || !std::isfinite(match_covariance_scale)) {
-    out << "match_covariance_scale " << match_covariance_scale << " must be finite and >= 1";
-  } else if (!positive(min_match_sigma_m) || !positive(min_match_sigma_rad)) {
-    out << "min_match_sigma_m " << min_match_sigma_m << " and min_match_sigma_rad "
-        << min_match_sigma_rad << " must be finite and > 0";
-  } else if (!positive(match_sigma_m) || !positive(match_sigma_rad)) {
-    out << "match_sigma_m " << match_sigma_m << " and match_sigma_rad " << match_sigma_rad
-        << " must be finite and > 0";
-  } else if (!positive(loop_sigma_m) || !positive(loop_sigma_rad)) {
-    out << "loop_sigma_m " << loop_sigma_m << " and loop_sigma_rad " << loop_sigma_rad
-        << " must be finite and > 0";
-  } else if (!unit(min_match_score)) {
-    out << "min_match_score " << min_match_score << " must be in [0, 1]";
-  } else if (!unit(recovery_below_score)) {
-    out << "recovery_below_score " << recovery_below_score << " must be in [0, 1]";
-  } else if (!unit(recovery_min_score)) {
-    out << "recovery_min_score " << recovery_min_score << " must be in [0, 1]";
-  } else if (!non_negative(recovery_window_m)) {
-    out << "recovery_window_m " << recovery_window_m << " must be finite and >= 0";
-  } else if (!(recovery_window_rad >= 0.0) || !(recovery_window_rad <= M_PI)) {
-    out << "recovery_window_rad " << recovery_window_rad << " must be in [0, pi]";
-  } else if (!unit(min_loop_score)) {
-    out << "min_loop_score " << min_loop_score << " must be in [0, 1]";
-  } else if (!positive(loop_search_radius_m)) {
-    out << "loop_search_radius_m " << loop_search_radius_m << " must be finite and > 0";
-  } else if (loop_min_index_gap < 1) {
-    out << "loop_min_index_gap " << loop_min_index_gap << " must be >= 1";
-  } else if (loop_search_every < 1) {
-    out << "loop_search_every " << loop_search_every << " must be >= 1";
-  } else if (max_loop_candidates < 1) {
-    out << "max_loop_candidates " << max_loop_candidates << " must be >= 1";
-  } else if (anchor_gap < 0) {
-    out << "anchor_gap " << anchor_gap << " must be >= 0";
-  } else if (!non_negative(anchor_window_m)) {
-    out << "anchor_window_m " << anchor_window_m << " must be finite and >= 0";
-  } else if (!(anchor_window_rad >= 0.0) || !(anchor_window_rad <= M_PI)) {
-    out << "anchor_window_rad " << anchor_window_rad << " must be in [0, pi]";
-  } else if (anchor_every < 1) {
-    out << "anchor_every " << anchor_every << " must be >= 1";
-  } else if (anchors_per_scan < 1) {
-    out << "anchors_per_scan " << anchors_per_scan << " must be >= 1";
-  } else if (anchor_submap_scans < 1) {
-    out << "anchor_submap_scans " << anchor_submap_scans << " must be >= 1";
-  } else if (solve_every_loops < 1) {
-    out << "solve_every_loops " << solve_every_loops << " must be >= 1";
-  } else if (!positive(online_solve_budget_s)) {
-    out << "online_solve_budget_s " << online_solve_budget_s << " must be finite and > 0";
-  } else if (online_max_iterations < 1) {
-    out << "online_max_iterations " << online_max_iterations << " must be >= 1";
-  } else if (!positive(online_function_tolerance)) {
-    out << "online_function_tolerance " << online_function_tolerance << " must be finite and > 0";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  // One message for a pair of sigmas, both finite and > 0.
+  auto positive_pair = [&](OptionCheck& check, const char* a, double va, const char* b, double vb) {
+    check.Rule(positive(va) && positive(vb),
+               a,
+               va,
+               std::string("and ") + b + " " + ValueText(vb) + " must be finite and > 0");
+  };
+  OptionCheck check(why);
+  check.Nested(filter, "filter.").Nested(matcher, "matcher.").Nested(graph, "graph.");
+  check.NonNegative("loop_search_window_m", loop_search_window_m);
+  check.InRange("loop_search_window_rad", loop_search_window_rad, 0.0, M_PI, "[0, pi]");
+  check.AtLeast("submap_scans", submap_scans, 1);
+  positive_pair(
+      check, "odometry_sigma_m", odometry_sigma_m, "odometry_sigma_rad", odometry_sigma_rad);
+  check.NonNegative("odometry_sigma_m_per_m", odometry_sigma_m_per_m);
+  check.NonNegative("odometry_sigma_rad_per_rad", odometry_sigma_rad_per_rad);
+  check.Rule(match_covariance_scale >= 1.0 && std::isfinite(match_covariance_scale),
+             "match_covariance_scale",
+             match_covariance_scale,
+             "must be finite and >= 1");
+  positive_pair(
+      check, "min_match_sigma_m", min_match_sigma_m, "min_match_sigma_rad", min_match_sigma_rad);
+  positive_pair(check, "match_sigma_m", match_sigma_m, "match_sigma_rad", match_sigma_rad);
+  positive_pair(check, "loop_sigma_m", loop_sigma_m, "loop_sigma_rad", loop_sigma_rad);
+  check.InRange("min_match_score", min_match_score, 0.0, 1.0, "[0, 1]");
+  check.InRange("recovery_below_score", recovery_below_score, 0.0, 1.0, "[0, 1]");
+  check.InRange("recovery_min_score", recovery_min_score, 0.0, 1.0, "[0, 1]");
+  check.NonNegative("recovery_window_m", recovery_window_m);
+  check.InRange("recovery_window_rad", recovery_window_rad, 0.0, M_PI, "[0, pi]");
+  check.InRange("min_loop_score", min_loop_score, 0.0, 1.0, "[0, 1]");
+  check.Positive("loop_search_radius_m", loop_search_radius_m);
+  check.AtLeast("loop_min_index_gap", loop_min_index_gap, 1);
+  check.AtLeast("loop_search_every", loop_search_every, 1);
+  check.AtLeast("max_loop_candidates", max_loop_candidates, 1);
+  check.AtLeast("anchor_gap", anchor_gap, 0);
+  check.NonNegative("anchor_window_m", anchor_window_m);
+  check.InRange("anchor_window_rad", anchor_window_rad, 0.0, M_PI, "[0, pi]");
+  check.AtLeast("anchor_every", anchor_every, 1);
+  check.AtLeast("anchors_per_scan", anchors_per_scan, 1);
+  check.AtLeast("anchor_submap_scans", anchor_submap_scans, 1);
+  check.AtLeast("solve_every_loops", solve_every_loops, 1);
+  check.Positive("online_solve_budget_s", online_solve_budget_s);
+  check.AtLeast("online_max_iterations", online_max_iterations, 1);
+  check.Positive("online_function_tolerance", online_function_tolerance);
+  return check.ok();
 }
 
 LaserSlam::LaserSlam() : LaserSlam(Options()) {}
 
 LaserSlam::LaserSlam(Options options) : options_(std::move(options)) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("LaserSlam::Options: " + why);
+  ThrowIfInvalid(options_, "LaserSlam::Options: ");
 }
 
 namespace {
@@ -238,8 +203,7 @@ struct OnlineLaserSlam::Impl {
 OnlineLaserSlam::OnlineLaserSlam() : OnlineLaserSlam(LaserSlam::Options()) {}
 
 OnlineLaserSlam::OnlineLaserSlam(LaserSlam::Options options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("LaserSlam::Options: " + why);
+  ThrowIfInvalid(options, "LaserSlam::Options: ");
   impl_ = std::make_unique<Impl>(std::move(options));
 }
 

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::estimation {
 namespace {
@@ -49,23 +50,16 @@ void DistanceTransform1d(std::vector<double>& f,
 }  // namespace
 
 bool LikelihoodField::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!(sigma_m > 0.0) || !std::isfinite(sigma_m)) {
-    out << "sigma_m " << sigma_m << " must be finite and > 0";
-  } else if (!(max_distance_m > 0.0) || !std::isfinite(max_distance_m)) {
-    out << "max_distance_m " << max_distance_m << " must be finite and > 0";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  return OptionCheck(why)
+      .Positive("sigma_m", sigma_m)
+      .Positive("max_distance_m", max_distance_m)
+      .ok();
 }
 
 LikelihoodField::LikelihoodField(const OccupancyGrid& grid) : LikelihoodField(grid, Options()) {}
 
 LikelihoodField::LikelihoodField(const OccupancyGrid& grid, Options options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("LikelihoodField::Options: " + why);
+  ThrowIfInvalid(options_, "LikelihoodField::Options: ");
   if (grid.empty()) throw InputError("LikelihoodField: the grid is empty (Build it first)");
   width_ = grid.width();
   height_ = grid.height();

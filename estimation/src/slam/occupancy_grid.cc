@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::estimation {
 namespace {
@@ -75,38 +76,28 @@ std::string OccupancyGridSummary::BriefReport() const {
 }
 
 bool OccupancyGrid::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  auto finite = [](double v) { return std::isfinite(v); };
-  if (!(resolution_m > 0.0) || !finite(resolution_m)) {
-    out << "resolution_m " << resolution_m << " must be finite and > 0";
-  } else if (!(hit_log_odds > 0.0) || !finite(hit_log_odds)) {
-    out << "hit_log_odds " << hit_log_odds << " must be finite and > 0";
-  } else if (!(miss_log_odds < 0.0) || !finite(miss_log_odds)) {
-    out << "miss_log_odds " << miss_log_odds << " must be finite and < 0";
-  } else if (!(min_log_odds < 0.0) || !finite(min_log_odds)) {
-    out << "min_log_odds " << min_log_odds << " must be finite and < 0";
-  } else if (!(max_log_odds > 0.0) || !finite(max_log_odds)) {
-    out << "max_log_odds " << max_log_odds << " must be finite and > 0";
-  } else if (!(free_threshold > 0.0 && free_threshold < occupied_threshold &&
-               occupied_threshold < 1.0)) {
-    out << "free_threshold " << free_threshold << " and occupied_threshold " << occupied_threshold
-        << " must satisfy 0 < free_threshold < occupied_threshold < 1";
-  } else if (!(max_range_m > 0.0) || !finite(max_range_m)) {
-    out << "max_range_m " << max_range_m << " must be finite and > 0";
-  } else if (!(margin_m >= 0.0) || !finite(margin_m)) {
-    out << "margin_m " << margin_m << " must be finite and >= 0";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  auto negative = [](double v) { return v < 0.0 && std::isfinite(v); };
+  OptionCheck check(why);
+  check.Positive("resolution_m", resolution_m);
+  check.Positive("hit_log_odds", hit_log_odds);
+  check.Rule(negative(miss_log_odds), "miss_log_odds", miss_log_odds, "must be finite and < 0");
+  check.Rule(negative(min_log_odds), "min_log_odds", min_log_odds, "must be finite and < 0");
+  check.Positive("max_log_odds", max_log_odds);
+  check.Rule(
+      free_threshold > 0.0 && free_threshold < occupied_threshold && occupied_threshold < 1.0,
+      "free_threshold",
+      free_threshold,
+      "and occupied_threshold " + ValueText(occupied_threshold) +
+          " must satisfy 0 < free_threshold < occupied_threshold < 1");
+  check.Positive("max_range_m", max_range_m);
+  check.NonNegative("margin_m", margin_m);
+  return check.ok();
 }
 
 OccupancyGrid::OccupancyGrid() : OccupancyGrid(Options()) {}
 
 OccupancyGrid::OccupancyGrid(Options options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("OccupancyGrid::Options: " + why);
+  ThrowIfInvalid(options_, "OccupancyGrid::Options: ");
 }
 
 OccupancyGridSummary OccupancyGrid::Build(const std::vector<LaserScan>& scans,

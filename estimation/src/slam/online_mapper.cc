@@ -7,43 +7,25 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::estimation {
 
 bool OnlineMapper::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  std::string sub;
-  if (!filter.IsValid(&sub)) {
-    out << "filter: " << sub;
-  } else if (!matcher.IsValid(&sub)) {
-    out << "matcher: " << sub;
-  } else if (!(voxel_m > 0.0) || !std::isfinite(voxel_m)) {
-    out << "voxel_m " << voxel_m << " must be finite and > 0";
-  } else if (min_hits < 1) {
-    out << "min_hits " << min_hits << " must be >= 1";
-  } else if (!(min_static_span_s >= 0.0) || !std::isfinite(min_static_span_s)) {
-    out << "min_static_span_s " << min_static_span_s << " must be finite and >= 0";
-  } else if (!(static_distance_m > 0.0) || !std::isfinite(static_distance_m)) {
-    out << "static_distance_m " << static_distance_m << " must be finite and > 0";
-  } else if (!(min_match_score >= 0.0 && min_match_score <= 1.0)) {
-    out << "min_match_score " << min_match_score << " must be in [0, 1]";
-  } else if (!(min_match_sigma_m > 0.0) || !std::isfinite(min_match_sigma_m)) {
-    out << "min_match_sigma_m " << min_match_sigma_m << " must be finite and > 0";
-  } else if (!(min_match_sigma_rad > 0.0) || !std::isfinite(min_match_sigma_rad)) {
-    out << "min_match_sigma_rad " << min_match_sigma_rad << " must be finite and > 0";
-  } else if (!(fallback_match_sigma_m > 0.0) || !std::isfinite(fallback_match_sigma_m)) {
-    out << "fallback_match_sigma_m " << fallback_match_sigma_m << " must be finite and > 0";
-  } else if (!(fallback_match_sigma_rad > 0.0) || !std::isfinite(fallback_match_sigma_rad)) {
-    out << "fallback_match_sigma_rad " << fallback_match_sigma_rad << " must be finite and > 0";
-  } else if (!(clear_margin_m >= 0.0) || !std::isfinite(clear_margin_m)) {
-    out << "clear_margin_m " << clear_margin_m << " must be finite and >= 0";
-  } else if (max_voxels < 1) {
-    out << "max_voxels must be >= 1";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Nested(filter, "filter: ").Nested(matcher, "matcher: ");
+  check.Positive("voxel_m", voxel_m);
+  check.AtLeast("min_hits", min_hits, 1);
+  check.NonNegative("min_static_span_s", min_static_span_s);
+  check.Positive("static_distance_m", static_distance_m);
+  check.InRange("min_match_score", min_match_score, 0.0, 1.0, "[0, 1]");
+  check.Positive("min_match_sigma_m", min_match_sigma_m);
+  check.Positive("min_match_sigma_rad", min_match_sigma_rad);
+  check.Positive("fallback_match_sigma_m", fallback_match_sigma_m);
+  check.Positive("fallback_match_sigma_rad", fallback_match_sigma_rad);
+  check.NonNegative("clear_margin_m", clear_margin_m);
+  check.Require(max_voxels >= 1, "max_voxels must be >= 1");
+  return check.ok();
 }
 
 std::string OnlineMapper::Summary::BriefReport() const {
@@ -59,8 +41,7 @@ std::string OnlineMapper::Summary::BriefReport() const {
 OnlineMapper::OnlineMapper() : OnlineMapper(Options()) {}
 
 OnlineMapper::OnlineMapper(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("OnlineMapper::Options: " + why);
+  ThrowIfInvalid(options_, "OnlineMapper::Options: ");
 }
 
 std::int64_t OnlineMapper::Cell(double x) const {

@@ -9,6 +9,7 @@
 #include <ceres/ceres.h>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 #include "internal/se2_ceres.h"
 
@@ -70,22 +71,13 @@ const char* ToString(SolveTermination termination) {
 }
 
 bool PoseGraph::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!(loop_closure_loss_scale > 0.0) || !std::isfinite(loop_closure_loss_scale)) {
-    out << "loop_closure_loss_scale " << loop_closure_loss_scale << " must be finite and > 0";
-  } else if (max_iterations < 1) {
-    out << "max_iterations " << max_iterations << " must be >= 1";
-  } else if (!(max_solver_time_s > 0.0)) {
-    out << "max_solver_time_s " << max_solver_time_s << " must be > 0";
-  } else if (!(function_tolerance > 0.0) || !std::isfinite(function_tolerance)) {
-    out << "function_tolerance " << function_tolerance << " must be finite and > 0";
-  } else if (num_threads < 1) {
-    out << "num_threads " << num_threads << " must be >= 1";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Positive("loop_closure_loss_scale", loop_closure_loss_scale);
+  check.AtLeast("max_iterations", max_iterations, 1);
+  check.Rule(max_solver_time_s > 0.0, "max_solver_time_s", max_solver_time_s, "must be > 0");
+  check.Positive("function_tolerance", function_tolerance);
+  check.AtLeast("num_threads", num_threads, 1);
+  return check.ok();
 }
 
 std::string PoseGraph::Summary::BriefReport() const {
@@ -163,8 +155,7 @@ void CheckFinite(const Pose2& pose, const char* where, const char* what) {
 PoseGraph::PoseGraph() : PoseGraph(Options()) {}
 
 PoseGraph::PoseGraph(Options options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("PoseGraph::Options: " + why);
+  ThrowIfInvalid(options, "PoseGraph::Options: ");
   impl_ = std::make_unique<Impl>(std::move(options));
 }
 

@@ -16,27 +16,23 @@
 #include <ceres/cubic_interpolation.h>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::estimation {
 
 bool ScanFilterOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!(min_range_m >= 0.0) || !std::isfinite(min_range_m)) {
-    out << "min_range_m " << min_range_m << " must be finite and >= 0";
-  } else if (!(max_range_m > min_range_m)) {
-    out << "max_range_m " << max_range_m << " must be > min_range_m " << min_range_m;
-  } else if (!(voxel_size_m >= 0.0) || !std::isfinite(voxel_size_m)) {
-    out << "voxel_size_m " << voxel_size_m << " must be finite and >= 0";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.NonNegative("min_range_m", min_range_m);
+  check.Rule(max_range_m > min_range_m,
+             "max_range_m",
+             max_range_m,
+             "must be > min_range_m " + ValueText(min_range_m));
+  check.NonNegative("voxel_size_m", voxel_size_m);
+  return check.ok();
 }
 
 PreprocessedScan PreprocessScan(const LaserScan& scan, const ScanFilterOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("PreprocessScan: ScanFilterOptions: " + why);
+  ThrowIfInvalid(options, "PreprocessScan: ScanFilterOptions: ");
   ValidateScan(scan, "PreprocessScan");
   PreprocessedScan out;
   out.summary.beams = scan.ranges_m.size();
@@ -96,42 +92,29 @@ std::string ScanMatchSummary::BriefReport() const {
 }
 
 bool ScanMatcher::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {
-    out << "resolution_m " << resolution_m << " must be finite and > 0";
-  } else if (!(sigma_m > 0.0) || !std::isfinite(sigma_m)) {
-    out << "sigma_m " << sigma_m << " must be finite and > 0";
-  } else if (!(search_window_m >= 0.0) || !std::isfinite(search_window_m)) {
-    out << "search_window_m " << search_window_m << " must be finite and >= 0";
-  } else if (!(search_window_rad >= 0.0) || !(search_window_rad <= M_PI)) {
-    out << "search_window_rad " << search_window_rad << " must be in [0, pi]";
-  } else if (!(angular_step_rad > 0.0) || !std::isfinite(angular_step_rad)) {
-    out << "angular_step_rad " << angular_step_rad << " must be finite and > 0";
-  } else if (coarse_factor < 1) {
-    out << "coarse_factor " << coarse_factor << " must be >= 1";
-  } else if (max_refine_iterations < 1) {
-    out << "max_refine_iterations " << max_refine_iterations << " must be >= 1";
-  } else if (min_points < 3) {
-    out << "min_points " << min_points << " must be >= 3";
-  } else if (!(translation_delta_cost >= 0.0) || !std::isfinite(translation_delta_cost)) {
-    out << "translation_delta_cost " << translation_delta_cost << " must be finite and >= 0";
-  } else if (!(rotation_delta_cost >= 0.0) || !std::isfinite(rotation_delta_cost)) {
-    out << "rotation_delta_cost " << rotation_delta_cost << " must be finite and >= 0";
-  } else if (covariance != ScanCovariance::kCostHessian &&
-             covariance != ScanCovariance::kPointToLine) {
-    out << "covariance " << static_cast<int>(covariance) << " is not a ScanCovariance";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Positive("resolution_m", resolution_m);
+  check.Positive("sigma_m", sigma_m);
+  check.NonNegative("search_window_m", search_window_m);
+  check.InRange("search_window_rad", search_window_rad, 0.0, M_PI, "[0, pi]");
+  check.Positive("angular_step_rad", angular_step_rad);
+  check.AtLeast("coarse_factor", coarse_factor, 1);
+  check.AtLeast("max_refine_iterations", max_refine_iterations, 1);
+  check.AtLeast("min_points", min_points, 3);
+  check.NonNegative("translation_delta_cost", translation_delta_cost);
+  check.NonNegative("rotation_delta_cost", rotation_delta_cost);
+  check.Rule(
+      covariance == ScanCovariance::kCostHessian || covariance == ScanCovariance::kPointToLine,
+      "covariance",
+      static_cast<int>(covariance),
+      "is not a ScanCovariance");
+  return check.ok();
 }
 
 ScanMatcher::ScanMatcher() : ScanMatcher(Options()) {}
 
 ScanMatcher::ScanMatcher(Options options) : options_(std::move(options)) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("ScanMatcher::Options: " + why);
+  ThrowIfInvalid(options_, "ScanMatcher::Options: ");
 }
 
 namespace {

@@ -14,6 +14,7 @@
 #include <Eigen/Cholesky>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/estimation/people/assignment.h"
 
 namespace bcm::estimation {
@@ -160,34 +161,24 @@ bool InOpenView(const LaserScan& scan, const Eigen::Vector2d& q, const DynamicPe
 }  // namespace
 
 bool DynamicPeopleOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!FinitePositive(link_distance_m)) {
-    out << "link_distance_m " << link_distance_m << " must be finite and > 0";
-  } else if (min_points < 1) {
-    out << "min_points " << min_points << " must be >= 1";
-  } else if (!FinitePositive(max_extent_m)) {
-    out << "max_extent_m " << max_extent_m << " must be finite and > 0";
-  } else if (!FinitePositive(max_range_m)) {
-    out << "max_range_m " << max_range_m << " must be finite and > 0";
-  } else if (!FiniteNonNegative(range_edge_margin_m)) {
-    out << "range_edge_margin_m " << range_edge_margin_m << " must be finite and >= 0";
-  } else if (!FiniteNonNegative(surface_offset_m)) {
-    out << "surface_offset_m " << surface_offset_m << " must be finite and >= 0";
-  } else if (!FinitePositive(sigma_floor_m) || !FiniteNonNegative(sigma_per_extent)) {
-    out << "sigma_floor_m " << sigma_floor_m << " must be > 0 and sigma_per_extent "
-        << sigma_per_extent << " >= 0";
-  } else if (!(confidence > 0.0 && confidence <= 1.0)) {
-    out << "confidence " << confidence << " must be in (0, 1]";
-  } else if (attached_beams < 0 || !FiniteNonNegative(attached_range_m)) {
-    out << "attached_beams " << attached_beams << " and attached_range_m " << attached_range_m
-        << " must be >= 0";
-  } else if (max_dynamic_points < 1) {
-    out << "max_dynamic_points " << max_dynamic_points << " must be >= 1";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Positive("link_distance_m", link_distance_m);
+  check.AtLeast("min_points", min_points, 1);
+  check.Positive("max_extent_m", max_extent_m);
+  check.Positive("max_range_m", max_range_m);
+  check.NonNegative("range_edge_margin_m", range_edge_margin_m);
+  check.NonNegative("surface_offset_m", surface_offset_m);
+  check.Rule(FinitePositive(sigma_floor_m) && FiniteNonNegative(sigma_per_extent),
+             "sigma_floor_m",
+             sigma_floor_m,
+             "must be > 0 and sigma_per_extent " + ValueText(sigma_per_extent) + " >= 0");
+  check.InLeftOpenRange("confidence", confidence, 0.0, 1.0, "(0, 1]");
+  check.Rule(attached_beams >= 0 && FiniteNonNegative(attached_range_m),
+             "attached_beams",
+             attached_beams,
+             "and attached_range_m " + ValueText(attached_range_m) + " must be >= 0");
+  check.AtLeast("max_dynamic_points", max_dynamic_points, 1);
+  return check.ok();
 }
 
 std::optional<std::vector<PersonDetection>> DetectDynamicPeople(
@@ -195,8 +186,7 @@ std::optional<std::vector<PersonDetection>> DetectDynamicPeople(
     const std::vector<char>& is_static,
     const Pose2& T_base_laser,
     const DynamicPeopleOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("DynamicPeopleOptions: " + why);
+  ThrowIfInvalid(options, "DynamicPeopleOptions: ");
   if (is_static.size() != scan.ranges_m.size()) {
     throw InputError("DetectDynamicPeople: is_static has " + std::to_string(is_static.size()) +
                      " entries, the scan " + std::to_string(scan.ranges_m.size()) + " beams");
@@ -288,63 +278,40 @@ std::optional<std::vector<PersonDetection>> DetectDynamicPeople(
 }
 
 bool SlammotOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  std::string sub;
-  if (!mapper.IsValid(&sub)) {
-    out << "mapper: " << sub;
-  } else if (!detector.IsValid(&sub)) {
-    out << "detector: " << sub;
-  } else if (!dynamic.IsValid(&sub)) {
-    out << "dynamic: " << sub;
-  } else if (!camera.IsValid(&sub)) {
-    out << "camera: " << sub;
-  } else if (!tracking.IsValid(&sub)) {
-    out << "tracking: " << sub;
-  } else if (!smoother.IsValid(&sub)) {
-    out << "smoother: " << sub;
-  } else if (!FiniteNonNegative(odometry_sigma_m_per_m) ||
-             !FiniteNonNegative(odometry_sigma_rad_per_rad) ||
-             !FiniteNonNegative(odometry_sigma_rad_per_m)) {
-    out << "odometry_sigma_*_per_* must be finite and >= 0";
-  } else if (!FinitePositive(odometry_floor_sigma_m) || !FinitePositive(odometry_floor_sigma_rad)) {
-    out << "odometry_floor_sigma_m " << odometry_floor_sigma_m << " and odometry_floor_sigma_rad "
-        << odometry_floor_sigma_rad << " must be finite and > 0";
-  } else if (!FiniteNonNegative(stationary_speed_mps)) {
-    out << "stationary_speed_mps " << stationary_speed_mps << " must be finite and >= 0";
-  } else if (!FiniteNonNegative(stationary_after_s)) {
-    out << "stationary_after_s " << stationary_after_s << " must be finite and >= 0";
-  } else if (!FiniteNonNegative(min_map_clearance_m)) {
-    out << "min_map_clearance_m " << min_map_clearance_m << " must be finite and >= 0";
-  } else if (!FiniteNonNegative(walked_min_m)) {
-    out << "walked_min_m " << walked_min_m << " must be finite and >= 0";
-  } else if (min_report_returns < 1) {
-    out << "min_report_returns " << min_report_returns << " must be >= 1";
-  } else if (seen_free_min_scans < 0) {
-    out << "seen_free_min_scans " << seen_free_min_scans << " must be >= 0";
-  } else if (!FiniteNonNegative(person_exclusion_radius_m)) {
-    out << "person_exclusion_radius_m " << person_exclusion_radius_m << " must be finite and >= 0";
-  } else if (initial_pose && !initial_pose->IsFinite()) {
-    out << "initial_pose is not finite";
-  } else if (!FinitePositive(initial_sigma_m) || !FinitePositive(initial_sigma_rad)) {
-    out << "initial_sigma_m and initial_sigma_rad must be finite and > 0";
-  } else if (!FiniteNonNegative(max_camera_offset_s)) {
-    out << "max_camera_offset_s " << max_camera_offset_s << " must be finite and >= 0";
-  } else if (!(report_coasting_max_s >= 0.0 &&
-               report_coasting_max_s <= tracking.confirmed_max_coast_s)) {
-    out << "report_coasting_max_s " << report_coasting_max_s
-        << " must be in [0, tracking.confirmed_max_coast_s = " << tracking.confirmed_max_coast_s
-        << "]";
-  } else {
-    KalmanPeopleTracker::Options k = kalman;
-    k.manager = tracking;
-    if (!k.IsValid(&sub)) {
-      out << "kalman: " << sub;
-    } else {
-      return true;
-    }
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Nested(mapper, "mapper: ").Nested(detector, "detector: ").Nested(dynamic, "dynamic: ");
+  check.Nested(camera, "camera: ").Nested(tracking, "tracking: ").Nested(smoother, "smoother: ");
+  check.Require(FiniteNonNegative(odometry_sigma_m_per_m) &&
+                    FiniteNonNegative(odometry_sigma_rad_per_rad) &&
+                    FiniteNonNegative(odometry_sigma_rad_per_m),
+                "odometry_sigma_*_per_* must be finite and >= 0");
+  check.Rule(FinitePositive(odometry_floor_sigma_m) && FinitePositive(odometry_floor_sigma_rad),
+             "odometry_floor_sigma_m",
+             odometry_floor_sigma_m,
+             "and odometry_floor_sigma_rad " + ValueText(odometry_floor_sigma_rad) +
+                 " must be finite and > 0");
+  check.NonNegative("stationary_speed_mps", stationary_speed_mps);
+  check.NonNegative("stationary_after_s", stationary_after_s);
+  check.NonNegative("min_map_clearance_m", min_map_clearance_m);
+  check.NonNegative("walked_min_m", walked_min_m);
+  check.AtLeast("min_report_returns", min_report_returns, 1);
+  check.AtLeast("seen_free_min_scans", seen_free_min_scans, 0);
+  check.NonNegative("person_exclusion_radius_m", person_exclusion_radius_m);
+  check.Require(!initial_pose || initial_pose->IsFinite(), "initial_pose is not finite");
+  check.Require(FinitePositive(initial_sigma_m) && FinitePositive(initial_sigma_rad),
+                "initial_sigma_m and initial_sigma_rad must be finite and > 0");
+  check.NonNegative("max_camera_offset_s", max_camera_offset_s);
+  check.InRange(
+      "report_coasting_max_s",
+      report_coasting_max_s,
+      0.0,
+      tracking.confirmed_max_coast_s,
+      "[0, tracking.confirmed_max_coast_s = " + ValueText(tracking.confirmed_max_coast_s) + "]");
+  // The Kalman baseline runs with the tracking options of the smoother.
+  KalmanPeopleTracker::Options k = kalman;
+  k.manager = tracking;
+  check.Nested(k, "kalman: ");
+  return check.ok();
 }
 
 std::string SlammotSummary::BriefReport() const {
@@ -1020,8 +987,7 @@ Slammot::Slammot(const LogHeader& header, const SlammotOptions& options) {
   if (!header.laser) {
     throw InputError("Slammot: the log header has no laser set-up; SLAMMOT needs the laser");
   }
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("SlammotOptions: " + why);
+  ThrowIfInvalid(options, "SlammotOptions: ");
   impl_ = std::make_unique<Impl>(header, options);
 }
 

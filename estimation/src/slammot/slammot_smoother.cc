@@ -18,6 +18,7 @@
 #include <ceres/version.h>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 #include "internal/marginalization.h"
 #include "internal/normal_equations.h"
@@ -45,37 +46,27 @@ PersonMotionMode PersonMotionModeFromString(const std::string& name) {
 }
 
 bool SlammotSmoother::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  auto positive_finite = [](double v) { return std::isfinite(v) && v > 0.0; };
-  if (!(window_s > 0.0)) {
-    out << "window_s " << window_s << " must be > 0 (+infinity for batch)";
-  } else if (!positive_finite(walking_accel_sd)) {
-    out << "walking_accel_sd " << walking_accel_sd << " must be finite and > 0";
-  } else if (!positive_finite(stationary_accel_sd)) {
-    out << "stationary_accel_sd " << stationary_accel_sd << " must be finite and > 0";
-  } else if (!positive_finite(stationary_speed_sd)) {
-    out << "stationary_speed_sd " << stationary_speed_sd << " must be finite and > 0";
-  } else if (!(person_obs_huber_m > 0.0)) {
-    out << "person_obs_huber_m " << person_obs_huber_m << " must be > 0 (+infinity: no loss)";
-  } else if (max_iterations < 1) {
-    out << "max_iterations " << max_iterations << " must be >= 1";
-  } else if (!positive_finite(function_tolerance)) {
-    out << "function_tolerance " << function_tolerance << " must be finite and > 0";
-  } else if (solver != Solver::kBuiltin && solver != Solver::kCeres) {
-    out << "solver " << static_cast<int>(solver) << " is not a Solver (kBuiltin, kCeres)";
-  } else if (num_threads < 1) {
-    out << "num_threads " << num_threads << " must be >= 1";
-  } else if (!positive_finite(prior_p_sd_m)) {
-    out << "prior_p_sd_m " << prior_p_sd_m << " must be finite and > 0";
-  } else if (!positive_finite(prior_v_sd)) {
-    out << "prior_v_sd " << prior_v_sd << " must be finite and > 0";
-  } else if (!(marginal_eigen_tolerance > 0.0 && marginal_eigen_tolerance <= 1e-3)) {
-    out << "marginal_eigen_tolerance " << marginal_eigen_tolerance << " must be in (0, 1e-3]";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Rule(window_s > 0.0, "window_s", window_s, "must be > 0 (+infinity for batch)");
+  check.Positive("walking_accel_sd", walking_accel_sd);
+  check.Positive("stationary_accel_sd", stationary_accel_sd);
+  check.Positive("stationary_speed_sd", stationary_speed_sd);
+  check.Rule(person_obs_huber_m > 0.0,
+             "person_obs_huber_m",
+             person_obs_huber_m,
+             "must be > 0 (+infinity: no loss)");
+  check.AtLeast("max_iterations", max_iterations, 1);
+  check.Positive("function_tolerance", function_tolerance);
+  check.Rule(solver == Solver::kBuiltin || solver == Solver::kCeres,
+             "solver",
+             static_cast<int>(solver),
+             "is not a Solver (kBuiltin, kCeres)");
+  check.AtLeast("num_threads", num_threads, 1);
+  check.Positive("prior_p_sd_m", prior_p_sd_m);
+  check.Positive("prior_v_sd", prior_v_sd);
+  check.InLeftOpenRange(
+      "marginal_eigen_tolerance", marginal_eigen_tolerance, 0.0, 1e-3, "(0, 1e-3]");
+  return check.ok();
 }
 
 std::string SlammotSmoother::Summary::BriefReport() const {
@@ -554,8 +545,7 @@ struct SlammotSmoother::Impl {
 SlammotSmoother::SlammotSmoother() : SlammotSmoother(Options()) {}
 
 SlammotSmoother::SlammotSmoother(const Options& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("SlammotSmoother::Options: " + why);
+  ThrowIfInvalid(options, "SlammotSmoother::Options: ");
   impl_ = std::make_unique<Impl>(options);
 }
 
