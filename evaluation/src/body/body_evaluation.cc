@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 namespace {
@@ -156,19 +157,11 @@ std::vector<int> NearestClassMean::Predict(
 }
 
 bool UtkinectWindowOptions::IsValid(std::string* why) const {
-  std::string inner;
-  std::ostringstream os;
-  if (!projector.IsValid(&inner)) {
-    os << "projector." << inner;
-  } else if (window_frames < 1) {
-    os << "window_frames = " << window_frames << " must be >= 1";
-  } else if (phases < 1) {
-    os << "phases = " << phases << " must be >= 1";
-  } else {
-    return true;
-  }
-  if (why) *why = os.str();
-  return false;
+  return OptionCheck(why, {"", " = "})
+      .Nested(projector, "projector.")
+      .AtLeast("window_frames", window_frames, 1)
+      .AtLeast("phases", phases, 1)
+      .ok();
 }
 
 std::string UtkinectWindowSummary::BriefReport() const {
@@ -190,8 +183,7 @@ std::vector<int> LabelledBodyWindows::Labels() const {
 LabelledBodyWindows MakeUtkinectWindows(const UtkinectDataset& data,
                                         UtkinectProtocol protocol,
                                         const UtkinectWindowOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("UtkinectWindowOptions: " + why);
+  ThrowIfInvalid(options, "UtkinectWindowOptions: ");
   const std::vector<UtkinectAction> actions = ProtocolActions(protocol);
   LabelledBodyWindows out;
   for (UtkinectAction a : actions) out.class_names.emplace_back(ToString(a));

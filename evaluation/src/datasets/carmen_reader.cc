@@ -9,6 +9,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 namespace {
@@ -182,26 +183,20 @@ std::string CarmenReadSummary::BriefReport() const {
 }
 
 bool CarmenReader::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!std::isfinite(min_range_m) || min_range_m < 0.0) {
-    out << "min_range_m = " << min_range_m << ": must be finite and >= 0";
-  } else if (!std::isfinite(max_range_m) || !(max_range_m > min_range_m)) {
-    out << "max_range_m = " << max_range_m << ": must be finite and > min_range_m (" << min_range_m
-        << ")";
-  } else if (max_skip_messages < 0) {
-    out << "max_skip_messages = " << max_skip_messages << ": must be >= 0";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = "CarmenReader::Options: " + out.str();
-  return false;
+  OptionCheck check(why, {"CarmenReader::Options: ", " = ", ": "});
+  check.NonNegative("min_range_m", min_range_m);
+  check.Rule(std::isfinite(max_range_m) && max_range_m > min_range_m,
+             "max_range_m",
+             max_range_m,
+             "must be finite and > min_range_m (" + ValueText(min_range_m) + ")");
+  check.AtLeast("max_skip_messages", max_skip_messages, 0);
+  return check.ok();
 }
 
 CarmenReader::CarmenReader() : CarmenReader(Options()) {}
 
 CarmenReader::CarmenReader(Options options) : options_(std::move(options)) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options_, "");
 }
 
 CarmenLog CarmenReader::Read(const std::string& path) const {

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 namespace {
@@ -14,24 +15,12 @@ bool Finite(double v) { return std::isfinite(v); }
 }  // namespace
 
 bool PinholeCamera::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (width_px <= 0) {
-    out << "width_px = " << width_px << " must be > 0";
-  } else if (height_px <= 0) {
-    out << "height_px = " << height_px << " must be > 0";
-  } else if (!(Finite(fx_px) && fx_px > 0.0)) {
-    out << "fx_px = " << fx_px << " must be finite and > 0";
-  } else if (!(Finite(fy_px) && fy_px > 0.0)) {
-    out << "fy_px = " << fy_px << " must be finite and > 0";
-  } else if (!Finite(cx_px)) {
-    out << "cx_px = " << cx_px << " must be finite";
-  } else if (!Finite(cy_px)) {
-    out << "cy_px = " << cy_px << " must be finite";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why, {"", " = "});
+  check.Rule(width_px > 0, "width_px", width_px, "must be > 0");
+  check.Rule(height_px > 0, "height_px", height_px, "must be > 0");
+  check.Positive("fx_px", fx_px).Positive("fy_px", fy_px);
+  check.Finite("cx_px", cx_px).Finite("cy_px", cy_px);
+  return check.ok();
 }
 
 bool PinholeCamera::Project(const Eigen::Vector3d& p_camera, Eigen::Vector2d* uv) const {
@@ -89,24 +78,14 @@ std::optional<KinectJoint> KinectJointForCoco18(perception::Coco18 k) {
 }
 
 bool KinectProjector::Options::IsValid(std::string* why) const {
-  std::string inner;
-  if (!camera.IsValid(&inner)) {
-    if (why != nullptr) *why = "camera." + inner;
-    return false;
-  }
-  if (!(Finite(person_distance_m) && person_distance_m >= 0.0)) {
-    if (why != nullptr) {
-      std::ostringstream out;
-      out << "person_distance_m = " << person_distance_m << " must be finite and >= 0 (0 = keep)";
-      *why = out.str();
-    }
-    return false;
-  }
-  if (!resample.IsValid(&inner)) {
-    if (why != nullptr) *why = "resample." + inner;
-    return false;
-  }
-  return true;
+  OptionCheck check(why, {"", " = "});
+  check.Nested(camera, "camera.");
+  check.Rule(Finite(person_distance_m) && person_distance_m >= 0.0,
+             "person_distance_m",
+             person_distance_m,
+             "must be finite and >= 0 (0 = keep)");
+  check.Nested(resample, "resample.");
+  return check.ok();
 }
 
 std::string KinectProjector::Summary::BriefReport() const {
@@ -119,9 +98,7 @@ std::string KinectProjector::Summary::BriefReport() const {
 }
 
 KinectProjector::KinectProjector(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why))
-    throw std::invalid_argument("KinectProjector: invalid options: " + why);
+  ThrowIfInvalid(options_, "KinectProjector: invalid options: ");
 }
 
 perception::Skeleton2D KinectProjector::Project(const Skeleton3D& skeleton,

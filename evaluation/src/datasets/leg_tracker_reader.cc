@@ -9,6 +9,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 namespace {
@@ -161,21 +162,15 @@ std::string LegTrackerReadSummary::BriefReport() const {
 }
 
 bool LegTrackerReader::Options::IsValid(std::string* why) const {
-  if (max_skip_messages < 0) {
-    if (why != nullptr) {
-      *why = "LegTrackerReader::Options: max_skip_messages = " + std::to_string(max_skip_messages) +
-             ": must be >= 0";
-    }
-    return false;
-  }
-  return true;
+  return OptionCheck(why, {"LegTrackerReader::Options: ", " = ", ": "})
+      .AtLeast("max_skip_messages", max_skip_messages, 0)
+      .ok();
 }
 
 LegTrackerReader::LegTrackerReader() : LegTrackerReader(Options()) {}
 
 LegTrackerReader::LegTrackerReader(Options options) : options_(std::move(options)) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options_, "");
 }
 
 LegTrackerScans LegTrackerReader::ReadScans(const std::string& path) const {

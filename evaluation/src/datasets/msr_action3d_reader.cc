@@ -9,6 +9,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 namespace {
@@ -177,29 +178,17 @@ MsrAction3dFileName ParseMsrAction3dFileName(const std::string& path) {
 }
 
 bool MsrAction3dOptions::IsValid(std::string* why) const {
-  std::string problem;
+  OptionCheck check(why);
   std::set<int> seen_a, seen_s;
   for (int a : actions) {
-    if (a < 1 || a > kNumMsrActions) {
-      problem = "actions: " + std::to_string(a) + " is outside 1..20";
-    } else if (!seen_a.insert(a).second) {
-      problem = "actions: " + std::to_string(a) + " is given twice";
-    }
-    if (!problem.empty()) break;
+    check.Rule(a >= 1 && a <= kNumMsrActions, "actions:", a, "is outside 1..20");
+    if (check.ok()) check.Rule(seen_a.insert(a).second, "actions:", a, "is given twice");
   }
-  if (problem.empty()) {
-    for (int s : subjects) {
-      if (s < 1 || s > 10) {
-        problem = "subjects: " + std::to_string(s) + " is outside 1..10";
-      } else if (!seen_s.insert(s).second) {
-        problem = "subjects: " + std::to_string(s) + " is given twice";
-      }
-      if (!problem.empty()) break;
-    }
+  for (int s : subjects) {
+    check.Rule(s >= 1 && s <= 10, "subjects:", s, "is outside 1..10");
+    if (check.ok()) check.Rule(seen_s.insert(s).second, "subjects:", s, "is given twice");
   }
-  if (problem.empty()) return true;
-  if (why != nullptr) *why = problem;
-  return false;
+  return check.ok();
 }
 
 std::string MsrAction3dSequence::name() const {
@@ -281,8 +270,7 @@ std::string MsrAction3dSummary::BriefReport() const {
 }
 
 MsrAction3dDataset LoadMsrAction3d(const std::string& folder, const MsrAction3dOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("LoadMsrAction3d: invalid options: " + why);
+  ThrowIfInvalid(options, "LoadMsrAction3d: invalid options: ");
   namespace fs = std::filesystem;
   std::error_code error;
   if (!fs::is_directory(folder, error)) {

@@ -10,6 +10,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 namespace {
@@ -65,23 +66,16 @@ std::string RelationsReadSummary::BriefReport() const {
 }
 
 bool RelationsReader::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!std::isfinite(max_out_of_plane) || max_out_of_plane < 0.0) {
-    out << "max_out_of_plane = " << max_out_of_plane << ": must be finite and >= 0";
-  } else if (max_skip_messages < 0) {
-    out << "max_skip_messages = " << max_skip_messages << ": must be >= 0";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = "RelationsReader::Options: " + out.str();
-  return false;
+  return OptionCheck(why, {"RelationsReader::Options: ", " = ", ": "})
+      .NonNegative("max_out_of_plane", max_out_of_plane)
+      .AtLeast("max_skip_messages", max_skip_messages, 0)
+      .ok();
 }
 
 RelationsReader::RelationsReader() : RelationsReader(Options()) {}
 
 RelationsReader::RelationsReader(Options options) : options_(std::move(options)) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options_, "");
 }
 
 RelationsFile RelationsReader::Read(const std::string& path) const {

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 namespace {
@@ -65,16 +66,10 @@ void ValidateSkeleton3DSequence(const Skeleton3DSequence& sequence, const std::s
 }
 
 bool ResampleOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!(std::isfinite(rate_hz) && rate_hz > 0.0)) {
-    out << "rate_hz = " << rate_hz << " must be finite and > 0";
-  } else if (!(std::isfinite(max_gap_s) && max_gap_s > 0.0)) {
-    out << "max_gap_s = " << max_gap_s << " must be finite and > 0";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  return OptionCheck(why, {"", " = "})
+      .Positive("rate_hz", rate_hz)
+      .Positive("max_gap_s", max_gap_s)
+      .ok();
 }
 
 std::string ResampleSummary::BriefReport() const {
@@ -87,8 +82,7 @@ std::string ResampleSummary::BriefReport() const {
 Skeleton3DSequence ResampleSkeleton3D(const Skeleton3DSequence& sequence,
                                       const ResampleOptions& options,
                                       ResampleSummary* summary) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("ResampleSkeleton3D: invalid options: " + why);
+  ThrowIfInvalid(options, "ResampleSkeleton3D: invalid options: ");
   ValidateSkeleton3DSequence(sequence, "ResampleSkeleton3D(" + sequence.source + ")");
 
   ResampleSummary local;

@@ -7,6 +7,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 namespace {
@@ -269,20 +270,15 @@ std::vector<UtkinectAction> UtkinectSequence::ActionsAt(double t_s) const {
 }
 
 bool UtkinectOptions::IsValid(std::string* why) const {
+  OptionCheck check(why);
   std::set<std::string> seen;
   for (const std::string& s : subjects) {
-    std::string problem;
-    if (!MatchesDigitPattern(s, "s##")) {
-      problem = "subjects: '" + s + "' is not a subject name sXX (e.g. s01)";
-    } else if (!seen.insert(s).second) {
-      problem = "subjects: '" + s + "' is given twice";
-    }
-    if (!problem.empty()) {
-      if (why != nullptr) *why = problem;
-      return false;
-    }
+    const std::string quoted = "'" + s + "'";
+    check.Rule(
+        MatchesDigitPattern(s, "s##"), "subjects:", quoted, "is not a subject name sXX (e.g. s01)");
+    if (check.ok()) check.Rule(seen.insert(s).second, "subjects:", quoted, "is given twice");
   }
-  return true;
+  return check.ok();
 }
 
 std::string UtkinectSummary::BriefReport() const {
@@ -296,8 +292,7 @@ std::string UtkinectSummary::BriefReport() const {
 }
 
 UtkinectDataset LoadUtkinect(const std::string& folder, const UtkinectOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("LoadUtkinect: invalid options: " + why);
+  ThrowIfInvalid(options, "LoadUtkinect: invalid options: ");
   namespace fs = std::filesystem;
   std::error_code error;
   if (!fs::is_directory(folder, error)) {

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 namespace {
@@ -113,49 +114,48 @@ HandEvaluationOptions HandEvaluationOptions::LosoDesign() {
 }
 
 bool HandEvaluationOptions::IsValid(std::string* why) const {
-  std::string sub;
-  std::ostringstream out;
-  if (!features.IsValid(&sub)) {
-    out << "features." << sub;
-  } else if (!intervals.IsValid(&sub)) {
-    out << "intervals." << sub;
-  } else if (!library.IsValid(&sub)) {
-    out << "library." << sub;
-  } else if (library.num_samples != intervals.num_samples) {
-    out << "library.num_samples = " << library.num_samples
-        << " must equal intervals.num_samples = " << intervals.num_samples;
-  } else if (max_pairs < 2) {
-    out << "max_pairs = " << max_pairs << " must be >= 2";
-  } else if (scale_method != HandScaleMethod::kPairQuantile &&
-             scale_method != HandScaleMethod::kWithinClass) {
-    out << "scale_method = " << static_cast<int>(scale_method) << " is not a HandScaleMethod";
-  } else if (!std::isfinite(scale_multiplier) || !(scale_multiplier > 0.0)) {
-    out << "scale_multiplier = " << scale_multiplier << " must be finite and > 0";
-  } else if (scale_method == HandScaleMethod::kWithinClass && !(library.similarity.offset > 0.0)) {
-    out << "library.similarity.offset = " << library.similarity.offset
-        << " must be > 0 with scale_method within-class (the scale maps the spread to it)";
-  } else if (density_method != HandDensityMethod::kFScore &&
-             density_method != HandDensityMethod::kLoso) {
-    out << "density_method = " << static_cast<int>(density_method) << " is not a HandDensityMethod";
-  } else if (!(scale_quantile == 0.0 || (scale_quantile > 0.0 && scale_quantile <= 1.0))) {
-    out << "scale_quantile = " << scale_quantile << " must be 0 or in (0, 1]";
-  } else if (!(density_sum == 0.0 || (std::isfinite(density_sum) && density_sum > 0.0 &&
-                                      density_sum <= perception::kNumLmaFeatures))) {
-    out << "density_sum = " << density_sum << " must be 0 or in (0, " << perception::kNumLmaFeatures
-        << "]";
-  } else if (std::any_of(library_speeds.begin(), library_speeds.end(), [](double v) {
-               return !std::isfinite(v) || !(v > 0.0) || v == 1.0;
-             })) {
-    out << "library_speeds holds";
-    for (double v : library_speeds) out << " " << v;
-    out << "; each must be finite, > 0 and != 1";
-  } else if (library_stride < 1) {
-    out << "library_stride = " << library_stride << " must be >= 1";
-  } else {
-    return true;
+  OptionCheck check(why, {"", " = "});
+  check.Nested(features, "features.").Nested(intervals, "intervals.").Nested(library, "library.");
+  check.Rule(library.num_samples == intervals.num_samples,
+             "library.num_samples",
+             library.num_samples,
+             "must equal intervals.num_samples = " + ValueText(intervals.num_samples));
+  check.AtLeast("max_pairs", max_pairs, std::size_t{2});
+  check.Rule(scale_method == HandScaleMethod::kPairQuantile ||
+                 scale_method == HandScaleMethod::kWithinClass,
+             "scale_method",
+             static_cast<int>(scale_method),
+             "is not a HandScaleMethod");
+  check.Positive("scale_multiplier", scale_multiplier);
+  check.Rule(scale_method != HandScaleMethod::kWithinClass || library.similarity.offset > 0.0,
+             "library.similarity.offset",
+             library.similarity.offset,
+             "must be > 0 with scale_method within-class (the scale maps the spread to it)");
+  check.Rule(
+      density_method == HandDensityMethod::kFScore || density_method == HandDensityMethod::kLoso,
+      "density_method",
+      static_cast<int>(density_method),
+      "is not a HandDensityMethod");
+  check.Rule(scale_quantile == 0.0 || (scale_quantile > 0.0 && scale_quantile <= 1.0),
+             "scale_quantile",
+             scale_quantile,
+             "must be 0 or in (0, 1]");
+  check.Rule(density_sum == 0.0 || (std::isfinite(density_sum) && density_sum > 0.0 &&
+                                    density_sum <= perception::kNumLmaFeatures),
+             "density_sum",
+             density_sum,
+             "must be 0 or in (0, " + ValueText(perception::kNumLmaFeatures) + "]");
+  if (check.ok()) {
+    std::string speeds = "library_speeds holds";
+    for (double v : library_speeds) speeds += " " + ValueText(v);
+    check.Require(
+        std::none_of(library_speeds.begin(),
+                     library_speeds.end(),
+                     [](double v) { return !std::isfinite(v) || !(v > 0.0) || v == 1.0; }),
+        speeds + "; each must be finite, > 0 and != 1");
   }
-  if (why) *why = out.str();
-  return false;
+  check.AtLeast("library_stride", library_stride, 1);
+  return check.ok();
 }
 
 std::string_view ToString(HandScaleMethod m) {
@@ -332,8 +332,7 @@ std::array<double, perception::kNumLmaFeatures> ScaleDensitiesToSum(
 HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>& train,
                                      const std::vector<LabelledSkeletonSequence>& test,
                                      const HandEvaluationOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("HandEvaluationOptions: " + why);
+  ThrowIfInvalid(options, "HandEvaluationOptions: ");
   if (train.empty() || test.empty()) {
     throw InputError("EvaluateHandBehaviors: " + std::to_string(train.size()) + " training and " +
                      std::to_string(test.size()) + " test sequences (need at least one of each)");

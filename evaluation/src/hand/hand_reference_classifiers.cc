@@ -12,6 +12,7 @@
 #include <Eigen/Cholesky>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
 
@@ -62,31 +63,19 @@ IntervalClassifierMethod IntervalClassifierMethodFromString(std::string_view nam
 }
 
 bool IntervalClassifier::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (k < 1) {
-    out << "k = " << k << " must be >= 1";
-  } else if (!(shrinkage >= 0.0 && shrinkage <= 1.0)) {
-    out << "shrinkage = " << shrinkage << " must be in [0, 1]";
-  } else if (!(std::isfinite(l2) && l2 >= 0.0)) {
-    out << "l2 = " << l2 << " must be finite and >= 0";
-  } else if (iterations < 1) {
-    out << "iterations = " << iterations << " must be >= 1";
-  } else if (!(std::isfinite(step) && step > 0.0)) {
-    out << "step = " << step << " must be finite and > 0";
-  } else {
-    return true;
-  }
-  if (why) *why = out.str();
-  return false;
+  return OptionCheck(why, {"", " = "})
+      .AtLeast("k", k, 1)
+      .InRange("shrinkage", shrinkage, 0.0, 1.0, "[0, 1]")
+      .NonNegative("l2", l2)
+      .AtLeast("iterations", iterations, 1)
+      .Positive("step", step)
+      .ok();
 }
 
 IntervalClassifier::IntervalClassifier() : IntervalClassifier(Options{}) {}
 
 IntervalClassifier::IntervalClassifier(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) {
-    throw std::invalid_argument("IntervalClassifier::Options: " + why);
-  }
+  ThrowIfInvalid(options_, "IntervalClassifier::Options: ");
 }
 
 namespace {
@@ -286,12 +275,7 @@ IntervalClassifierEvaluation EvaluateIntervalClassifier(
     const std::vector<LabelledSkeletonSequence>& test,
     const HandEvaluationOptions& features,
     const IntervalClassifier::Options& classifier) {
-  {
-    std::string why;
-    if (!features.IsValid(&why)) {
-      throw std::invalid_argument("EvaluateIntervalClassifier: options: " + why);
-    }
-  }
+  { ThrowIfInvalid(features, "EvaluateIntervalClassifier: options: "); }
   IntervalClassifier model(classifier);  // validates
   if (train.empty()) throw InputError("EvaluateIntervalClassifier: no training sequence");
   if (test.empty()) throw InputError("EvaluateIntervalClassifier: no test sequence");

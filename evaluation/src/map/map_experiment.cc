@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/perception/behavior.h"
 #include "bcm/simulation/scenario.h"
 #include "bcm/simulation/simulator.h"
@@ -274,28 +275,39 @@ cognition::CognitiveMap::Options MapExperimentOptions::DefaultMapOptions() {
 }
 
 bool MapExperimentOptions::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& m) {
-    if (why) *why = "MapExperimentOptions::" + m;
-    return false;
-  };
-  if (!(std::isfinite(minutes) && minutes > 0 && minutes <= 24 * 60))
-    return fail("minutes = " + std::to_string(minutes) + ": must be in (0, 1440]");
-  if (!(std::isfinite(tracking_sigma_m) && tracking_sigma_m > 0 && tracking_sigma_m < 1))
-    return fail("tracking_sigma_m = " + std::to_string(tracking_sigma_m) + ": must be in (0, 1)");
-  if (!(min_true_probability > 1.0 / 3.0 && min_true_probability <= 0.95))
-    return fail("min_true_probability = " + std::to_string(min_true_probability) +
-                ": must be in (1/3, 0.95]");
-  if (!(std::isfinite(view_range_m) && view_range_m > 0))
-    return fail("view_range_m = " + std::to_string(view_range_m) + ": must be > 0");
-  if (!(std::isfinite(change_period_s) && change_period_s >= 1))
-    return fail("change_period_s = " + std::to_string(change_period_s) + ": must be >= 1");
-  if (!(std::isfinite(relearn_window_s) && relearn_window_s > 0))
-    return fail("relearn_window_s = " + std::to_string(relearn_window_s) + ": must be > 0");
-  if (!(false_alarm_bound > 0 && false_alarm_bound < 1))
-    return fail("false_alarm_bound = " + std::to_string(false_alarm_bound) + ": must be in (0, 1)");
-  std::string map_why;
-  if (!map.IsValid(&map_why)) return fail("map: " + map_why);
-  return true;
+  // Values print as std::to_string writes them.
+  auto text = [](double v) { return std::to_string(v); };
+  OptionCheck check(why, {"MapExperimentOptions::", " = ", ": "});
+  check.Rule(std::isfinite(minutes) && minutes > 0 && minutes <= 24 * 60,
+             "minutes",
+             text(minutes),
+             "must be in (0, 1440]");
+  check.Rule(std::isfinite(tracking_sigma_m) && tracking_sigma_m > 0 && tracking_sigma_m < 1,
+             "tracking_sigma_m",
+             text(tracking_sigma_m),
+             "must be in (0, 1)");
+  check.Rule(min_true_probability > 1.0 / 3.0 && min_true_probability <= 0.95,
+             "min_true_probability",
+             text(min_true_probability),
+             "must be in (1/3, 0.95]");
+  check.Rule(std::isfinite(view_range_m) && view_range_m > 0,
+             "view_range_m",
+             text(view_range_m),
+             "must be > 0");
+  check.Rule(std::isfinite(change_period_s) && change_period_s >= 1,
+             "change_period_s",
+             text(change_period_s),
+             "must be >= 1");
+  check.Rule(std::isfinite(relearn_window_s) && relearn_window_s > 0,
+             "relearn_window_s",
+             text(relearn_window_s),
+             "must be > 0");
+  check.Rule(false_alarm_bound > 0 && false_alarm_bound < 1,
+             "false_alarm_bound",
+             text(false_alarm_bound),
+             "must be in (0, 1)");
+  check.Nested(map, "map: ");
+  return check.ok();
 }
 
 double MapExperimentResult::NormalFraction() const {
@@ -339,8 +351,7 @@ std::string MapExperimentResult::ToJson() const {
 }
 
 MapExperimentResult RunMapExperiment(const MapExperimentOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options, "");
   MapExperimentResult result;
   result.map = CognitiveMap(options.map);
   const double duration_s = std::round(options.minutes * 60.0);
@@ -384,7 +395,7 @@ MapExperimentResult RunMapExperiment(const MapExperimentOptions& options) {
     if (!cell) return std::string("outside");
     const auto q = result.map.Query(*cell);
     if (!q.frequency_ratio) return std::string("none");
-    return std::string(evaluation::ToString(q.most_likely));
+    return std::string(perception::ToString(q.most_likely));
   };
   result.most_likely_table = zone_behavior("table", a.world);
   result.most_likely_bench = zone_behavior("bench", a.world);

@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/estimation/people/assignment.h"
 
 namespace bcm::evaluation {
@@ -193,24 +194,23 @@ UnmatchedTrackTimes UnmatchedTrackTimesFromString(const std::string& name) {
 }
 
 bool MotEvaluationOptions::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& m) {
-    if (why != nullptr) *why = m;
-    return false;
-  };
-  if (!std::isfinite(threshold_m) || threshold_m <= 0.0) {
-    return fail("threshold_m " + std::to_string(threshold_m) + " must be finite and > 0");
-  }
-  if (!std::isfinite(time_tolerance_s) || time_tolerance_s < 0.0) {
-    return fail("time_tolerance_s " + std::to_string(time_tolerance_s) +
-                " must be finite and >= 0");
-  }
-  if (unmatched_track_times != UnmatchedTrackTimes::kRefuse &&
-      unmatched_track_times != UnmatchedTrackTimes::kIgnore &&
-      unmatched_track_times != UnmatchedTrackTimes::kFalsePositives) {
-    return fail("unmatched_track_times " + std::to_string(static_cast<int>(unmatched_track_times)) +
-                " is not a value of UnmatchedTrackTimes");
-  }
-  return true;
+  OptionCheck check(why);
+  // Values print as std::to_string writes them.
+  check.Rule(std::isfinite(threshold_m) && threshold_m > 0.0,
+             "threshold_m",
+             std::to_string(threshold_m),
+             "must be finite and > 0");
+  check.Rule(std::isfinite(time_tolerance_s) && time_tolerance_s >= 0.0,
+             "time_tolerance_s",
+             std::to_string(time_tolerance_s),
+             "must be finite and >= 0");
+  check.Rule(unmatched_track_times == UnmatchedTrackTimes::kRefuse ||
+                 unmatched_track_times == UnmatchedTrackTimes::kIgnore ||
+                 unmatched_track_times == UnmatchedTrackTimes::kFalsePositives,
+             "unmatched_track_times",
+             static_cast<int>(unmatched_track_times),
+             "is not a value of UnmatchedTrackTimes");
+  return check.ok();
 }
 
 double HotaAlpha(int index) { return 0.05 * (index + 1); }
@@ -260,8 +260,7 @@ std::string MotMetrics::BriefReport() const {
 MotMetrics EvaluateMot(const std::vector<TrackPoint>& gt,
                        const std::vector<TrackPoint>& hyp,
                        const MotEvaluationOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("MotEvaluationOptions: " + why);
+  ThrowIfInvalid(options, "MotEvaluationOptions: ");
   if (gt.empty()) {
     throw InputError(
         "EvaluateMot: the ground truth has no point: MOTA, IDF1 and HOTA are ratios over the "
