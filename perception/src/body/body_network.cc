@@ -8,6 +8,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::perception {
 namespace {
@@ -79,34 +80,23 @@ BodyNetworkKind BodyNetworkKindFromString(std::string_view name) {
 }
 
 bool BodyNetworkConfig::IsValid(std::string* why) const {
-  std::ostringstream os;
-  if (window_frames < 1) {
-    os << "window_frames = " << window_frames << " must be >= 1";
-  } else if (frame_features < 1) {
-    os << "frame_features = " << frame_features << " must be >= 1";
-  } else if (width < 1) {
-    os << "width = " << width << " must be >= 1";
-  } else if (layers < 1) {
-    os << "layers = " << layers << " must be >= 1";
-  } else if (num_classes < 2) {
-    os << "num_classes = " << num_classes << " must be >= 2";
-  } else if (IsDhnKind(kind) && static_cast<int>(growing_units.size()) != layers) {
-    os << "growing_units has " << growing_units.size() << " values, must have one per layer ("
-       << layers << ") for kind " << ToString(kind);
-  } else if (!IsDhnKind(kind) && !growing_units.empty()) {
-    os << "growing_units must be empty for kind highway (has " << growing_units.size() << ")";
-  } else {
-    for (std::size_t l = 0; l < growing_units.size(); ++l) {
-      if (growing_units[l] < 1) {
-        os << "growing_units[" << l << "] = " << growing_units[l] << " must be >= 1";
-        if (why) *why = os.str();
-        return false;
-      }
-    }
-    return true;
+  OptionCheck check(why, {"", " = "});
+  check.AtLeast("window_frames", window_frames, 1);
+  check.AtLeast("frame_features", frame_features, 1);
+  check.AtLeast("width", width, 1);
+  check.AtLeast("layers", layers, 1);
+  check.AtLeast("num_classes", num_classes, 2);
+  check.Require(!IsDhnKind(kind) || static_cast<int>(growing_units.size()) == layers,
+                "growing_units has " + ValueText(growing_units.size()) +
+                    " values, must have one per layer (" + ValueText(layers) + ") for kind " +
+                    ValueText(ToString(kind)));
+  check.Require(
+      IsDhnKind(kind) || growing_units.empty(),
+      "growing_units must be empty for kind highway (has " + ValueText(growing_units.size()) + ")");
+  for (std::size_t l = 0; l < growing_units.size(); ++l) {
+    check.AtLeast("growing_units[" + std::to_string(l) + "]", growing_units[l], 1);
   }
-  if (why) *why = os.str();
-  return false;
+  return check.ok();
 }
 
 bool BodyNetworkConfig::operator==(const BodyNetworkConfig& o) const {
@@ -116,8 +106,7 @@ bool BodyNetworkConfig::operator==(const BodyNetworkConfig& o) const {
 }
 
 BodyNetwork::BodyNetwork(const BodyNetworkConfig& config) : config_(config) {
-  std::string why;
-  if (!config.IsValid(&why)) throw std::invalid_argument("BodyNetworkConfig: " + why);
+  ThrowIfInvalid(config, "BodyNetworkConfig: ");
   const int m = config.width;
   const int in = config.kind == BodyNetworkKind::kGruDhn
                      ? config.frame_features

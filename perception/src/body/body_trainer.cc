@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::perception {
 namespace {
@@ -121,41 +122,22 @@ void ValidateSamples(const std::vector<BodySample>& samples, const BodyNetworkCo
 }  // namespace
 
 bool BodyTrainerOptions::IsValid(std::string* why) const {
-  std::ostringstream os;
-  std::string aug_why;
-  if (max_epochs < 1) {
-    os << "max_epochs = " << max_epochs << " must be >= 1";
-  } else if (batch_size < 1) {
-    os << "batch_size = " << batch_size << " must be >= 1";
-  } else if (!(learning_rate > 0.0 && std::isfinite(learning_rate))) {
-    os << "learning_rate = " << learning_rate << " must be finite and > 0";
-  } else if (!(beta1 >= 0.0 && beta1 < 1.0)) {
-    os << "beta1 = " << beta1 << " must be in [0, 1)";
-  } else if (!(beta2 >= 0.0 && beta2 < 1.0)) {
-    os << "beta2 = " << beta2 << " must be in [0, 1)";
-  } else if (!(epsilon > 0.0 && std::isfinite(epsilon))) {
-    os << "epsilon = " << epsilon << " must be finite and > 0";
-  } else if (!(weight_decay >= 0.0 && std::isfinite(weight_decay))) {
-    os << "weight_decay = " << weight_decay << " must be finite and >= 0";
-  } else if (!(validation_fraction >= 0.0 && validation_fraction <= 0.9)) {
-    os << "validation_fraction = " << validation_fraction << " must be in [0, 0.9]";
-  } else if (patience < 1) {
-    os << "patience = " << patience << " must be >= 1";
-  } else if (!augmentation.IsValid(&aug_why)) {
-    os << "augmentation." << aug_why;
-  } else if (growth.every_epochs < 1) {
-    os << "growth.every_epochs = " << growth.every_epochs << " must be >= 1";
-  } else if (growth.step < 1) {
-    os << "growth.step = " << growth.step << " must be >= 1";
-  } else if (growth.max_units < 1) {
-    os << "growth.max_units = " << growth.max_units << " must be >= 1";
-  } else if (!(growth.gate_threshold > 0.0 && growth.gate_threshold < 1.0)) {
-    os << "growth.gate_threshold = " << growth.gate_threshold << " must be in (0, 1)";
-  } else {
-    return true;
-  }
-  if (why) *why = os.str();
-  return false;
+  OptionCheck check(why, {"", " = "});
+  check.AtLeast("max_epochs", max_epochs, 1);
+  check.AtLeast("batch_size", batch_size, 1);
+  check.Positive("learning_rate", learning_rate);
+  check.InRightOpenRange("beta1", beta1, 0.0, 1.0, "[0, 1)");
+  check.InRightOpenRange("beta2", beta2, 0.0, 1.0, "[0, 1)");
+  check.Positive("epsilon", epsilon);
+  check.NonNegative("weight_decay", weight_decay);
+  check.InRange("validation_fraction", validation_fraction, 0.0, 0.9, "[0, 0.9]");
+  check.AtLeast("patience", patience, 1);
+  check.Nested(augmentation, "augmentation.");
+  check.AtLeast("growth.every_epochs", growth.every_epochs, 1);
+  check.AtLeast("growth.step", growth.step, 1);
+  check.AtLeast("growth.max_units", growth.max_units, 1);
+  check.InOpenRange("growth.gate_threshold", growth.gate_threshold, 0.0, 1.0, "(0, 1)");
+  return check.ok();
 }
 
 std::string BodyTrainingSummary::BriefReport() const {
@@ -179,8 +161,7 @@ BodyTrainingSummary TrainBodyNetwork(const BodyTrainerOptions& options,
                                      const std::vector<BodySample>& samples,
                                      BodyNetwork* network,
                                      const std::function<void(const BodyEpochRecord&)>& progress) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("BodyTrainerOptions: " + why);
+  ThrowIfInvalid(options, "BodyTrainerOptions: ");
   const BodyNetworkConfig& start = network->config();
   ValidateSamples(samples, start);
   BodyRandom rng(options.seed);

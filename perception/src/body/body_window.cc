@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::perception {
 namespace {
@@ -107,16 +108,10 @@ bool EncodeBodyWindow(const std::vector<Skeleton2D>& frames,
 }
 
 bool BodyAugmentation::IsValid(std::string* why) const {
-  std::ostringstream os;
-  if (!(min_scale > 0.0 && min_scale <= 1.0)) {
-    os << "min_scale = " << min_scale << " must be in (0, 1]";
-  } else if (!(max_shift >= 0.0 && std::isfinite(max_shift))) {
-    os << "max_shift = " << max_shift << " must be finite and >= 0";
-  } else {
-    return true;
-  }
-  if (why) *why = os.str();
-  return false;
+  return OptionCheck(why, {"", " = "})
+      .InLeftOpenRange("min_scale", min_scale, 0.0, 1.0, "(0, 1]")
+      .NonNegative("max_shift", max_shift)
+      .ok();
 }
 
 void MirrorBodyWindow(Eigen::MatrixXd* window) {
@@ -130,8 +125,7 @@ void MirrorBodyWindow(Eigen::MatrixXd* window) {
 }
 
 void AugmentBodyWindow(const BodyAugmentation& options, BodyRandom* rng, Eigen::MatrixXd* window) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("BodyAugmentation: " + why);
+  ThrowIfInvalid(options, "BodyAugmentation: ");
   CheckRows(*window, "AugmentBodyWindow");
   const double scale = rng->Uniform(options.min_scale, 1.0);
   const double dx = rng->Uniform(-options.max_shift, options.max_shift);

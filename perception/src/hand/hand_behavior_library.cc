@@ -9,6 +9,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::perception {
 namespace {
@@ -83,39 +84,28 @@ class Reader {
 }  // namespace
 
 bool HandBehaviorLibrary::Options::IsValid(std::string* why) const {
-  std::string sub;
-  std::ostringstream out;
-  if (num_samples < 2) {
-    out << "num_samples = " << num_samples << " must be >= 2";
-  } else if (!similarity.IsValid(&sub)) {
-    out << "similarity." << sub;
-  } else if (best_recordings < 1) {
-    out << "best_recordings = " << best_recordings << " must be >= 1";
-  } else if (!std::isfinite(adaptive_scale_multiplier) || adaptive_scale_multiplier < 0.0) {
-    out << "adaptive_scale_multiplier = " << adaptive_scale_multiplier
-        << " must be finite and >= 0";
-  } else if (adaptive_scale_multiplier > 0.0 && !(similarity.offset > 0.0)) {
-    out << "adaptive_scale_multiplier = " << adaptive_scale_multiplier
-        << " needs similarity.offset > 0 (it is " << similarity.offset << ")";
-  } else if (!(same_threshold >= 0.0 && same_threshold <= 1.0)) {
-    out << "same_threshold = " << same_threshold << " must be in [0, 1]";
-  } else if (integral != FuzzyIntegral::kSugeno && integral != FuzzyIntegral::kChoquet) {
-    out << "integral = " << static_cast<int>(integral) << " is not a FuzzyIntegral";
-  } else {
-    return true;
-  }
-  if (why) *why = out.str();
-  return false;
+  OptionCheck check(why, {"", " = "});
+  check.AtLeast("num_samples", num_samples, 2);
+  check.Nested(similarity, "similarity.");
+  check.AtLeast("best_recordings", best_recordings, 1);
+  check.NonNegative("adaptive_scale_multiplier", adaptive_scale_multiplier);
+  check.Rule(!(adaptive_scale_multiplier > 0.0) || similarity.offset > 0.0,
+             "adaptive_scale_multiplier",
+             adaptive_scale_multiplier,
+             "needs similarity.offset > 0 (it is " + ValueText(similarity.offset) + ")");
+  check.InRange("same_threshold", same_threshold, 0.0, 1.0, "[0, 1]");
+  check.Rule(integral == FuzzyIntegral::kSugeno || integral == FuzzyIntegral::kChoquet,
+             "integral",
+             static_cast<int>(integral),
+             "is not a FuzzyIntegral");
+  return check.ok();
 }
 
 HandBehaviorLibrary::HandBehaviorLibrary() : HandBehaviorLibrary(Options{}) {}
 
 HandBehaviorLibrary::HandBehaviorLibrary(const Options& options)
     : options_(options), similarity_([&options] {
-        std::string why;
-        if (!options.IsValid(&why)) {
-          throw std::invalid_argument("HandBehaviorLibrary::Options: " + why);
-        }
+        ThrowIfInvalid(options, "HandBehaviorLibrary::Options: ");
         return options.similarity;
       }()) {}
 

@@ -9,27 +9,18 @@
 #include <utility>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::perception {
 
 bool HandSimilarity::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!std::isfinite(slope) || !(slope > 0.0)) {
-    out << "slope = " << slope << " must be finite and > 0";
-  } else if (!std::isfinite(offset) || !(offset >= 0.0)) {
-    out << "offset = " << offset << " must be finite and >= 0";
-  } else {
-    return true;
-  }
-  if (why) *why = out.str();
-  return false;
+  return OptionCheck(why, {"", " = "}).Positive("slope", slope).NonNegative("offset", offset).ok();
 }
 
 HandSimilarity::HandSimilarity() : HandSimilarity(Options{}) {}
 
 HandSimilarity::HandSimilarity(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("HandSimilarity::Options: " + why);
+  ThrowIfInvalid(options_, "HandSimilarity::Options: ");
 }
 
 double HandSimilarity::FromDistance(double distance) const {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::perception {
 namespace {
@@ -176,20 +177,19 @@ int LmaInterval::NumPresent() const {
 }
 
 bool LmaFeatureExtractor::Options::IsValid(std::string* why) const {
-  if (!(max_step_s > 0.0) || !std::isfinite(max_step_s)) {
-    if (why) *why = "max_step_s = " + std::to_string(max_step_s) + " must be finite and > 0";
-    return false;
-  }
-  return true;
+  // The value prints as std::to_string writes it.
+  return OptionCheck(why, {"", " = "})
+      .Rule(max_step_s > 0.0 && std::isfinite(max_step_s),
+            "max_step_s",
+            std::to_string(max_step_s),
+            "must be finite and > 0")
+      .ok();
 }
 
 LmaFeatureExtractor::LmaFeatureExtractor() : LmaFeatureExtractor(Options{}) {}
 
 LmaFeatureExtractor::LmaFeatureExtractor(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) {
-    throw std::invalid_argument("LmaFeatureExtractor::Options: " + why);
-  }
+  ThrowIfInvalid(options_, "LmaFeatureExtractor::Options: ");
 }
 
 void LmaFeatureExtractor::Reset() { history_.clear(); }
@@ -303,28 +303,21 @@ std::string_view ToString(IntervalStatus s) {
 }
 
 bool IntervalRecorder::Options::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!(interval_s > 0.0) || !std::isfinite(interval_s)) {
-    out << "interval_s = " << interval_s << " must be finite and > 0";
-  } else if (num_samples < 2) {
-    out << "num_samples = " << num_samples << " must be >= 2";
-  } else if (!(max_gap_s > 0.0) || !std::isfinite(max_gap_s)) {
-    out << "max_gap_s = " << max_gap_s << " must be finite and > 0";
-  } else if (!(time_tolerance_s >= 0.0) || !(time_tolerance_s < interval_s / num_samples)) {
-    out << "time_tolerance_s = " << time_tolerance_s
-        << " must be >= 0 and below the sample spacing interval_s / num_samples";
-  } else {
-    return true;
-  }
-  if (why) *why = out.str();
-  return false;
+  OptionCheck check(why, {"", " = "});
+  check.Positive("interval_s", interval_s);
+  check.AtLeast("num_samples", num_samples, 2);
+  check.Positive("max_gap_s", max_gap_s);
+  check.Rule(time_tolerance_s >= 0.0 && time_tolerance_s < interval_s / num_samples,
+             "time_tolerance_s",
+             time_tolerance_s,
+             "must be >= 0 and below the sample spacing interval_s / num_samples");
+  return check.ok();
 }
 
 IntervalRecorder::IntervalRecorder() : IntervalRecorder(Options{}) {}
 
 IntervalRecorder::IntervalRecorder(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("IntervalRecorder::Options: " + why);
+  ThrowIfInvalid(options_, "IntervalRecorder::Options: ");
 }
 
 namespace {

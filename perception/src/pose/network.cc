@@ -11,6 +11,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/perception/pose/keypoint_layout.h"
 
 namespace bcm::perception {
@@ -58,46 +59,31 @@ ModelFormat ModelFormatFromString(std::string_view name) {
 }
 
 bool PoseNetwork::Options::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  std::ostringstream v;
   const bool caffe = EndsWith(model_path, ".caffemodel");
-  if (!caffe && !EndsWith(model_path, ".pb")) {
-    v << "model_path '" << model_path << "' must end in .pb (TensorFlow) or .caffemodel (Caffe)";
-    return fail(v.str());
-  }
-  if (caffe && prototxt_path.empty()) {
-    return fail("prototxt_path is empty; a .caffemodel needs its .prototxt");
-  }
-  if (!caffe && !prototxt_path.empty()) {
-    v << "prototxt_path '" << prototxt_path << "' is set but the model is a TensorFlow .pb";
-    return fail(v.str());
-  }
-  if (input_width < 8 || input_width > 4096 || input_width % 8 != 0) {
-    v << "input_width " << input_width << " must be a multiple of 8 in [8, 4096]";
-    return fail(v.str());
-  }
-  if (input_height < 8 || input_height > 4096 || input_height % 8 != 0) {
-    v << "input_height " << input_height << " must be a multiple of 8 in [8, 4096]";
-    return fail(v.str());
-  }
-  if (!(input_scale < 0.0 || (input_scale > 0.0 && input_scale <= 1.0))) {
-    v << "input_scale " << input_scale << " must be in (0, 1], or negative for the default";
-    return fail(v.str());
-  }
-  if (!(std::isfinite(input_mean) && input_mean >= 0.0 && input_mean <= 255.0)) {
-    v << "input_mean " << input_mean << " must be in [0, 255]";
-    return fail(v.str());
-  }
-  if (num_threads < 0 || num_threads > 256) {
-    v << "num_threads " << num_threads << " must be in [0, 256] (0 = OpenCV's setting)";
-    return fail(v.str());
-  }
-  std::string decoder_why;
-  if (!decoder.IsValid(&decoder_why)) return fail("decoder." + decoder_why);
-  return true;
+  // Input sides in pixels: multiples of 8 in [8, 4096].
+  auto side = [](int px) { return px >= 8 && px <= 4096 && px % 8 == 0; };
+  OptionCheck check(why);
+  check.Rule(caffe || EndsWith(model_path, ".pb"),
+             "model_path",
+             "'" + model_path + "'",
+             "must end in .pb (TensorFlow) or .caffemodel (Caffe)");
+  check.Require(!caffe || !prototxt_path.empty(),
+                "prototxt_path is empty; a .caffemodel needs its .prototxt");
+  check.Rule(caffe || prototxt_path.empty(),
+             "prototxt_path",
+             "'" + prototxt_path + "'",
+             "is set but the model is a TensorFlow .pb");
+  check.Rule(side(input_width), "input_width", input_width, "must be a multiple of 8 in [8, 4096]");
+  check.Rule(
+      side(input_height), "input_height", input_height, "must be a multiple of 8 in [8, 4096]");
+  check.Rule(input_scale < 0.0 || (input_scale > 0.0 && input_scale <= 1.0),
+             "input_scale",
+             input_scale,
+             "must be in (0, 1], or negative for the default");
+  check.InRange("input_mean", input_mean, 0.0, 255.0, "[0, 255]");
+  check.InRange("num_threads", num_threads, 0, 256, "[0, 256] (0 = OpenCV's setting)");
+  check.Nested(decoder, "decoder.");
+  return check.ok();
 }
 
 struct PoseNetwork::Impl {
@@ -182,8 +168,7 @@ struct PoseNetwork::Impl {
 };
 
 PoseNetwork::PoseNetwork(const Options& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("PoseNetwork::Options: " + why);
+  ThrowIfInvalid(options, "PoseNetwork::Options: ");
   auto impl = std::make_unique<Impl>(options);
   if (options.num_threads > 0) cv::setNumThreads(options.num_threads);
   impl->format =

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/perception/pose/keypoint_layout.h"
 
 namespace bcm::perception {
@@ -118,44 +119,16 @@ struct Person {
 }  // namespace
 
 bool PafDecoder::Options::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  std::ostringstream v;
-  if (upsample_factor < 1 || upsample_factor > 16) {
-    v << "upsample_factor " << upsample_factor << " must be in [1, 16]";
-    return fail(v.str());
-  }
-  if (!(peak_threshold > 0.0 && peak_threshold < 1.0)) {
-    v << "peak_threshold " << peak_threshold << " must be in (0, 1)";
-    return fail(v.str());
-  }
-  if (num_samples < 2 || num_samples > 100) {
-    v << "num_samples " << num_samples << " must be in [2, 100]";
-    return fail(v.str());
-  }
-  if (!(paf_sample_threshold >= 0.0 && paf_sample_threshold < 1.0)) {
-    v << "paf_sample_threshold " << paf_sample_threshold << " must be in [0, 1)";
-    return fail(v.str());
-  }
-  if (!(min_positive_fraction > 0.0 && min_positive_fraction <= 1.0)) {
-    v << "min_positive_fraction " << min_positive_fraction << " must be in (0, 1]";
-    return fail(v.str());
-  }
-  if (!(max_limb_fraction > 0.0 && max_limb_fraction <= 10.0)) {
-    v << "max_limb_fraction " << max_limb_fraction << " must be in (0, 10]";
-    return fail(v.str());
-  }
-  if (min_parts < 1 || min_parts > kNumCoco18) {
-    v << "min_parts " << min_parts << " must be in [1, " << kNumCoco18 << "]";
-    return fail(v.str());
-  }
-  if (!(min_mean_score >= 0.0 && min_mean_score < 10.0)) {
-    v << "min_mean_score " << min_mean_score << " must be in [0, 10)";
-    return fail(v.str());
-  }
-  return true;
+  OptionCheck check(why);
+  check.InRange("upsample_factor", upsample_factor, 1, 16, "[1, 16]");
+  check.InOpenRange("peak_threshold", peak_threshold, 0.0, 1.0, "(0, 1)");
+  check.InRange("num_samples", num_samples, 2, 100, "[2, 100]");
+  check.InRightOpenRange("paf_sample_threshold", paf_sample_threshold, 0.0, 1.0, "[0, 1)");
+  check.InLeftOpenRange("min_positive_fraction", min_positive_fraction, 0.0, 1.0, "(0, 1]");
+  check.InLeftOpenRange("max_limb_fraction", max_limb_fraction, 0.0, 10.0, "(0, 10]");
+  check.InRange("min_parts", min_parts, 1, kNumCoco18, "[1, " + std::to_string(kNumCoco18) + "]");
+  check.InRightOpenRange("min_mean_score", min_mean_score, 0.0, 10.0, "[0, 10)");
+  return check.ok();
 }
 
 std::string PafDecoder::Result::BriefReport() const {
@@ -167,8 +140,7 @@ std::string PafDecoder::Result::BriefReport() const {
 }
 
 PafDecoder::PafDecoder(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("PafDecoder::Options: " + why);
+  ThrowIfInvalid(options_, "PafDecoder::Options: ");
 }
 
 PafDecoder::Result PafDecoder::Decode(const PoseMaps& maps) const {

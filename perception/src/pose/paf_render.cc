@@ -5,42 +5,23 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bcm/core/option_check.h"
 #include "bcm/perception/pose/keypoint_layout.h"
 
 namespace bcm::perception {
 
 bool PafRenderer::Options::IsValid(std::string* why) const {
-  auto fail = [why](const std::string& text) {
-    if (why) *why = text;
-    return false;
-  };
-  std::ostringstream v;
-  if (map_width < 1 || map_width > 4096) {
-    v << "map_width " << map_width << " must be in [1, 4096]";
-    return fail(v.str());
-  }
-  if (map_height < 1 || map_height > 4096) {
-    v << "map_height " << map_height << " must be in [1, 4096]";
-    return fail(v.str());
-  }
-  if (!(stride_px > 0.0 && stride_px <= 64.0)) {
-    v << "stride_px " << stride_px << " must be in (0, 64]";
-    return fail(v.str());
-  }
-  if (!(sigma_px > 0.0 && sigma_px <= 1000.0)) {
-    v << "sigma_px " << sigma_px << " must be in (0, 1000]";
-    return fail(v.str());
-  }
-  if (!(limb_width_px > 0.0 && limb_width_px <= 1000.0)) {
-    v << "limb_width_px " << limb_width_px << " must be in (0, 1000]";
-    return fail(v.str());
-  }
-  return true;
+  return OptionCheck(why)
+      .InRange("map_width", map_width, 1, 4096, "[1, 4096]")
+      .InRange("map_height", map_height, 1, 4096, "[1, 4096]")
+      .InLeftOpenRange("stride_px", stride_px, 0.0, 64.0, "(0, 64]")
+      .InLeftOpenRange("sigma_px", sigma_px, 0.0, 1000.0, "(0, 1000]")
+      .InLeftOpenRange("limb_width_px", limb_width_px, 0.0, 1000.0, "(0, 1000]")
+      .ok();
 }
 
 PafRenderer::PafRenderer(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("PafRenderer::Options: " + why);
+  ThrowIfInvalid(options_, "PafRenderer::Options: ");
 }
 
 PoseMaps PafRenderer::Render(const std::vector<Skeleton2D>& people) const {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/perception/pose/keypoint_layout.h"
 
 namespace bcm::perception {
@@ -48,18 +49,11 @@ Rgb KeypointColor(int keypoint) {
 }  // namespace
 
 bool SkeletonStyle::IsValid(std::string* why) const {
-  std::ostringstream v;
-  if (!(line_width_px > 0.0 && line_width_px <= 100.0)) {
-    v << "line_width_px " << line_width_px << " must be in (0, 100]";
-  } else if (!(keypoint_radius_px >= 0.0 && keypoint_radius_px <= 100.0)) {
-    v << "keypoint_radius_px " << keypoint_radius_px << " must be in [0, 100]";
-  } else if (text_scale < 1 || text_scale > 16) {
-    v << "text_scale " << text_scale << " must be in [1, 16]";
-  } else {
-    return true;
-  }
-  if (why) *why = v.str();
-  return false;
+  return OptionCheck(why)
+      .InLeftOpenRange("line_width_px", line_width_px, 0.0, 100.0, "(0, 100]")
+      .InRange("keypoint_radius_px", keypoint_radius_px, 0.0, 100.0, "[0, 100]")
+      .InRange("text_scale", text_scale, 1, 16, "[1, 16]")
+      .ok();
 }
 
 Rgb LimbColor(int limb_index) {
@@ -73,8 +67,7 @@ Rgb LimbColor(int limb_index) {
 void DrawSkeletons(const std::vector<Skeleton2D>& people,
                    const SkeletonStyle& style,
                    Image* image) {
-  std::string why;
-  if (!style.IsValid(&why)) throw std::invalid_argument("SkeletonStyle: " + why);
+  ThrowIfInvalid(style, "SkeletonStyle: ");
   if (image == nullptr || image->empty()) {
     throw InputError("DrawSkeletons: the image is null or empty");
   }
