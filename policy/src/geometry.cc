@@ -19,6 +19,7 @@
 #include <fcl/narrowphase/collision_object.h>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::policy {
 namespace {
@@ -211,64 +212,46 @@ std::string ApproachSummary::BriefReport() const {
 }
 
 bool PolicyGeometry::Options::IsValid(std::string* why) const {
-  std::ostringstream os;
-  const auto fail = [&](const std::string& s) {
-    if (why) *why = "PolicyGeometry::Options: " + s;
-    return false;
-  };
-  if (!(std::isfinite(footprint_radius_m) && footprint_radius_m > 0.0 &&
-        footprint_radius_m <= 5.0)) {
-    os << "footprint_radius_m " << footprint_radius_m << " must be in (0, 5]";
-    return fail(os.str());
-  }
+  OptionCheck check(why, {"PolicyGeometry::Options: "});
+  check.InLeftOpenRange("footprint_radius_m", footprint_radius_m, 0.0, 5.0, "(0, 5]");
   if (!footprint_polygon.empty()) {
-    if (footprint_polygon.size() < 3) {
-      os << "footprint_polygon has " << footprint_polygon.size()
-         << " vertices, must have >= 3 (or none for the circle)";
-      return fail(os.str());
-    }
+    check.Require(footprint_polygon.size() >= 3,
+                  "footprint_polygon has " + std::to_string(footprint_polygon.size()) +
+                      " vertices, must have >= 3 (or none for the circle)");
     for (std::size_t i = 0; i < footprint_polygon.size(); ++i) {
-      if (!footprint_polygon[i].allFinite() || footprint_polygon[i].norm() > 5.0) {
-        os << "footprint_polygon[" << i << "] (" << footprint_polygon[i].x() << ", "
-           << footprint_polygon[i].y() << ") must be finite and within 5 m of the origin";
-        return fail(os.str());
-      }
+      const Eigen::Vector2d& v = footprint_polygon[i];
+      check.Rule(v.allFinite() && !(v.norm() > 5.0),
+                 "footprint_polygon[" + std::to_string(i) + "]",
+                 "(" + ValueText(v.x()) + ", " + ValueText(v.y()) + ")",
+                 "must be finite and within 5 m of the origin");
     }
-    if (!IsConvexCcw(footprint_polygon)) {
-      return fail("footprint_polygon must be strictly convex and counter-clockwise");
+    if (check.ok()) {
+      check.Require(IsConvexCcw(footprint_polygon),
+                    "footprint_polygon must be strictly convex and counter-clockwise");
     }
   }
-  if (!(std::isfinite(clearance_m) && clearance_m >= 0.0 && clearance_m <= 2.0)) {
-    os << "clearance_m " << clearance_m << " must be in [0, 2]";
-  } else if (!(std::isfinite(person_radius_m) && person_radius_m > 0.0 && person_radius_m <= 2.0)) {
-    os << "person_radius_m " << person_radius_m << " must be in (0, 2]";
-  } else if (!(std::isfinite(person_sigma) && person_sigma >= 0.0 && person_sigma <= 5.0)) {
-    os << "person_sigma " << person_sigma << " must be in [0, 5]";
-  } else if (!(std::isfinite(corridor_half_width_m) && corridor_half_width_m > 0.0 &&
-               corridor_half_width_m <= 10.0)) {
-    os << "corridor_half_width_m " << corridor_half_width_m << " must be in (0, 10]";
-  } else if (!(std::isfinite(zones.intimate_m) && zones.intimate_m > 0.0)) {
-    os << "zones.intimate_m " << zones.intimate_m << " must be finite and > 0";
-  } else if (!(std::isfinite(zones.personal_m) && zones.personal_m > zones.intimate_m)) {
-    os << "zones.personal_m " << zones.personal_m << " must be finite and > zones.intimate_m "
-       << zones.intimate_m;
-  } else if (!(std::isfinite(zones.social_m) && zones.social_m > zones.personal_m)) {
-    os << "zones.social_m " << zones.social_m << " must be finite and > zones.personal_m "
-       << zones.personal_m;
-  } else if (static_cast<int>(keep_out_zone) < 0 || static_cast<int>(keep_out_zone) > 2) {
-    os << "keep_out_zone " << static_cast<int>(keep_out_zone) << " is not a zone";
-  } else if (approach_candidates < 4 || approach_candidates > 720) {
-    os << "approach_candidates " << approach_candidates << " must be in [4, 720]";
-  } else if (!(std::isfinite(path_weight_per_m) && path_weight_per_m >= 0.0)) {
-    os << "path_weight_per_m " << path_weight_per_m << " must be finite and >= 0";
-  } else if (!(std::isfinite(turn_step_rad) && turn_step_rad > 0.0 && turn_step_rad <= M_PI)) {
-    os << "turn_step_rad " << turn_step_rad << " must be in (0, pi]";
-  } else if (max_expansions < 1) {
-    os << "max_expansions " << max_expansions << " must be >= 1";
-  } else {
-    return true;
-  }
-  return fail(os.str());
+  check.InRange("clearance_m", clearance_m, 0.0, 2.0, "[0, 2]");
+  check.InLeftOpenRange("person_radius_m", person_radius_m, 0.0, 2.0, "(0, 2]");
+  check.InRange("person_sigma", person_sigma, 0.0, 5.0, "[0, 5]");
+  check.InLeftOpenRange("corridor_half_width_m", corridor_half_width_m, 0.0, 10.0, "(0, 10]");
+  check.Positive("zones.intimate_m", zones.intimate_m);
+  check.Rule(std::isfinite(zones.personal_m) && zones.personal_m > zones.intimate_m,
+             "zones.personal_m",
+             zones.personal_m,
+             "must be finite and > zones.intimate_m " + ValueText(zones.intimate_m));
+  check.Rule(std::isfinite(zones.social_m) && zones.social_m > zones.personal_m,
+             "zones.social_m",
+             zones.social_m,
+             "must be finite and > zones.personal_m " + ValueText(zones.personal_m));
+  check.Rule(static_cast<int>(keep_out_zone) >= 0 && static_cast<int>(keep_out_zone) <= 2,
+             "keep_out_zone",
+             static_cast<int>(keep_out_zone),
+             "is not a zone");
+  check.InRange("approach_candidates", approach_candidates, 4, 720, "[4, 720]");
+  check.NonNegative("path_weight_per_m", path_weight_per_m);
+  check.InLeftOpenRange("turn_step_rad", turn_step_rad, 0.0, M_PI, "(0, pi]");
+  check.AtLeast("max_expansions", max_expansions, std::size_t{1});
+  return check.ok();
 }
 
 PathObstruction ClosestOnPath(const std::vector<Eigen::Vector2d>& path_m,
@@ -454,8 +437,7 @@ namespace {
 // The inflated footprint polygon (empty for the circle) and its circumscribed radius.
 std::pair<std::vector<Eigen::Vector2d>, double> InflatedFootprint(
     const PolicyGeometry::Options& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options, "");
   std::vector<Eigen::Vector2d> footprint;
   double radius = options.footprint_radius_m + options.clearance_m;
   if (!options.footprint_polygon.empty()) {

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::policy {
 
@@ -23,16 +24,10 @@ std::string PlanSummary::BriefReport() const {
 }
 
 bool GridPlanner::Options::IsValid(std::string* why) const {
-  std::ostringstream os;
-  if (!(std::isfinite(inflation_radius_m) && inflation_radius_m >= 0.0)) {
-    os << "inflation_radius_m " << inflation_radius_m << " must be finite and >= 0";
-  } else if (max_expansions < 1) {
-    os << "max_expansions " << max_expansions << " must be >= 1";
-  } else {
-    return true;
-  }
-  if (why) *why = "GridPlanner::Options: " + os.str();
-  return false;
+  return OptionCheck(why, {"GridPlanner::Options: "})
+      .NonNegative("inflation_radius_m", inflation_radius_m)
+      .AtLeast("max_expansions", max_expansions, std::size_t{1})
+      .ok();
 }
 
 GridPlanner::GridPlanner(const ObstacleMap& map, const Options& options)
@@ -41,8 +36,7 @@ GridPlanner::GridPlanner(const ObstacleMap& map, const Options& options)
       height_(map.height()),
       resolution_m_(map.resolution_m()),
       origin_m_(map.origin_m()) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options_, "");
   blocked_.assign(static_cast<std::size_t>(width_) * height_, 0);
   const double r = options_.inflation_radius_m;
   const double res = resolution_m_;

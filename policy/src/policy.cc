@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::policy {
 namespace {
@@ -161,60 +162,31 @@ std::string TickSummary::BriefReport() const {
 }
 
 bool Policy::Options::IsValid(std::string* why) const {
-  std::string inner;
-  if (!geometry.IsValid(&inner)) {
-    if (why) *why = "Policy::Options: geometry: " + inner;
-    return false;
-  }
-  std::ostringstream os;
-  const auto positive = [&](const char* name, double v) {
-    if (std::isfinite(v) && v > 0.0) return true;
-    os << name << " " << v << " must be finite and > 0";
-    return false;
-  };
-  const auto non_negative = [&](const char* name, double v) {
-    if (std::isfinite(v) && v >= 0.0) return true;
-    os << name << " " << v << " must be finite and >= 0";
-    return false;
-  };
-  bool ok = positive("approach_timeout_s", approach_timeout_s) &&
-            positive("respond_duration_s", respond_duration_s) &&
-            positive("return_timeout_s", return_timeout_s) &&
-            non_negative("cooldown_s", cooldown_s) &&
-            positive("refusal_retry_s", refusal_retry_s) &&
-            positive("arrive_tolerance_m", arrive_tolerance_m) &&
-            positive("replan_distance_m", replan_distance_m) &&
-            non_negative("still_speed_mps", still_speed_mps) &&
-            non_negative("obstruction_dwell_s", obstruction_dwell_s) &&
-            non_negative("retarget_distance_m", retarget_distance_m) &&
-            non_negative("retarget_grace_s", retarget_grace_s) &&
-            positive("confirm_timeout_s", confirm_timeout_s);
-  if (ok && !(std::isfinite(arrive_tolerance_rad) && arrive_tolerance_rad > 0.0 &&
-              arrive_tolerance_rad <= M_PI)) {
-    os << "arrive_tolerance_rad " << arrive_tolerance_rad << " must be in (0, pi]";
-    ok = false;
-  }
-  if (ok && ask_to_move_text.empty()) {
-    os << "ask_to_move_text must not be empty";
-    ok = false;
-  }
-  if (ok && offer_help_text.empty()) {
-    os << "offer_help_text must not be empty";
-    ok = false;
-  }
-  if (ok && warn_text.empty()) {
-    os << "warn_text must not be empty";
-    ok = false;
-  }
-  if (!ok && why) *why = "Policy::Options: " + os.str();
-  return ok;
+  OptionCheck check(why, {"Policy::Options: "});
+  check.Nested(geometry, "geometry: ");
+  check.Positive("approach_timeout_s", approach_timeout_s);
+  check.Positive("respond_duration_s", respond_duration_s);
+  check.Positive("return_timeout_s", return_timeout_s);
+  check.NonNegative("cooldown_s", cooldown_s);
+  check.Positive("refusal_retry_s", refusal_retry_s);
+  check.Positive("arrive_tolerance_m", arrive_tolerance_m);
+  check.Positive("replan_distance_m", replan_distance_m);
+  check.NonNegative("still_speed_mps", still_speed_mps);
+  check.NonNegative("obstruction_dwell_s", obstruction_dwell_s);
+  check.NonNegative("retarget_distance_m", retarget_distance_m);
+  check.NonNegative("retarget_grace_s", retarget_grace_s);
+  check.Positive("confirm_timeout_s", confirm_timeout_s);
+  check.InLeftOpenRange("arrive_tolerance_rad", arrive_tolerance_rad, 0.0, M_PI, "(0, pi]");
+  check.Require(!ask_to_move_text.empty(), "ask_to_move_text must not be empty");
+  check.Require(!offer_help_text.empty(), "offer_help_text must not be empty");
+  check.Require(!warn_text.empty(), "warn_text must not be empty");
+  return check.ok();
 }
 
 namespace {
 
 const Policy::Options& CheckedOptions(const Policy::Options& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument(why);
+  ThrowIfInvalid(options, "");
   return options;
 }
 
