@@ -8,6 +8,7 @@
 #include <Eigen/Geometry>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::simulation {
 namespace {
@@ -25,19 +26,6 @@ Matrix3d Ry(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitY()).toRotatio
 Matrix3d Rz(double a) { return Eigen::AngleAxisd(a, Vector3d::UnitZ()).toRotationMatrix(); }
 
 int Idx(Coco18 k) { return static_cast<int>(k); }
-
-// Checks lo < value <= hi (open_lo) or lo <= value <= hi.
-bool InRange(
-    const char* field, double value, double lo, double hi, bool open_lo, std::string* why) {
-  const bool ok = std::isfinite(value) && (open_lo ? value > lo : value >= lo) && value <= hi;
-  if (!ok && why != nullptr) {
-    std::ostringstream s;
-    s << field << " = " << value << " must be in " << (open_lo ? "(" : "[") << lo << ", " << hi
-      << "]";
-    *why = s.str();
-  }
-  return ok;
-}
 
 // 0 -> 1 -> 0 over one cycle, smooth at both ends.
 double Bump(double u) { return 0.5 * (1.0 - std::cos(2.0 * M_PI * u)); }
@@ -126,65 +114,52 @@ LegPose LegFk(double side,
 }
 
 void ThrowIfInvalid(const BodyShape& shape, const BodyState& state, const char* where) {
-  std::string why;
-  if (!shape.IsValid(&why)) throw InputError(std::string(where) + ": BodyShape." + why);
-  if (!state.IsValid(&why)) throw InputError(std::string(where) + ": BodyState." + why);
+  bcm::ThrowIfInvalid(shape, std::string(where) + ": BodyShape.");
+  bcm::ThrowIfInvalid(state, std::string(where) + ": BodyState.");
 }
 
 }  // namespace
 
 bool BodyShape::IsValid(std::string* why) const {
-  if (!InRange("height_m", height_m, 0.5, 2.5, true, why) ||
-      !InRange("ankle_height_ratio", ankle_height_ratio, 0.0, 0.1, true, why) ||
-      !InRange("shank_ratio", shank_ratio, 0.1, 0.4, true, why) ||
-      !InRange("thigh_ratio", thigh_ratio, 0.1, 0.4, true, why) ||
-      !InRange("trunk_ratio", trunk_ratio, 0.1, 0.45, true, why) ||
-      !InRange("head_ratio", head_ratio, 0.05, 0.2, true, why) ||
-      !InRange("shoulder_width_ratio", shoulder_width_ratio, 0.1, 0.4, true, why) ||
-      !InRange("hip_width_ratio", hip_width_ratio, 0.05, 0.35, true, why) ||
-      !InRange("upper_arm_ratio", upper_arm_ratio, 0.1, 0.3, true, why) ||
-      !InRange("forearm_ratio", forearm_ratio, 0.08, 0.25, true, why) ||
-      !InRange("leg_radius_m", leg_radius_m, 0.0, 0.3, true, why) ||
-      !InRange("seated_radius_m", seated_radius_m, 0.0, 0.6, true, why) ||
-      !InRange("gait_scale", gait_scale, 0.5, 1.5, false, why)) {
-    return false;
-  }
-  if (!std::isfinite(phase_offset_s)) {
-    if (why != nullptr)
-      *why = "phase_offset_s = " + std::to_string(phase_offset_s) + " must be finite";
-    return false;
-  }
+  OptionCheck check(why, {"", " = "});
+  check.InLeftOpenRange("height_m", height_m, 0.5, 2.5, "(0.5, 2.5]");
+  check.InLeftOpenRange("ankle_height_ratio", ankle_height_ratio, 0.0, 0.1, "(0, 0.1]");
+  check.InLeftOpenRange("shank_ratio", shank_ratio, 0.1, 0.4, "(0.1, 0.4]");
+  check.InLeftOpenRange("thigh_ratio", thigh_ratio, 0.1, 0.4, "(0.1, 0.4]");
+  check.InLeftOpenRange("trunk_ratio", trunk_ratio, 0.1, 0.45, "(0.1, 0.45]");
+  check.InLeftOpenRange("head_ratio", head_ratio, 0.05, 0.2, "(0.05, 0.2]");
+  check.InLeftOpenRange("shoulder_width_ratio", shoulder_width_ratio, 0.1, 0.4, "(0.1, 0.4]");
+  check.InLeftOpenRange("hip_width_ratio", hip_width_ratio, 0.05, 0.35, "(0.05, 0.35]");
+  check.InLeftOpenRange("upper_arm_ratio", upper_arm_ratio, 0.1, 0.3, "(0.1, 0.3]");
+  check.InLeftOpenRange("forearm_ratio", forearm_ratio, 0.08, 0.25, "(0.08, 0.25]");
+  check.InLeftOpenRange("leg_radius_m", leg_radius_m, 0.0, 0.3, "(0, 0.3]");
+  check.InLeftOpenRange("seated_radius_m", seated_radius_m, 0.0, 0.6, "(0, 0.6]");
+  check.InRange("gait_scale", gait_scale, 0.5, 1.5, "[0.5, 1.5]");
+  // The value prints as std::to_string writes it.
+  check.Rule(std::isfinite(phase_offset_s),
+             "phase_offset_s",
+             std::to_string(phase_offset_s),
+             "must be finite");
   const double sum = ankle_height_ratio + shank_ratio + thigh_ratio + trunk_ratio + head_ratio;
-  if (sum > 1.0) {
-    if (why != nullptr) {
-      std::ostringstream s;
-      s << "ankle_height_ratio + shank_ratio + thigh_ratio + trunk_ratio + head_ratio = " << sum
-        << " must be <= 1 (the eyes cannot be above the top of the head)";
-      *why = s.str();
-    }
-    return false;
-  }
-  return true;
+  check.Rule(!(sum > 1.0),
+             "ankle_height_ratio + shank_ratio + thigh_ratio + trunk_ratio + head_ratio",
+             sum,
+             "must be <= 1 (the eyes cannot be above the top of the head)");
+  return check.ok();
 }
 
 bool BodyState::IsValid(std::string* why) const {
-  if (static_cast<int>(body) < 0 || static_cast<int>(body) >= perception::kNumBodyBehaviors) {
-    if (why != nullptr)
-      *why = "body = " + std::to_string(static_cast<int>(body)) + " is not a BodyBehavior";
-    return false;
-  }
-  if (static_cast<int>(hand) < 0 || static_cast<int>(hand) >= perception::kNumHandBehaviors) {
-    if (why != nullptr)
-      *why = "hand = " + std::to_string(static_cast<int>(hand)) + " is not a HandBehavior";
-    return false;
-  }
-  if (!std::isfinite(phase_s)) {
-    if (why != nullptr) *why = "phase_s = " + std::to_string(phase_s) + " must be finite";
-    return false;
-  }
-  return InRange("speed_mps", speed_mps, 0.0, 3.0, false, why) &&
-         InRange("seat_height_m", seat_height_m, 0.2, 1.0, false, why) &&
-         InRange("pick_height_m", pick_height_m, 0.0, 1.2, false, why);
+  const int b = static_cast<int>(body);
+  const int h = static_cast<int>(hand);
+  OptionCheck check(why, {"", " = "});
+  check.Rule(b >= 0 && b < perception::kNumBodyBehaviors, "body", b, "is not a BodyBehavior");
+  check.Rule(h >= 0 && h < perception::kNumHandBehaviors, "hand", h, "is not a HandBehavior");
+  // The value prints as std::to_string writes it.
+  check.Rule(std::isfinite(phase_s), "phase_s", std::to_string(phase_s), "must be finite");
+  check.InRange("speed_mps", speed_mps, 0.0, 3.0, "[0, 3]");
+  check.InRange("seat_height_m", seat_height_m, 0.2, 1.0, "[0.2, 1]");
+  check.InRange("pick_height_m", pick_height_m, 0.0, 1.2, "[0, 1.2]");
+  return check.ok();
 }
 
 double GaitCadenceHz(double speed_mps) { return 1.0 + 0.6 * std::max(0.0, speed_mps); }

@@ -8,21 +8,12 @@
 #include <utility>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::simulation {
 namespace {
 
 using perception::Coco18;
-
-template <typename T>
-bool Fail(std::string* why, const char* field, T value, const char* rule) {
-  if (why != nullptr) {
-    std::ostringstream s;
-    s << field << " = " << value << " " << rule;
-    *why = s.str();
-  }
-  return false;
-}
 
 bool IsFace(int k) {
   return k == static_cast<int>(Coco18::kNose) || k == static_cast<int>(Coco18::kREye) ||
@@ -32,48 +23,36 @@ bool IsFace(int k) {
 
 void CheckSetup(const estimation::CameraSetup& s) {
   std::string why;
-  bool ok = true;
-  if (s.width_px <= 0)
-    ok = Fail(&why, "width_px", s.width_px, "must be > 0");
-  else if (s.height_px <= 0)
-    ok = Fail(&why, "height_px", s.height_px, "must be > 0");
-  else if (!std::isfinite(s.fx_px) || s.fx_px <= 0.0)
-    ok = Fail(&why, "fx_px", s.fx_px, "must be finite and > 0");
-  else if (!std::isfinite(s.fy_px) || s.fy_px <= 0.0)
-    ok = Fail(&why, "fy_px", s.fy_px, "must be finite and > 0");
-  else if (!std::isfinite(s.cx_px))
-    ok = Fail(&why, "cx_px", s.cx_px, "must be finite");
-  else if (!std::isfinite(s.cy_px))
-    ok = Fail(&why, "cy_px", s.cy_px, "must be finite");
-  else if (!s.T_base_camera.IsFinite())
-    ok = Fail(&why, "T_base_camera.theta", s.T_base_camera.theta(), "(pose) must be finite");
-  else if (!std::isfinite(s.height_m) || s.height_m < 0.0)
-    ok = Fail(&why, "height_m", s.height_m, "must be finite and >= 0");
-  if (!ok) throw std::invalid_argument("CameraModel: CameraSetup." + why);
+  OptionCheck check(&why, {"", " = "});
+  check.Rule(s.width_px > 0, "width_px", s.width_px, "must be > 0");
+  check.Rule(s.height_px > 0, "height_px", s.height_px, "must be > 0");
+  check.Positive("fx_px", s.fx_px).Positive("fy_px", s.fy_px);
+  check.Finite("cx_px", s.cx_px).Finite("cy_px", s.cy_px);
+  check.Rule(s.T_base_camera.IsFinite(),
+             "T_base_camera.theta",
+             s.T_base_camera.theta(),
+             "(pose) must be finite");
+  check.NonNegative("height_m", s.height_m);
+  if (!check.ok()) throw std::invalid_argument("CameraModel: CameraSetup." + why);
 }
 
 }  // namespace
 
 bool CameraModel::Options::IsValid(std::string* why) const {
-  if (!std::isfinite(pixel_noise_sd_px) || pixel_noise_sd_px < 0.0)
-    return Fail(why, "pixel_noise_sd_px", pixel_noise_sd_px, "must be finite and >= 0");
-  if (!(miss_probability >= 0.0 && miss_probability < 1.0))
-    return Fail(why, "miss_probability", miss_probability, "must be in [0, 1)");
-  if (!std::isfinite(min_distance_m) || min_distance_m < 0.0)
-    return Fail(why, "min_distance_m", min_distance_m, "must be finite and >= 0");
-  if (!std::isfinite(max_distance_m) || max_distance_m <= min_distance_m)
-    return Fail(why, "max_distance_m", max_distance_m, "must be finite and > min_distance_m");
-  if (!(confidence_near > 0.0 && confidence_near <= 1.0))
-    return Fail(why, "confidence_near", confidence_near, "must be in (0, 1]");
-  if (!(confidence_far > 0.0 && confidence_far <= 1.0))
-    return Fail(why, "confidence_far", confidence_far, "must be in (0, 1]");
-  if (!std::isfinite(confidence_sd) || confidence_sd < 0.0)
-    return Fail(why, "confidence_sd", confidence_sd, "must be finite and >= 0");
-  if (!std::isfinite(person_radius_m) || person_radius_m <= 0.0)
-    return Fail(why, "person_radius_m", person_radius_m, "must be finite and > 0");
-  if (min_keypoints < 1 || min_keypoints > perception::kNumCoco18)
-    return Fail(why, "min_keypoints", min_keypoints, "must be in [1, 18]");
-  return true;
+  OptionCheck check(why, {"", " = "});
+  check.NonNegative("pixel_noise_sd_px", pixel_noise_sd_px);
+  check.InRightOpenRange("miss_probability", miss_probability, 0.0, 1.0, "[0, 1)");
+  check.NonNegative("min_distance_m", min_distance_m);
+  check.Rule(std::isfinite(max_distance_m) && max_distance_m > min_distance_m,
+             "max_distance_m",
+             max_distance_m,
+             "must be finite and > min_distance_m");
+  check.InLeftOpenRange("confidence_near", confidence_near, 0.0, 1.0, "(0, 1]");
+  check.InLeftOpenRange("confidence_far", confidence_far, 0.0, 1.0, "(0, 1]");
+  check.NonNegative("confidence_sd", confidence_sd);
+  check.Positive("person_radius_m", person_radius_m);
+  check.InRange("min_keypoints", min_keypoints, 1, perception::kNumCoco18, "[1, 18]");
+  return check.ok();
 }
 
 CameraModel::CameraModel(const estimation::CameraSetup& setup) : CameraModel(setup, Options()) {}
@@ -81,8 +60,7 @@ CameraModel::CameraModel(const estimation::CameraSetup& setup) : CameraModel(set
 CameraModel::CameraModel(const estimation::CameraSetup& setup, const Options& options)
     : setup_(setup), options_(options) {
   CheckSetup(setup_);
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("CameraModel::Options: " + why);
+  ThrowIfInvalid(options_, "CameraModel::Options: ");
 }
 
 Eigen::Vector3d CameraModel::MapToCamera(const estimation::Pose2& T_map_base,

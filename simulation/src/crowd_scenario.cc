@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/simulation/geometry.h"
 
 namespace bcm::simulation {
@@ -22,12 +23,6 @@ constexpr double kPersonRadiusM = 0.2;
 constexpr double kStructureWallGapM = 0.3;  // structures stand off the boundary walls
 constexpr double kStructureGapM = 1.0;      // and off each other
 constexpr double kMinLoopSideM = 1.5;       // the patrol loop's shortest side
-
-std::string Num(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
-}
 
 // A coarse grid of values over an axis-aligned rectangle.
 class Grid {
@@ -100,34 +95,18 @@ struct StructureKind {
 }  // namespace
 
 bool CrowdOptions::IsValid(std::string* why) const {
-  auto fail = [&](const char* field, double value, const char* rule) {
-    if (why) *why = std::string(field) + " = " + Num(value) + " must be " + rule;
-    return false;
-  };
-  auto in = [](double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; };
-  if (!in(min_area_size_m, 2.0, 1000.0)) {
-    return fail("min_area_size_m", min_area_size_m, "in [2, 1000]");
-  }
-  if (!in(wall_margin_m, 0.5, 20.0)) return fail("wall_margin_m", wall_margin_m, "in [0.5, 20]");
-  if (!in(grid_cell_m, 0.05, 2.0)) return fail("grid_cell_m", grid_cell_m, "in [0.05, 2]");
-  if (!in(structure_clearance_m, 0.0, 5.0)) {
-    return fail("structure_clearance_m", structure_clearance_m, "in [0, 5]");
-  }
-  if (num_structures < 0 || num_structures > 100) {
-    return fail("num_structures", num_structures, "in [0, 100]");
-  }
-  if (!in(route_score_tolerance, 0.0, 10.0)) {
-    return fail("route_score_tolerance", route_score_tolerance, "in [0, 10]");
-  }
-  if (!(in(robot_speed_mps, 0.0, 2.0) && robot_speed_mps > 0.0)) {
-    return fail("robot_speed_mps", robot_speed_mps, "in (0, 2]");
-  }
-  if (!(in(laser_range_m, 1.0, 80.0) && laser_range_m > 1.0)) {
-    return fail("laser_range_m", laser_range_m, "in (1, 80]");
-  }
-  if (loops < 1 || loops > 100) return fail("loops", loops, "in [1, 100]");
-  if (density < 1 || density > 20) return fail("density", density, "in [1, 20]");
-  return true;
+  OptionCheck check(why, {"", " = "});
+  check.InRange("min_area_size_m", min_area_size_m, 2.0, 1000.0, "[2, 1000]");
+  check.InRange("wall_margin_m", wall_margin_m, 0.5, 20.0, "[0.5, 20]");
+  check.InRange("grid_cell_m", grid_cell_m, 0.05, 2.0, "[0.05, 2]");
+  check.InRange("structure_clearance_m", structure_clearance_m, 0.0, 5.0, "[0, 5]");
+  check.InRange("num_structures", num_structures, 0, 100, "[0, 100]");
+  check.InRange("route_score_tolerance", route_score_tolerance, 0.0, 10.0, "[0, 10]");
+  check.InLeftOpenRange("robot_speed_mps", robot_speed_mps, 0.0, 2.0, "(0, 2]");
+  check.InLeftOpenRange("laser_range_m", laser_range_m, 1.0, 80.0, "(1, 80]");
+  check.InRange("loops", loops, 1, 100, "[1, 100]");
+  check.InRange("density", density, 1, 20, "[1, 20]");
+  return check.ok();
 }
 
 Scenario BuiltinCrowdScenario(const std::string& obsmat_path, const CrowdOptions& options) {
@@ -137,12 +116,11 @@ Scenario BuiltinCrowdScenario(const std::string& obsmat_path, const CrowdOptions
 Scenario BuiltinCrowdScenario(const std::string& obsmat_path,
                               const CrowdOptions& options,
                               CrowdLayout* layout) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("CrowdOptions: " + why);
+  ThrowIfInvalid(options, "CrowdOptions: ");
   EthUcyData data = ReadEthUcy(obsmat_path);
   const double span_s = data.duration_s();
   if (!(span_s > 0.0)) {
-    throw InputError("crowd scenario: '" + obsmat_path + "' spans " + Num(span_s) +
+    throw InputError("crowd scenario: '" + obsmat_path + "' spans " + ValueText(span_s) +
                      " s (a single annotated frame); the replay needs at least two frames");
   }
   const double period_s = EthUcyReadOptions{}.frame_period_s;

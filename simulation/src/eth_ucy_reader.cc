@@ -8,6 +8,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::simulation {
 namespace {
@@ -66,20 +67,11 @@ double EthUcyData::duration_s() const {
 }
 
 bool EthUcyReadOptions::IsValid(std::string* why) const {
-  if (!(frame_period_s > 0.0) || !std::isfinite(frame_period_s)) {
-    if (why) {
-      std::ostringstream s;
-      s << "frame_period_s = " << frame_period_s << " must be finite and > 0";
-      *why = s.str();
-    }
-    return false;
-  }
-  return true;
+  return OptionCheck(why, {"", " = "}).Positive("frame_period_s", frame_period_s).ok();
 }
 
 EthUcyData ReadEthUcy(const std::string& path, const EthUcyReadOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("EthUcyReadOptions: " + why);
+  ThrowIfInvalid(options, "EthUcyReadOptions: ");
   RequireRegularFile(path, "ETH/UCY obsmat file");
   LineReader reader(path);
   struct Row {

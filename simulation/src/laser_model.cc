@@ -6,21 +6,9 @@
 #include <string>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::simulation {
-namespace {
-
-template <typename T>
-bool Fail(std::string* why, const char* field, T value, const char* rule) {
-  if (why != nullptr) {
-    std::ostringstream s;
-    s << field << " = " << value << " " << rule;
-    *why = s.str();
-  }
-  return false;
-}
-
-}  // namespace
 
 LaserModel::Options LaserModel::Options::FromSetup(const estimation::LaserSetup& setup) {
   Options o;
@@ -34,40 +22,32 @@ LaserModel::Options LaserModel::Options::FromSetup(const estimation::LaserSetup&
 }
 
 bool LaserModel::Options::IsValid(std::string* why) const {
-  if (!std::isfinite(angle_min_rad) || angle_min_rad < -M_PI || angle_min_rad > M_PI) {
-    return Fail(why, "angle_min_rad", angle_min_rad, "must be finite and in [-pi, pi]");
-  }
-  if (!std::isfinite(angle_increment_rad) || angle_increment_rad <= 0.0) {
-    return Fail(why, "angle_increment_rad", angle_increment_rad, "must be finite and > 0");
-  }
-  if (num_beams < 1) return Fail(why, "num_beams", num_beams, "must be >= 1");
-  if ((num_beams - 1) * angle_increment_rad > 2.0 * M_PI + 1e-9) {
-    return Fail(why,
-                "num_beams",
-                num_beams,
-                "times angle_increment_rad spans more than 2 pi (beams would repeat)");
-  }
-  if (!std::isfinite(range_min_m) || range_min_m < 0.0) {
-    return Fail(why, "range_min_m", range_min_m, "must be finite and >= 0");
-  }
-  if (!std::isfinite(range_max_m) || range_max_m <= range_min_m) {
-    return Fail(why, "range_max_m", range_max_m, "must be finite and > range_min_m");
-  }
-  if (!std::isfinite(range_noise_sd_m) || range_noise_sd_m < 0.0) {
-    return Fail(why, "range_noise_sd_m", range_noise_sd_m, "must be finite and >= 0");
-  }
-  if (!(spurious_max_range_probability >= 0.0 && spurious_max_range_probability < 1.0)) {
-    return Fail(
-        why, "spurious_max_range_probability", spurious_max_range_probability, "must be in [0, 1)");
-  }
-  return true;
+  OptionCheck check(why, {"", " = "});
+  check.Rule(std::isfinite(angle_min_rad) && angle_min_rad >= -M_PI && angle_min_rad <= M_PI,
+             "angle_min_rad",
+             angle_min_rad,
+             "must be finite and in [-pi, pi]");
+  check.Positive("angle_increment_rad", angle_increment_rad);
+  check.AtLeast("num_beams", num_beams, 1);
+  check.Rule(!((num_beams - 1) * angle_increment_rad > 2.0 * M_PI + 1e-9),
+             "num_beams",
+             num_beams,
+             "times angle_increment_rad spans more than 2 pi (beams would repeat)");
+  check.NonNegative("range_min_m", range_min_m);
+  check.Rule(std::isfinite(range_max_m) && range_max_m > range_min_m,
+             "range_max_m",
+             range_max_m,
+             "must be finite and > range_min_m");
+  check.NonNegative("range_noise_sd_m", range_noise_sd_m);
+  check.InRightOpenRange(
+      "spurious_max_range_probability", spurious_max_range_probability, 0.0, 1.0, "[0, 1)");
+  return check.ok();
 }
 
 LaserModel::LaserModel() : LaserModel(Options()) {}
 
 LaserModel::LaserModel(const Options& options) : options_(options) {
-  std::string why;
-  if (!options_.IsValid(&why)) throw std::invalid_argument("LaserModel::Options: " + why);
+  ThrowIfInvalid(options_, "LaserModel::Options: ");
 }
 
 estimation::LaserScan LaserModel::Scan(double t,

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::simulation {
 namespace {
@@ -37,19 +38,10 @@ Rgb Darker(Rgb c) {
 }  // namespace
 
 bool RenderOptions::IsValid(std::string* why) const {
-  if (!(pixels_per_m >= 10.0 && pixels_per_m <= 500.0)) {
-    if (why) {
-      std::ostringstream s;
-      s << "pixels_per_m = " << pixels_per_m << " must be in [10, 500]";
-      *why = s.str();
-    }
-    return false;
-  }
-  if (margin_px < 0 || margin_px > 500) {
-    if (why) *why = "margin_px = " + std::to_string(margin_px) + " must be in [0, 500]";
-    return false;
-  }
-  return true;
+  return OptionCheck(why, {"", " = "})
+      .InRange("pixels_per_m", pixels_per_m, 10.0, 500.0, "[10, 500]")
+      .InRange("margin_px", margin_px, 0, 500, "[0, 500]")
+      .ok();
 }
 
 Rgb PersonColor(int id) {
@@ -73,8 +65,7 @@ Image RenderWorld(const World& world,
                   const std::map<int, std::vector<Eigen::Vector2d>>& person_paths,
                   const std::vector<Eigen::Vector2d>& robot_path,
                   const RenderOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("RenderOptions: " + why);
+  ThrowIfInvalid(options, "RenderOptions: ");
   auto finite = [](const Eigen::Vector2d& p) {
     return std::isfinite(p.x()) && std::isfinite(p.y());
   };

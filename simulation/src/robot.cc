@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 #include "sim_random.h"
 
@@ -50,48 +51,33 @@ bool Robot::Options::operator==(const Options& o) const {
 }
 
 bool Robot::Options::IsValid(std::string* why) const {
-  auto fail = [&](const char* field, double value, const char* rule) {
-    if (why) {
-      std::ostringstream s;
-      s << field << " = " << value << " " << rule;
-      *why = s.str();
-    }
-    return false;
+  OptionCheck check(why, {"", " = "});
+  auto positive = [&check](const char* field, double x) {
+    check.Rule(std::isfinite(x) && x > 0.0, field, x, "must be > 0");
   };
-  auto positive = [](double x) { return std::isfinite(x) && x > 0.0; };
-  auto non_negative = [](double x) { return std::isfinite(x) && x >= 0.0; };
-  if (!positive(max_v_mps)) return fail("max_v_mps", max_v_mps, "must be > 0");
-  if (!positive(max_omega_radps)) return fail("max_omega_radps", max_omega_radps, "must be > 0");
-  if (!positive(max_accel_mps2)) return fail("max_accel_mps2", max_accel_mps2, "must be > 0");
-  if (!positive(max_alpha_radps2)) return fail("max_alpha_radps2", max_alpha_radps2, "must be > 0");
-  if (!positive(lookahead_m)) return fail("lookahead_m", lookahead_m, "must be > 0");
-  if (!positive(goal_tolerance_m)) return fail("goal_tolerance_m", goal_tolerance_m, "must be > 0");
-  if (!positive(heading_tolerance_rad)) {
-    return fail("heading_tolerance_rad", heading_tolerance_rad, "must be > 0");
-  }
-  if (!positive(radius_m)) return fail("radius_m", radius_m, "must be > 0");
-  if (!non_negative(stop_distance_m))
-    return fail("stop_distance_m", stop_distance_m, "must be >= 0");
+  auto non_negative = [&check](const char* field, double x) {
+    check.Rule(std::isfinite(x) && x >= 0.0, field, x, "must be >= 0");
+  };
+  positive("max_v_mps", max_v_mps);
+  positive("max_omega_radps", max_omega_radps);
+  positive("max_accel_mps2", max_accel_mps2);
+  positive("max_alpha_radps2", max_alpha_radps2);
+  positive("lookahead_m", lookahead_m);
+  positive("goal_tolerance_m", goal_tolerance_m);
+  positive("heading_tolerance_rad", heading_tolerance_rad);
+  positive("radius_m", radius_m);
+  non_negative("stop_distance_m", stop_distance_m);
   const OdometryNoise& n = odometry_noise;
-  if (!non_negative(n.trans_var_per_m)) {
-    return fail("odometry_noise.trans_var_per_m", n.trans_var_per_m, "must be >= 0");
-  }
-  if (!non_negative(n.trans_var_per_rad)) {
-    return fail("odometry_noise.trans_var_per_rad", n.trans_var_per_rad, "must be >= 0");
-  }
-  if (!non_negative(n.rot_var_per_rad)) {
-    return fail("odometry_noise.rot_var_per_rad", n.rot_var_per_rad, "must be >= 0");
-  }
-  if (!non_negative(n.rot_var_per_m)) {
-    return fail("odometry_noise.rot_var_per_m", n.rot_var_per_m, "must be >= 0");
-  }
-  return true;
+  non_negative("odometry_noise.trans_var_per_m", n.trans_var_per_m);
+  non_negative("odometry_noise.trans_var_per_rad", n.trans_var_per_rad);
+  non_negative("odometry_noise.rot_var_per_rad", n.rot_var_per_rad);
+  non_negative("odometry_noise.rot_var_per_m", n.rot_var_per_m);
+  return check.ok();
 }
 
 Robot::Robot(const Options& options, const Pose2& T_map_start, std::uint64_t seed)
     : options_(options), T_map_base_(T_map_start), T_odom_base_(T_map_start), rng_(seed) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("Robot::Options: " + why);
+  ThrowIfInvalid(options, "Robot::Options: ");
   if (!T_map_start.IsFinite()) throw InputError("Robot: the start pose is not finite");
 }
 

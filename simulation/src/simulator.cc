@@ -9,6 +9,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 #include "bcm/simulation/body_model.h"
 #include "bcm/simulation/eth_ucy_reader.h"
 
@@ -60,28 +61,17 @@ std::string SimulationSummary::BriefReport() const {
 }
 
 bool Simulator::Options::IsValid(std::string* why) const {
-  if (!(step_hz >= 1.0 && step_hz <= 10000.0)) {
-    if (why) {
-      std::ostringstream s;
-      s << "step_hz = " << step_hz << " must be in [1, 10000]";
-      *why = s.str();
-    }
-    return false;
-  }
-  if (min_observable_beams < 1) {
-    if (why)
-      *why = "min_observable_beams = " + std::to_string(min_observable_beams) + " must be >= 1";
-    return false;
-  }
-  return true;
+  return OptionCheck(why, {"", " = "})
+      .InRange("step_hz", step_hz, 1.0, 10000.0, "[1, 10000]")
+      .AtLeast("min_observable_beams", min_observable_beams, 1)
+      .ok();
 }
 
 Simulator::~Simulator() = default;
 
 Simulator::Simulator(const Options& options, const Scenario& scenario, std::uint64_t seed)
     : options_(options), scenario_(scenario) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("Simulator::Options: " + why);
+  ThrowIfInvalid(options, "Simulator::Options: ");
   scenario_.Validate();
   auto check_rate = [&](const char* field, double rate_hz) {
     if (Divisor(options_.step_hz, rate_hz) == 0) {

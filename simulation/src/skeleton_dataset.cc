@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/estimation/pose2.h"
 #include "bcm/simulation/body_model.h"
 #include "bcm/simulation/geometry.h"
@@ -18,16 +19,6 @@ namespace {
 
 using perception::BodyBehavior;
 using perception::HandBehavior;
-
-template <typename T>
-bool Fail(std::string* why, const std::string& field, T value, const std::string& rule) {
-  if (why != nullptr) {
-    std::ostringstream s;
-    s << field << " = " << value << " " << rule;
-    *why = s.str();
-  }
-  return false;
-}
 
 bool InRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
@@ -64,82 +55,69 @@ BodyShape DrawShape(const SkeletonDatasetOptions& o, std::mt19937_64& rng) {
 }  // namespace
 
 bool SkeletonDatasetOptions::IsValid(std::string* why) const {
+  OptionCheck check(why, {"", " = "});
   int total = 0;
   for (int c = 0; c < perception::kNumBodyBehaviors; ++c) {
-    if (windows_per_class[c] < 0) {
-      return Fail(why,
-                  "windows_per_class[" + std::to_string(c) + "]",
-                  windows_per_class[c],
-                  "must be >= 0");
-    }
+    check.AtLeast("windows_per_class[" + std::to_string(c) + "]", windows_per_class[c], 0);
     total += windows_per_class[c];
   }
-  if (total < 1) return Fail(why, "windows_per_class (sum)", total, "must be >= 1");
-  if (window_frames < 1 || window_frames > 100)
-    return Fail(why, "window_frames", window_frames, "must be in [1, 100]");
-  if (people < 1 || people > 100000) return Fail(why, "people", people, "must be in [1, 100000]");
-  try {
-    estimation::CameraSetup setup = camera;
-    setup.T_base_camera = estimation::Pose2();
-    const CameraModel check(setup, camera_model);  // validates both
-  } catch (const std::invalid_argument& e) {
-    if (why != nullptr) *why = std::string("camera: ") + e.what();
-    return false;
+  check.AtLeast("windows_per_class (sum)", total, 1);
+  check.InRange("window_frames", window_frames, 1, 100, "[1, 100]");
+  check.InRange("people", people, 1, 100000, "[1, 100000]");
+  if (check.ok()) {
+    try {
+      estimation::CameraSetup setup = camera;
+      setup.T_base_camera = estimation::Pose2();
+      const CameraModel model(setup, camera_model);  // validates both
+    } catch (const std::invalid_argument& e) {
+      check.Require(false, std::string("camera: ") + e.what());
+    }
   }
-  if (!std::isfinite(camera.rate_hz) || camera.rate_hz <= 0.0 || camera.rate_hz > 1000.0)
-    return Fail(why, "camera.rate_hz", camera.rate_hz, "must be in (0, 1000]");
-  if (!(min_height_m > 0.5 && min_height_m <= max_height_m))
-    return Fail(why, "min_height_m", min_height_m, "must be in (0.5, max_height_m]");
-  if (!(max_height_m <= 2.5)) return Fail(why, "max_height_m", max_height_m, "must be <= 2.5");
+  check.InLeftOpenRange("camera.rate_hz", camera.rate_hz, 0.0, 1000.0, "(0, 1000]");
+  check.InLeftOpenRange("min_height_m", min_height_m, 0.5, max_height_m, "(0.5, max_height_m]");
+  check.Rule(max_height_m <= 2.5, "max_height_m", max_height_m, "must be <= 2.5");
   // 0.06 keeps ankle + shank + thigh + trunk + head ratios below 1.
-  if (!InRange(shape_jitter, 0.0, 0.06))
-    return Fail(why, "shape_jitter", shape_jitter, "must be in [0, 0.06]");
-  if (!InRange(min_distance_m, camera_model.min_distance_m, max_distance_m)) {
-    return Fail(why,
-                "min_distance_m",
-                min_distance_m,
-                "must be in [camera_model.min_distance_m, max_distance_m]");
-  }
-  if (!InRange(max_distance_m, min_distance_m, camera_model.max_distance_m)) {
-    return Fail(why,
-                "max_distance_m",
-                max_distance_m,
-                "must be in [min_distance_m, camera_model.max_distance_m]");
-  }
-  if (!(std::isfinite(max_bearing_rad) && max_bearing_rad >= 0.0 && max_bearing_rad < M_PI / 2))
-    return Fail(why, "max_bearing_rad", max_bearing_rad, "must be in [0, pi / 2)");
+  check.InRange("shape_jitter", shape_jitter, 0.0, 0.06, "[0, 0.06]");
+  // The bounds below are other fields, so the finite test is explicit.
+  check.Rule(InRange(min_distance_m, camera_model.min_distance_m, max_distance_m),
+             "min_distance_m",
+             min_distance_m,
+             "must be in [camera_model.min_distance_m, max_distance_m]");
+  check.Rule(InRange(max_distance_m, min_distance_m, camera_model.max_distance_m),
+             "max_distance_m",
+             max_distance_m,
+             "must be in [min_distance_m, camera_model.max_distance_m]");
+  check.InRightOpenRange("max_bearing_rad", max_bearing_rad, 0.0, M_PI / 2, "[0, pi / 2)");
   const double window_s = (window_frames - 1) / camera.rate_hz;
-  if (!std::isfinite(max_episode_s) || max_episode_s > 600.0)
-    return Fail(why, "max_episode_s", max_episode_s, "must be finite and <= 600");
-  if (!InRange(min_episode_s, window_s, max_episode_s)) {
-    return Fail(why,
-                "min_episode_s",
-                min_episode_s,
-                "must be in [(window_frames - 1) / camera.rate_hz = " + std::to_string(window_s) +
-                    ", max_episode_s]");
-  }
-  if (window_s > kPickUpCycleS) {
-    return Fail(why,
-                "window_frames",
-                window_frames,
-                "must span at most one pick-up (kPickUpCycleS = 2.5 s) at camera.rate_hz");
-  }
-  if (!InRange(hand_behavior_probability, 0.0, 1.0)) {
-    return Fail(why, "hand_behavior_probability", hand_behavior_probability, "must be in [0, 1]");
-  }
-  if (!InRange(min_seat_m, 0.2, max_seat_m))
-    return Fail(why, "min_seat_m", min_seat_m, "must be in [0.2, max_seat_m]");
-  if (!InRange(max_seat_m, min_seat_m, 1.0))
-    return Fail(why, "max_seat_m", max_seat_m, "must be in [min_seat_m, 1]");
-  if (!InRange(min_pick_m, 0.0, max_pick_m))
-    return Fail(why, "min_pick_m", min_pick_m, "must be in [0, max_pick_m]");
-  if (!InRange(max_pick_m, min_pick_m, 1.2))
-    return Fail(why, "max_pick_m", max_pick_m, "must be in [min_pick_m, 1.2]");
-  if (!InRange(max_camera_speed_mps, 0.0, 5.0))
-    return Fail(why, "max_camera_speed_mps", max_camera_speed_mps, "must be in [0, 5]");
-  if (!InRange(max_camera_turn_rad_s, 0.0, 3.0))
-    return Fail(why, "max_camera_turn_rad_s", max_camera_turn_rad_s, "must be in [0, 3]");
-  return true;
+  check.Rule(std::isfinite(max_episode_s) && !(max_episode_s > 600.0),
+             "max_episode_s",
+             max_episode_s,
+             "must be finite and <= 600");
+  check.Rule(InRange(min_episode_s, window_s, max_episode_s),
+             "min_episode_s",
+             min_episode_s,
+             "must be in [(window_frames - 1) / camera.rate_hz = " + std::to_string(window_s) +
+                 ", max_episode_s]");
+  check.Rule(!(window_s > kPickUpCycleS),
+             "window_frames",
+             window_frames,
+             "must span at most one pick-up (kPickUpCycleS = 2.5 s) at camera.rate_hz");
+  check.InRange("hand_behavior_probability", hand_behavior_probability, 0.0, 1.0, "[0, 1]");
+  check.Rule(InRange(min_seat_m, 0.2, max_seat_m),
+             "min_seat_m",
+             min_seat_m,
+             "must be in [0.2, max_seat_m]");
+  check.Rule(
+      InRange(max_seat_m, min_seat_m, 1.0), "max_seat_m", max_seat_m, "must be in [min_seat_m, 1]");
+  check.Rule(
+      InRange(min_pick_m, 0.0, max_pick_m), "min_pick_m", min_pick_m, "must be in [0, max_pick_m]");
+  check.Rule(InRange(max_pick_m, min_pick_m, 1.2),
+             "max_pick_m",
+             max_pick_m,
+             "must be in [min_pick_m, 1.2]");
+  check.InRange("max_camera_speed_mps", max_camera_speed_mps, 0.0, 5.0, "[0, 5]");
+  check.InRange("max_camera_turn_rad_s", max_camera_turn_rad_s, 0.0, 3.0, "[0, 3]");
+  return check.ok();
 }
 
 std::string SkeletonDatasetSummary::BriefReport() const {
@@ -157,9 +135,7 @@ std::string SkeletonDatasetSummary::BriefReport() const {
 SkeletonDataset MakeSkeletonDataset(const SkeletonDatasetOptions& options,
                                     std::uint64_t seed,
                                     int max_episodes) {
-  std::string why;
-  if (!options.IsValid(&why))
-    throw std::invalid_argument("MakeSkeletonDataset: SkeletonDatasetOptions." + why);
+  ThrowIfInvalid(options, "MakeSkeletonDataset: SkeletonDatasetOptions.");
   if (max_episodes < 1) {
     throw std::invalid_argument(
         "MakeSkeletonDataset: max_episodes = " + std::to_string(max_episodes) + " must be >= 1");

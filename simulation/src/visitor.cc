@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 #include "sim_random.h"
 
@@ -306,46 +307,26 @@ std::optional<std::vector<Eigen::Vector2d>> Navigator::Plan(const Eigen::Vector2
 // ------------------------------------------------------ random programs
 
 bool RandomProgramOptions::IsValid(std::string* why) const {
-  auto fail = [&](const std::string& message) {
-    if (why) *why = message;
-    return false;
-  };
-  auto num = [](double x) {
-    std::ostringstream s;
-    s << x;
-    return s.str();
-  };
-  for (auto [name, w] : {std::pair<const char*, double>{"weight_posters", weight_posters},
-                         {"weight_guidebook", weight_guidebook},
-                         {"weight_bench", weight_bench}}) {
-    if (!(w >= 0.0) || !std::isfinite(w))
-      return fail(std::string(name) + " = " + num(w) + " must be >= 0");
-  }
-  if (!(weight_posters + weight_guidebook + weight_bench > 0.0)) {
-    return fail("weight_posters + weight_guidebook + weight_bench must be > 0");
-  }
-  if (min_posters < 0)
-    return fail("min_posters = " + std::to_string(min_posters) + " must be >= 0");
-  if (max_posters < min_posters) {
-    return fail("max_posters = " + std::to_string(max_posters) +
-                " must be >= min_posters = " + std::to_string(min_posters));
-  }
-  if (!(min_look_s > 0.0) || !std::isfinite(min_look_s)) {
-    return fail("min_look_s = " + num(min_look_s) + " must be > 0");
-  }
-  if (!(max_look_s >= min_look_s) || !std::isfinite(max_look_s)) {
-    return fail("max_look_s = " + num(max_look_s) + " must be >= min_look_s");
-  }
-  if (!(min_sit_s > 0.0) || !std::isfinite(min_sit_s)) {
-    return fail("min_sit_s = " + num(min_sit_s) + " must be > 0");
-  }
-  if (!(max_sit_s >= min_sit_s) || !std::isfinite(max_sit_s)) {
-    return fail("max_sit_s = " + num(max_sit_s) + " must be >= min_sit_s");
-  }
-  if (!(pick_up_s > 0.0) || !std::isfinite(pick_up_s)) {
-    return fail("pick_up_s = " + num(pick_up_s) + " must be > 0");
-  }
-  return true;
+  OptionCheck check(why, {"", " = "});
+  // Durations in seconds: finite and > 0, each maximum at least its minimum.
+  auto positive = [](double x) { return x > 0.0 && std::isfinite(x); };
+  auto at_least = [](double x, double min) { return x >= min && std::isfinite(x); };
+  check.Rule(at_least(weight_posters, 0.0), "weight_posters", weight_posters, "must be >= 0");
+  check.Rule(at_least(weight_guidebook, 0.0), "weight_guidebook", weight_guidebook, "must be >= 0");
+  check.Rule(at_least(weight_bench, 0.0), "weight_bench", weight_bench, "must be >= 0");
+  check.Require(weight_posters + weight_guidebook + weight_bench > 0.0,
+                "weight_posters + weight_guidebook + weight_bench must be > 0");
+  check.AtLeast("min_posters", min_posters, 0);
+  check.Rule(max_posters >= min_posters,
+             "max_posters",
+             max_posters,
+             "must be >= min_posters = " + std::to_string(min_posters));
+  check.Rule(positive(min_look_s), "min_look_s", min_look_s, "must be > 0");
+  check.Rule(at_least(max_look_s, min_look_s), "max_look_s", max_look_s, "must be >= min_look_s");
+  check.Rule(positive(min_sit_s), "min_sit_s", min_sit_s, "must be > 0");
+  check.Rule(at_least(max_sit_s, min_sit_s), "max_sit_s", max_sit_s, "must be >= min_sit_s");
+  check.Rule(positive(pick_up_s), "pick_up_s", pick_up_s, "must be > 0");
+  return check.ok();
 }
 
 bool RandomProgramOptions::operator==(const RandomProgramOptions& o) const {
@@ -358,8 +339,7 @@ bool RandomProgramOptions::operator==(const RandomProgramOptions& o) const {
 Program RandomNormalProgram(const World& world,
                             const RandomProgramOptions& options,
                             std::mt19937_64& rng) {
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("RandomProgramOptions: " + why);
+  ThrowIfInvalid(options, "RandomProgramOptions: ");
   std::vector<std::string> sights = world.ObjectNames(ObjectKind::kPoster);
   for (const std::string& name : world.ObjectNames(ObjectKind::kExhibit)) sights.push_back(name);
   const std::vector<std::string> tables = world.ObjectNames(ObjectKind::kTable);
