@@ -13,6 +13,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 #include "bcm/evaluation/body/body_evaluation.h"
 #include "bcm/perception/body/body_network.h"
 #include "bcm/perception/body/body_trainer.h"
@@ -92,8 +93,7 @@ int RunBodyTrain(const BodyTrainArgs& a) {
   const auto data = LoadData(a.data, subjects, "train");
   evaluation::UtkinectWindowOptions window_options;
   window_options.phases = a.phases;
-  std::string why;
-  if (!window_options.IsValid(&why)) throw InputError("body train: --phases: " + why);
+  ThrowIfInvalid(window_options, "body train: --phases: ");
   const auto windows = evaluation::MakeUtkinectWindows(data, protocol, window_options);
   std::cerr << "train " << a.subjects << " (" << a.protocol << ", " << a.phases
             << " phases): " << windows.summary.BriefReport() << "\n";
@@ -108,14 +108,14 @@ int RunBodyTrain(const BodyTrainArgs& a) {
   config.layers = a.layers;
   config.growing_units.assign(a.layers > 0 ? a.layers : 0, a.units);
   config.num_classes = static_cast<int>(windows.class_names.size());
-  if (!config.IsValid(&why)) throw InputError("body train: network options: " + why);
+  ThrowIfInvalid(config, "body train: network options: ");
   perception::BodyTrainerOptions options;
   options.max_epochs = a.epochs;
   options.patience = a.patience;
   options.learning_rate = a.learning_rate;
   options.seed = a.seed;
   options.growth.max_units = a.max_units;
-  if (!options.IsValid(&why)) throw InputError("body train: training options: " + why);
+  ThrowIfInvalid(options, "body train: training options: ");
 
   BodyModel model;
   model.network = perception::BodyNetwork(config);
@@ -137,7 +137,7 @@ int RunBodyTrain(const BodyTrainArgs& a) {
   std::cerr << summary.BriefReport() << "\n";
   SaveBodyModel(model, a.out);
   if (!a.curve.empty()) WriteFileAtomically(a.curve, csv.str());
-  std::cout << "saved " << a.out << " (" << evaluation::ToString(kind) << ", "
+  std::cout << "saved " << a.out << " (" << perception::ToString(kind) << ", "
             << model.network.NumParameters() << " parameters, best epoch " << summary.best_epoch
             << ")\n";
   return 0;

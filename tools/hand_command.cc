@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/evaluation/datasets/msr_action3d_reader.h"
 #include "bcm/evaluation/hand/hand_evaluation.h"
 #include "bcm/evaluation/hand/hand_reference_classifiers.h"
@@ -179,10 +180,7 @@ int RunHandEval(const HandEvalArgs& args) {
   options.library.adaptive_scale_multiplier = args.adaptive_scale;
   options.library.best_recordings = args.best_recordings;
   options.library_speeds = ParseSpeeds(args.speeds);
-  {
-    std::string why;
-    if (!options.IsValid(&why)) throw InputError("hand eval: invalid option: " + why);
-  }
+  { ThrowIfInvalid(options, "hand eval: invalid option: "); }
   const evaluation::HandEvaluation e = evaluation::EvaluateHandBehaviors(train, test, options);
 
   if (args.json) {
@@ -206,7 +204,7 @@ int RunHandEval(const HandEvalArgs& args) {
     j["best_recordings"] = args.best_recordings;
     std::vector<std::string> names;
     for (int f = 0; f < perception::kNumLmaFeatures; ++f) {
-      names.emplace_back(evaluation::ToString(static_cast<perception::LmaFeature>(f)));
+      names.emplace_back(perception::ToString(static_cast<perception::LmaFeature>(f)));
     }
     j["feature_names"] = names;
     j["set"] = args.set;
@@ -240,18 +238,12 @@ struct HandReferenceArgs : SplitArgs {
 int RunHandReference(const HandReferenceArgs& args) {
   evaluation::IntervalClassifier::Options c = args.options;
   c.method = evaluation::IntervalClassifierMethodFromString(args.classifier);
-  {
-    std::string why;
-    if (!c.IsValid(&why)) throw InputError("hand reference: invalid option: " + why);
-  }
+  { ThrowIfInvalid(c, "hand reference: invalid option: "); }
   evaluation::HandEvaluationOptions features;
   features.intervals.interval_s = args.interval_s;
   features.intervals.num_samples = args.samples;
   features.library.num_samples = args.samples;
-  {
-    std::string why;
-    if (!features.IsValid(&why)) throw InputError("hand reference: invalid option: " + why);
-  }
+  { ThrowIfInvalid(features, "hand reference: invalid option: "); }
   const Split split = LoadTrainTest(args, "hand reference");
   const evaluation::IntervalClassifierEvaluation e =
       evaluation::EvaluateIntervalClassifier(split.train, split.test, features, c);

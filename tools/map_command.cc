@@ -18,6 +18,7 @@
 #include "bcm/cognition/map_render.h"
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 #include "bcm/evaluation/map/map_experiment.h"
 
 #include "command.h"
@@ -204,16 +205,16 @@ int RunQuery(const MapArgs& a) {
   j["seen"] = q.seen;
   nlohmann::ordered_json behavior, mass;
   for (int b = 0; b < cognition::kNumBodyBehaviors; ++b) {
-    const std::string name(evaluation::ToString(static_cast<perception::BodyBehavior>(b)));
+    const std::string name(perception::ToString(static_cast<perception::BodyBehavior>(b)));
     behavior[name] = IntervalJson(q.behavior[b]);
     mass[name] = q.mass[b];
   }
   j["behavior"] = behavior;
-  j["most_likely"] = std::string(evaluation::ToString(q.most_likely));
+  j["most_likely"] = std::string(perception::ToString(q.most_likely));
   if (q.frequency_ratio) {
     nlohmann::ordered_json ratio;
     for (int b = 0; b < cognition::kNumBodyBehaviors; ++b) {
-      ratio[std::string(evaluation::ToString(static_cast<perception::BodyBehavior>(b)))] =
+      ratio[std::string(perception::ToString(static_cast<perception::BodyBehavior>(b)))] =
           (*q.frequency_ratio)[b];
     }
     j["frequency_ratio"] = ratio;
@@ -233,7 +234,7 @@ int RunQuery(const MapArgs& a) {
   for (const auto& n : map.MostLikelyNear({a.x, a.y}, a.radius_m, 5)) {
     near.push_back({{"cell", {{"ix", n.cell.ix}, {"iy", n.cell.iy}}},
                     {"center_m", {n.center_m.x(), n.center_m.y()}},
-                    {"behavior", std::string(evaluation::ToString(n.behavior))},
+                    {"behavior", std::string(perception::ToString(n.behavior))},
                     {"probability", n.probability},
                     {"mass_s", n.mass}});
   }
@@ -253,8 +254,7 @@ int RunEval(const MapArgs& a) {
   evaluation::MapExperimentOptions o = a.experiment;
   o.seed = a.seed;
   o.minutes = a.minutes;
-  std::string why;
-  if (!o.IsValid(&why)) throw InputError(why);
+  ThrowIfInvalid(o, "");
   const auto t0 = std::chrono::steady_clock::now();
   const evaluation::MapExperimentResult r = RunMapExperiment(o);
   const double wall_s =

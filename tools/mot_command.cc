@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 #include "bcm/evaluation/mot/mot_evaluation.h"
 #include "bcm/evaluation/mot/track_csv.h"
 
@@ -36,8 +37,7 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 int RunEvalMot(const MotArgs& args) {
   evaluation::MotEvaluationOptions options = args.options;
   options.unmatched_track_times = evaluation::UnmatchedTrackTimesFromString(args.unmatched);
-  std::string why;
-  if (!options.IsValid(&why)) throw InputError("bcm eval mot: " + why);
+  ThrowIfInvalid(options, "bcm eval mot: ");
   const Clock::time_point t0 = Clock::now();
   const evaluation::TrackCsv gt = evaluation::ReadTrackCsv(args.gt);
   const evaluation::TrackCsv tracks = evaluation::ReadTrackCsv(args.tracks);

@@ -24,6 +24,7 @@
 
 #include "bcm/core/error.h"
 #include "bcm/core/image.h"
+#include "bcm/core/option_check.h"
 #include "bcm/perception/pose/keypoint_layout.h"
 #include "bcm/perception/pose/network.h"
 #include "bcm/perception/pose/openpose_json.h"
@@ -217,10 +218,7 @@ int RunPose(const PoseArgs& args) {
   options.model_path = args.model.empty() ? DefaultModelPath() : args.model;
   options.prototxt_path = args.prototxt;
   options.num_threads = args.threads;
-  {
-    std::string why;
-    if (!options.IsValid(&why)) throw InputError("pose: " + why);
-  }
+  { ThrowIfInvalid(options, "pose: "); }
   RequireInputFile(options.model_path, "model");
 
   if (!args.image.empty()) {

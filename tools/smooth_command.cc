@@ -25,6 +25,7 @@
 #include "bcm/core/error.h"
 #include "bcm/core/image.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 #include "bcm/estimation/log/log.h"
 #include "bcm/estimation/slam/occupancy_grid.h"
 #include "bcm/estimation/slammot/slammot.h"
@@ -197,15 +198,9 @@ int RunSmooth(const SmoothArgs& a) {
                                        Assignment::kGateCost,
                                        "most-pairs",
                                        Assignment::kMostPairs);
-  {
-    std::string why;
-    if (!options.tracking.IsValid(&why)) {
-      throw InputError(
-          "track manager options (--confirm-hits, --confirmed-max-coast, "
-          "--max-gate-distance, --reacquire-gate): " +
-          why);
-    }
-  }
+  ThrowIfInvalid(options.tracking,
+                 "track manager options (--confirm-hits, --confirmed-max-coast, "
+                 "--max-gate-distance, --reacquire-gate): ");
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (!std::filesystem::is_directory(a.out)) {
