@@ -90,6 +90,18 @@ TEST(OptionCheck, ThrowIfInvalidThrowsAnInputErrorWithThePrefix) {
   EXPECT_THROW(ThrowIfInvalid(Range{kNan, 1.0}, ""), std::invalid_argument);
 }
 
+TEST(OptionCheck, ThrowIfInvalidCanThrowThePlainInvalidArgument) {
+  EXPECT_NO_THROW(ThrowIfInvalid<std::invalid_argument>(Range{}, "Range: "));
+  try {
+    ThrowIfInvalid<std::invalid_argument>(Range{0.0, -1.0}, "Range: ");
+    FAIL() << "no throw";
+  } catch (const InputError& e) {
+    FAIL() << "an InputError: " << e.what();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "Range: hi -1 must be > lo");
+  }
+}
+
 TEST(OptionCheck, AStyleWritesThePrefixAndTheSeparators) {
   std::string why;
   EXPECT_FALSE(OptionCheck(&why, {"", " = "}).AtLeast("n", 0, 1).ok());

@@ -13,7 +13,7 @@
 //     return check.ok();
 //   }
 //   ScanMatcher::ScanMatcher(Options options) : options_(std::move(options)) {
-//     ThrowIfInvalid(options_, "ScanMatcher::Options: ");
+//     ThrowIfInvalid<std::invalid_argument>(options_, "ScanMatcher::Options: ");
 //   }
 //
 // Values print as std::ostream prints them (6 significant digits for a
@@ -30,6 +30,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -166,11 +167,16 @@ std::string ValueText(const T& value) {
 }
 
 // Throws InputError (a std::invalid_argument) with `prefix` + the reason
-// when options.IsValid rejects them; the constructors' one check.
-template <typename Options>
+// when options.IsValid rejects them; the constructors' one check. Where
+// invalid options are the caller's programming error rather than bad
+// input, `Error` names the plain std::invalid_argument (the tools then
+// exit 1, not 2):
+//
+//   ThrowIfInvalid<std::invalid_argument>(options_, "ScanMatcher::Options: ");
+template <typename Error = InputError, typename Options>
 void ThrowIfInvalid(const Options& options, std::string_view prefix) {
   std::string why;
-  if (!options.IsValid(&why)) throw InputError(std::string(prefix) + why);
+  if (!options.IsValid(&why)) throw Error(std::string(prefix) + why);
 }
 
 }  // namespace bcm
