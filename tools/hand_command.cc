@@ -180,7 +180,7 @@ int RunHandEval(const HandEvalArgs& args) {
   options.library.adaptive_scale_multiplier = args.adaptive_scale;
   options.library.best_recordings = args.best_recordings;
   options.library_speeds = ParseSpeeds(args.speeds);
-  { ThrowIfInvalid(options, "hand eval: invalid option: "); }
+  ThrowIfInvalid(options, "hand eval: invalid option: ");
   const evaluation::HandEvaluation e = evaluation::EvaluateHandBehaviors(train, test, options);
 
   if (args.json) {
@@ -238,12 +238,12 @@ struct HandReferenceArgs : SplitArgs {
 int RunHandReference(const HandReferenceArgs& args) {
   evaluation::IntervalClassifier::Options c = args.options;
   c.method = evaluation::IntervalClassifierMethodFromString(args.classifier);
-  { ThrowIfInvalid(c, "hand reference: invalid option: "); }
+  ThrowIfInvalid(c, "hand reference: invalid option: ");
   evaluation::HandEvaluationOptions features;
   features.intervals.interval_s = args.interval_s;
   features.intervals.num_samples = args.samples;
   features.library.num_samples = args.samples;
-  { ThrowIfInvalid(features, "hand reference: invalid option: "); }
+  ThrowIfInvalid(features, "hand reference: invalid option: ");
   const Split split = LoadTrainTest(args, "hand reference");
   const evaluation::IntervalClassifierEvaluation e =
       evaluation::EvaluateIntervalClassifier(split.train, split.test, features, c);

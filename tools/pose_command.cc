@@ -218,7 +218,7 @@ int RunPose(const PoseArgs& args) {
   options.model_path = args.model.empty() ? DefaultModelPath() : args.model;
   options.prototxt_path = args.prototxt;
   options.num_threads = args.threads;
-  { ThrowIfInvalid(options, "pose: "); }
+  ThrowIfInvalid(options, "pose: ");
   RequireInputFile(options.model_path, "model");
 
   if (!args.image.empty()) {

@@ -304,7 +304,7 @@ bool CognitiveMap::Prototype::operator==(const Prototype& o) const {
 CognitiveMap::CognitiveMap() : CognitiveMap(Options()) {}
 
 CognitiveMap::CognitiveMap(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "");
+  ThrowIfInvalid<std::invalid_argument>(options_, "");
   cells_x_ = static_cast<int>(std::ceil(options_.width_m / options_.cell_size_m - 1e-9));
   cells_y_ = static_cast<int>(std::ceil(options_.height_m / options_.cell_size_m - 1e-9));
   cells_x_ = std::max(cells_x_, 1);

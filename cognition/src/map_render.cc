@@ -95,7 +95,7 @@ void MapRenderer::DrawBackground(Image& image, const CognitiveMap& map) const {
 }
 
 MapRenderer::MapRenderer(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "");
+  ThrowIfInvalid<std::invalid_argument>(options_, "");
 }
 
 Eigen::Vector2i MapRenderer::CellCorner(const CognitiveMap& map, const CellIndex& cell) const {

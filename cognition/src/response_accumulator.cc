@@ -22,7 +22,7 @@ ResponseAccumulators::ResponseAccumulators(int cells_x, int cells_y)
 
 ResponseAccumulators::ResponseAccumulators(int cells_x, int cells_y, const Options& options)
     : options_(options), cells_x_(cells_x), cells_y_(cells_y) {
-  ThrowIfInvalid(options_, "");
+  ThrowIfInvalid<std::invalid_argument>(options_, "");
   if (cells_x < 1 || cells_y < 1) {
     throw std::invalid_argument("ResponseAccumulators: grid " + std::to_string(cells_x) + " x " +
                                 std::to_string(cells_y) + " must have at least one cell");

@@ -437,7 +437,7 @@ namespace {
 // The inflated footprint polygon (empty for the circle) and its circumscribed radius.
 std::pair<std::vector<Eigen::Vector2d>, double> InflatedFootprint(
     const PolicyGeometry::Options& options) {
-  ThrowIfInvalid(options, "");
+  ThrowIfInvalid<std::invalid_argument>(options, "");
   std::vector<Eigen::Vector2d> footprint;
   double radius = options.footprint_radius_m + options.clearance_m;
   if (!options.footprint_polygon.empty()) {

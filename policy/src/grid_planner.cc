@@ -36,7 +36,7 @@ GridPlanner::GridPlanner(const ObstacleMap& map, const Options& options)
       height_(map.height()),
       resolution_m_(map.resolution_m()),
       origin_m_(map.origin_m()) {
-  ThrowIfInvalid(options_, "");
+  ThrowIfInvalid<std::invalid_argument>(options_, "");
   blocked_.assign(static_cast<std::size_t>(width_) * height_, 0);
   const double r = options_.inflation_radius_m;
   const double res = resolution_m_;

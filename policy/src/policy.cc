@@ -186,7 +186,7 @@ bool Policy::Options::IsValid(std::string* why) const {
 namespace {
 
 const Policy::Options& CheckedOptions(const Policy::Options& options) {
-  ThrowIfInvalid(options, "");
+  ThrowIfInvalid<std::invalid_argument>(options, "");
   return options;
 }
 

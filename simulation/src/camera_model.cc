@@ -60,7 +60,7 @@ CameraModel::CameraModel(const estimation::CameraSetup& setup) : CameraModel(set
 CameraModel::CameraModel(const estimation::CameraSetup& setup, const Options& options)
     : setup_(setup), options_(options) {
   CheckSetup(setup_);
-  ThrowIfInvalid(options_, "CameraModel::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "CameraModel::Options: ");
 }
 
 Eigen::Vector3d CameraModel::MapToCamera(const estimation::Pose2& T_map_base,

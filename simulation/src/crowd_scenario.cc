@@ -116,7 +116,7 @@ Scenario BuiltinCrowdScenario(const std::string& obsmat_path, const CrowdOptions
 Scenario BuiltinCrowdScenario(const std::string& obsmat_path,
                               const CrowdOptions& options,
                               CrowdLayout* layout) {
-  ThrowIfInvalid(options, "CrowdOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "CrowdOptions: ");
   EthUcyData data = ReadEthUcy(obsmat_path);
   const double span_s = data.duration_s();
   if (!(span_s > 0.0)) {

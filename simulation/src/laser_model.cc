@@ -47,7 +47,7 @@ bool LaserModel::Options::IsValid(std::string* why) const {
 LaserModel::LaserModel() : LaserModel(Options()) {}
 
 LaserModel::LaserModel(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "LaserModel::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "LaserModel::Options: ");
 }
 
 estimation::LaserScan LaserModel::Scan(double t,

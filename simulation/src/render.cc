@@ -65,7 +65,7 @@ Image RenderWorld(const World& world,
                   const std::map<int, std::vector<Eigen::Vector2d>>& person_paths,
                   const std::vector<Eigen::Vector2d>& robot_path,
                   const RenderOptions& options) {
-  ThrowIfInvalid(options, "RenderOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "RenderOptions: ");
   auto finite = [](const Eigen::Vector2d& p) {
     return std::isfinite(p.x()) && std::isfinite(p.y());
   };

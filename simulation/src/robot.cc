@@ -77,7 +77,7 @@ bool Robot::Options::IsValid(std::string* why) const {
 
 Robot::Robot(const Options& options, const Pose2& T_map_start, std::uint64_t seed)
     : options_(options), T_map_base_(T_map_start), T_odom_base_(T_map_start), rng_(seed) {
-  ThrowIfInvalid(options, "Robot::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "Robot::Options: ");
   if (!T_map_start.IsFinite()) throw InputError("Robot: the start pose is not finite");
 }
 

@@ -71,7 +71,7 @@ Simulator::~Simulator() = default;
 
 Simulator::Simulator(const Options& options, const Scenario& scenario, std::uint64_t seed)
     : options_(options), scenario_(scenario) {
-  ThrowIfInvalid(options, "Simulator::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "Simulator::Options: ");
   scenario_.Validate();
   auto check_rate = [&](const char* field, double rate_hz) {
     if (Divisor(options_.step_hz, rate_hz) == 0) {

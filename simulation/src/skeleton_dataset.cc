@@ -135,7 +135,7 @@ std::string SkeletonDatasetSummary::BriefReport() const {
 SkeletonDataset MakeSkeletonDataset(const SkeletonDatasetOptions& options,
                                     std::uint64_t seed,
                                     int max_episodes) {
-  ThrowIfInvalid(options, "MakeSkeletonDataset: SkeletonDatasetOptions.");
+  ThrowIfInvalid<std::invalid_argument>(options, "MakeSkeletonDataset: SkeletonDatasetOptions.");
   if (max_episodes < 1) {
     throw std::invalid_argument(
         "MakeSkeletonDataset: max_episodes = " + std::to_string(max_episodes) + " must be >= 1");

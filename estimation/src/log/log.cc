@@ -918,7 +918,7 @@ struct LogReader::Impl {
 };
 
 LogReader::LogReader(const std::string& path, const LogReadOptions& options) {
-  ThrowIfInvalid(options, "LogReadOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "LogReadOptions: ");
   impl_ = std::make_unique<Impl>(path, options);
   Impl& s = *impl_;
   if (!s.NextLine()) {

@@ -50,7 +50,7 @@ KalmanPeopleTracker::KalmanPeopleTracker() : KalmanPeopleTracker(Options()) {}
 
 namespace {
 const KalmanPeopleTracker::Options& Checked(const KalmanPeopleTracker::Options& options) {
-  ThrowIfInvalid(options, "KalmanPeopleTracker::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "KalmanPeopleTracker::Options: ");
   return options;
 }
 }  // namespace

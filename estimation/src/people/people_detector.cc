@@ -69,7 +69,7 @@ Eigen::Matrix2d Rotate(const Eigen::Matrix2d& R, const Eigen::Matrix2d& C) {
 }
 
 void CheckOptions(const PeopleDetector::Options& o, const char* where) {
-  ThrowIfInvalid(o, std::string(where) + ": ");
+  ThrowIfInvalid<std::invalid_argument>(o, std::string(where) + ": ");
 }
 
 }  // namespace

@@ -168,7 +168,7 @@ std::string TrackManager::Summary::BriefReport() const {
 TrackManager::TrackManager() : TrackManager(Options()) {}
 
 TrackManager::TrackManager(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "TrackManager::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "TrackManager::Options: ");
 }
 
 std::vector<TrackInfo> TrackManager::LiveTracks() const {

@@ -86,7 +86,7 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
 LaserSlam::LaserSlam() : LaserSlam(Options()) {}
 
 LaserSlam::LaserSlam(Options options) : options_(std::move(options)) {
-  ThrowIfInvalid(options_, "LaserSlam::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "LaserSlam::Options: ");
 }
 
 namespace {
@@ -203,7 +203,7 @@ struct OnlineLaserSlam::Impl {
 OnlineLaserSlam::OnlineLaserSlam() : OnlineLaserSlam(LaserSlam::Options()) {}
 
 OnlineLaserSlam::OnlineLaserSlam(LaserSlam::Options options) {
-  ThrowIfInvalid(options, "LaserSlam::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "LaserSlam::Options: ");
   impl_ = std::make_unique<Impl>(std::move(options));
 }
 

@@ -59,7 +59,7 @@ bool LikelihoodField::Options::IsValid(std::string* why) const {
 LikelihoodField::LikelihoodField(const OccupancyGrid& grid) : LikelihoodField(grid, Options()) {}
 
 LikelihoodField::LikelihoodField(const OccupancyGrid& grid, Options options) : options_(options) {
-  ThrowIfInvalid(options_, "LikelihoodField::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "LikelihoodField::Options: ");
   if (grid.empty()) throw InputError("LikelihoodField: the grid is empty (Build it first)");
   width_ = grid.width();
   height_ = grid.height();

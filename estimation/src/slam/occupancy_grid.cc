@@ -97,7 +97,7 @@ bool OccupancyGrid::Options::IsValid(std::string* why) const {
 OccupancyGrid::OccupancyGrid() : OccupancyGrid(Options()) {}
 
 OccupancyGrid::OccupancyGrid(Options options) : options_(options) {
-  ThrowIfInvalid(options_, "OccupancyGrid::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "OccupancyGrid::Options: ");
 }
 
 OccupancyGridSummary OccupancyGrid::Build(const std::vector<LaserScan>& scans,

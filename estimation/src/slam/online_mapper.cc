@@ -41,7 +41,7 @@ std::string OnlineMapper::Summary::BriefReport() const {
 OnlineMapper::OnlineMapper() : OnlineMapper(Options()) {}
 
 OnlineMapper::OnlineMapper(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "OnlineMapper::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "OnlineMapper::Options: ");
 }
 
 std::int64_t OnlineMapper::Cell(double x) const {

@@ -155,7 +155,7 @@ void CheckFinite(const Pose2& pose, const char* where, const char* what) {
 PoseGraph::PoseGraph() : PoseGraph(Options()) {}
 
 PoseGraph::PoseGraph(Options options) {
-  ThrowIfInvalid(options, "PoseGraph::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "PoseGraph::Options: ");
   impl_ = std::make_unique<Impl>(std::move(options));
 }
 

@@ -114,7 +114,7 @@ bool ScanMatcher::Options::IsValid(std::string* why) const {
 ScanMatcher::ScanMatcher() : ScanMatcher(Options()) {}
 
 ScanMatcher::ScanMatcher(Options options) : options_(std::move(options)) {
-  ThrowIfInvalid(options_, "ScanMatcher::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "ScanMatcher::Options: ");
 }
 
 namespace {

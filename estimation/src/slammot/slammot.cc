@@ -186,7 +186,7 @@ std::optional<std::vector<PersonDetection>> DetectDynamicPeople(
     const std::vector<char>& is_static,
     const Pose2& T_base_laser,
     const DynamicPeopleOptions& options) {
-  ThrowIfInvalid(options, "DynamicPeopleOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "DynamicPeopleOptions: ");
   if (is_static.size() != scan.ranges_m.size()) {
     throw InputError("DetectDynamicPeople: is_static has " + std::to_string(is_static.size()) +
                      " entries, the scan " + std::to_string(scan.ranges_m.size()) + " beams");
@@ -987,7 +987,7 @@ Slammot::Slammot(const LogHeader& header, const SlammotOptions& options) {
   if (!header.laser) {
     throw InputError("Slammot: the log header has no laser set-up; SLAMMOT needs the laser");
   }
-  ThrowIfInvalid(options, "SlammotOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "SlammotOptions: ");
   impl_ = std::make_unique<Impl>(header, options);
 }
 

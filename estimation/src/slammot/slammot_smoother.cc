@@ -545,7 +545,7 @@ struct SlammotSmoother::Impl {
 SlammotSmoother::SlammotSmoother() : SlammotSmoother(Options()) {}
 
 SlammotSmoother::SlammotSmoother(const Options& options) {
-  ThrowIfInvalid(options, "SlammotSmoother::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "SlammotSmoother::Options: ");
   impl_ = std::make_unique<Impl>(options);
 }
 

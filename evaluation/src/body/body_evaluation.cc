@@ -183,7 +183,7 @@ std::vector<int> LabelledBodyWindows::Labels() const {
 LabelledBodyWindows MakeUtkinectWindows(const UtkinectDataset& data,
                                         UtkinectProtocol protocol,
                                         const UtkinectWindowOptions& options) {
-  ThrowIfInvalid(options, "UtkinectWindowOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "UtkinectWindowOptions: ");
   const std::vector<UtkinectAction> actions = ProtocolActions(protocol);
   LabelledBodyWindows out;
   for (UtkinectAction a : actions) out.class_names.emplace_back(ToString(a));

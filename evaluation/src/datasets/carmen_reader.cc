@@ -196,7 +196,7 @@ bool CarmenReader::Options::IsValid(std::string* why) const {
 CarmenReader::CarmenReader() : CarmenReader(Options()) {}
 
 CarmenReader::CarmenReader(Options options) : options_(std::move(options)) {
-  ThrowIfInvalid(options_, "");
+  ThrowIfInvalid<std::invalid_argument>(options_, "");
 }
 
 CarmenLog CarmenReader::Read(const std::string& path) const {

@@ -98,7 +98,7 @@ std::string KinectProjector::Summary::BriefReport() const {
 }
 
 KinectProjector::KinectProjector(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "KinectProjector: invalid options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "KinectProjector: invalid options: ");
 }
 
 perception::Skeleton2D KinectProjector::Project(const Skeleton3D& skeleton,

@@ -170,7 +170,7 @@ bool LegTrackerReader::Options::IsValid(std::string* why) const {
 LegTrackerReader::LegTrackerReader() : LegTrackerReader(Options()) {}
 
 LegTrackerReader::LegTrackerReader(Options options) : options_(std::move(options)) {
-  ThrowIfInvalid(options_, "");
+  ThrowIfInvalid<std::invalid_argument>(options_, "");
 }
 
 LegTrackerScans LegTrackerReader::ReadScans(const std::string& path) const {

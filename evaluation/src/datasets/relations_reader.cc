@@ -75,7 +75,7 @@ bool RelationsReader::Options::IsValid(std::string* why) const {
 RelationsReader::RelationsReader() : RelationsReader(Options()) {}
 
 RelationsReader::RelationsReader(Options options) : options_(std::move(options)) {
-  ThrowIfInvalid(options_, "");
+  ThrowIfInvalid<std::invalid_argument>(options_, "");
 }
 
 RelationsFile RelationsReader::Read(const std::string& path) const {

@@ -332,7 +332,7 @@ std::array<double, perception::kNumLmaFeatures> ScaleDensitiesToSum(
 HandEvaluation EvaluateHandBehaviors(const std::vector<LabelledSkeletonSequence>& train,
                                      const std::vector<LabelledSkeletonSequence>& test,
                                      const HandEvaluationOptions& options) {
-  ThrowIfInvalid(options, "HandEvaluationOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "HandEvaluationOptions: ");
   if (train.empty() || test.empty()) {
     throw InputError("EvaluateHandBehaviors: " + std::to_string(train.size()) + " training and " +
                      std::to_string(test.size()) + " test sequences (need at least one of each)");

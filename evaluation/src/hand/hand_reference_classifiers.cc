@@ -75,7 +75,7 @@ bool IntervalClassifier::Options::IsValid(std::string* why) const {
 IntervalClassifier::IntervalClassifier() : IntervalClassifier(Options{}) {}
 
 IntervalClassifier::IntervalClassifier(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "IntervalClassifier::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "IntervalClassifier::Options: ");
 }
 
 namespace {
@@ -275,7 +275,7 @@ IntervalClassifierEvaluation EvaluateIntervalClassifier(
     const std::vector<LabelledSkeletonSequence>& test,
     const HandEvaluationOptions& features,
     const IntervalClassifier::Options& classifier) {
-  { ThrowIfInvalid(features, "EvaluateIntervalClassifier: options: "); }
+  { ThrowIfInvalid<std::invalid_argument>(features, "EvaluateIntervalClassifier: options: "); }
   IntervalClassifier model(classifier);  // validates
   if (train.empty()) throw InputError("EvaluateIntervalClassifier: no training sequence");
   if (test.empty()) throw InputError("EvaluateIntervalClassifier: no test sequence");

@@ -351,7 +351,7 @@ std::string MapExperimentResult::ToJson() const {
 }
 
 MapExperimentResult RunMapExperiment(const MapExperimentOptions& options) {
-  ThrowIfInvalid(options, "");
+  ThrowIfInvalid<std::invalid_argument>(options, "");
   MapExperimentResult result;
   result.map = CognitiveMap(options.map);
   const double duration_s = std::round(options.minutes * 60.0);

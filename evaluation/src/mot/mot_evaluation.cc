@@ -260,7 +260,7 @@ std::string MotMetrics::BriefReport() const {
 MotMetrics EvaluateMot(const std::vector<TrackPoint>& gt,
                        const std::vector<TrackPoint>& hyp,
                        const MotEvaluationOptions& options) {
-  ThrowIfInvalid(options, "MotEvaluationOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "MotEvaluationOptions: ");
   if (gt.empty()) {
     throw InputError(
         "EvaluateMot: the ground truth has no point: MOTA, IDF1 and HOTA are ratios over the "

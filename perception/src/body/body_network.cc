@@ -106,7 +106,7 @@ bool BodyNetworkConfig::operator==(const BodyNetworkConfig& o) const {
 }
 
 BodyNetwork::BodyNetwork(const BodyNetworkConfig& config) : config_(config) {
-  ThrowIfInvalid(config, "BodyNetworkConfig: ");
+  ThrowIfInvalid<std::invalid_argument>(config, "BodyNetworkConfig: ");
   const int m = config.width;
   const int in = config.kind == BodyNetworkKind::kGruDhn
                      ? config.frame_features

@@ -161,7 +161,7 @@ BodyTrainingSummary TrainBodyNetwork(const BodyTrainerOptions& options,
                                      const std::vector<BodySample>& samples,
                                      BodyNetwork* network,
                                      const std::function<void(const BodyEpochRecord&)>& progress) {
-  ThrowIfInvalid(options, "BodyTrainerOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "BodyTrainerOptions: ");
   const BodyNetworkConfig& start = network->config();
   ValidateSamples(samples, start);
   BodyRandom rng(options.seed);

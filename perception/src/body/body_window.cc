@@ -125,7 +125,7 @@ void MirrorBodyWindow(Eigen::MatrixXd* window) {
 }
 
 void AugmentBodyWindow(const BodyAugmentation& options, BodyRandom* rng, Eigen::MatrixXd* window) {
-  ThrowIfInvalid(options, "BodyAugmentation: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "BodyAugmentation: ");
   CheckRows(*window, "AugmentBodyWindow");
   const double scale = rng->Uniform(options.min_scale, 1.0);
   const double dx = rng->Uniform(-options.max_shift, options.max_shift);

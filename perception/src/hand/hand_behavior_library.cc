@@ -105,7 +105,7 @@ HandBehaviorLibrary::HandBehaviorLibrary() : HandBehaviorLibrary(Options{}) {}
 
 HandBehaviorLibrary::HandBehaviorLibrary(const Options& options)
     : options_(options), similarity_([&options] {
-        ThrowIfInvalid(options, "HandBehaviorLibrary::Options: ");
+        ThrowIfInvalid<std::invalid_argument>(options, "HandBehaviorLibrary::Options: ");
         return options.similarity;
       }()) {}
 

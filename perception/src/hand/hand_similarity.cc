@@ -20,7 +20,7 @@ bool HandSimilarity::Options::IsValid(std::string* why) const {
 HandSimilarity::HandSimilarity() : HandSimilarity(Options{}) {}
 
 HandSimilarity::HandSimilarity(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "HandSimilarity::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "HandSimilarity::Options: ");
 }
 
 double HandSimilarity::FromDistance(double distance) const {

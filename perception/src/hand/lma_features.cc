@@ -189,7 +189,7 @@ bool LmaFeatureExtractor::Options::IsValid(std::string* why) const {
 LmaFeatureExtractor::LmaFeatureExtractor() : LmaFeatureExtractor(Options{}) {}
 
 LmaFeatureExtractor::LmaFeatureExtractor(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "LmaFeatureExtractor::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "LmaFeatureExtractor::Options: ");
 }
 
 void LmaFeatureExtractor::Reset() { history_.clear(); }
@@ -317,7 +317,7 @@ bool IntervalRecorder::Options::IsValid(std::string* why) const {
 IntervalRecorder::IntervalRecorder() : IntervalRecorder(Options{}) {}
 
 IntervalRecorder::IntervalRecorder(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "IntervalRecorder::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "IntervalRecorder::Options: ");
 }
 
 namespace {

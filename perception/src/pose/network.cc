@@ -168,7 +168,7 @@ struct PoseNetwork::Impl {
 };
 
 PoseNetwork::PoseNetwork(const Options& options) {
-  ThrowIfInvalid(options, "PoseNetwork::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "PoseNetwork::Options: ");
   auto impl = std::make_unique<Impl>(options);
   if (options.num_threads > 0) cv::setNumThreads(options.num_threads);
   impl->format =

@@ -140,7 +140,7 @@ std::string PafDecoder::Result::BriefReport() const {
 }
 
 PafDecoder::PafDecoder(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "PafDecoder::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "PafDecoder::Options: ");
 }
 
 PafDecoder::Result PafDecoder::Decode(const PoseMaps& maps) const {

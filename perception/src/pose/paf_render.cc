@@ -21,7 +21,7 @@ bool PafRenderer::Options::IsValid(std::string* why) const {
 }
 
 PafRenderer::PafRenderer(const Options& options) : options_(options) {
-  ThrowIfInvalid(options_, "PafRenderer::Options: ");
+  ThrowIfInvalid<std::invalid_argument>(options_, "PafRenderer::Options: ");
 }
 
 PoseMaps PafRenderer::Render(const std::vector<Skeleton2D>& people) const {

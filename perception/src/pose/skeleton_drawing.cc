@@ -67,7 +67,7 @@ Rgb LimbColor(int limb_index) {
 void DrawSkeletons(const std::vector<Skeleton2D>& people,
                    const SkeletonStyle& style,
                    Image* image) {
-  ThrowIfInvalid(style, "SkeletonStyle: ");
+  ThrowIfInvalid<std::invalid_argument>(style, "SkeletonStyle: ");
   if (image == nullptr || image->empty()) {
     throw InputError("DrawSkeletons: the image is null or empty");
   }
