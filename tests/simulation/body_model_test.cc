@@ -318,7 +318,7 @@ TEST(PoseBody, BoneLengthsConstantAcrossBehaviorsAndPhases) {
           const Joints3D j = PoseBody(shape, s);
           for (const auto& [a, b] : BodyBones()) {
             ASSERT_NEAR(length(j, a, b), length(ref, a, b), 1e-9)
-                << evaluation::ToString(a) << "-" << evaluation::ToString(b) << " body " << body
+                << perception::ToString(a) << "-" << perception::ToString(b) << " body " << body
                 << " hand " << hand << " walking " << walking << " t " << t;
             ++checked;
           }

@@ -123,7 +123,7 @@ TEST(CameraModel, PersonStraightAheadProjectsCentredAndUpright) {
                    Coco18::kLHip,
                    Coco18::kRAnkle,
                    Coco18::kLAnkle}) {
-    ASSERT_TRUE(s.IsPresent(k)) << evaluation::ToString(k);
+    ASSERT_TRUE(s.IsPresent(k)) << perception::ToString(k);
   }
   // Hips centred (the pelvis is on the optical axis), the neck within the sway.
   EXPECT_NEAR(0.5 * (Px(s, Coco18::kRHip).x() + Px(s, Coco18::kLHip).x()), 319.5, 1e-9);
