@@ -17,6 +17,7 @@
 #include "bcm/cognition/map_render.h"
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/option_check.h"
 #include "bcm/estimation/slam/ros_map.h"
 #include "bcm/evaluation/map/map_experiment.h"
 
@@ -138,8 +139,7 @@ int RunEval(const MapArgs& a) {
   evaluation::MapExperimentOptions o = a.experiment;
   o.seed = a.seed;
   o.minutes = a.minutes;
-  std::string why;
-  if (!o.IsValid(&why)) throw InputError(why);
+  ThrowIfInvalid(o, "");
   const auto t0 = std::chrono::steady_clock::now();
   const evaluation::MapExperimentResult r = RunMapExperiment(o);
   const double wall_s =

@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <functional>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -14,6 +13,7 @@
 #include <Eigen/Core>
 
 #include "bcm/core/error.h"
+#include "bcm/core/option_check.h"
 
 namespace bcm::estimation {
 
@@ -25,34 +25,24 @@ bool FinitePositive(double v) { return std::isfinite(v) && v > 0.0; }
 }  // namespace
 
 bool DynamicPeopleOptions::IsValid(std::string* why) const {
-  std::ostringstream out;
-  if (!FinitePositive(link_distance_m)) {
-    out << "link_distance_m " << link_distance_m << " must be finite and > 0";
-  } else if (min_points < 1) {
-    out << "min_points " << min_points << " must be >= 1";
-  } else if (!FinitePositive(max_extent_m)) {
-    out << "max_extent_m " << max_extent_m << " must be finite and > 0";
-  } else if (!FinitePositive(max_range_m)) {
-    out << "max_range_m " << max_range_m << " must be finite and > 0";
-  } else if (!FiniteNonNegative(range_edge_margin_m)) {
-    out << "range_edge_margin_m " << range_edge_margin_m << " must be finite and >= 0";
-  } else if (!FiniteNonNegative(surface_offset_m)) {
-    out << "surface_offset_m " << surface_offset_m << " must be finite and >= 0";
-  } else if (!FinitePositive(sigma_floor_m) || !FiniteNonNegative(sigma_per_extent)) {
-    out << "sigma_floor_m " << sigma_floor_m << " must be > 0 and sigma_per_extent "
-        << sigma_per_extent << " >= 0";
-  } else if (!(confidence > 0.0 && confidence <= 1.0)) {
-    out << "confidence " << confidence << " must be in (0, 1]";
-  } else if (attached_beams < 0 || !FiniteNonNegative(attached_range_m)) {
-    out << "attached_beams " << attached_beams << " and attached_range_m " << attached_range_m
-        << " must be >= 0";
-  } else if (max_dynamic_points < 1) {
-    out << "max_dynamic_points " << max_dynamic_points << " must be >= 1";
-  } else {
-    return true;
-  }
-  if (why != nullptr) *why = out.str();
-  return false;
+  OptionCheck check(why);
+  check.Positive("link_distance_m", link_distance_m);
+  check.AtLeast("min_points", min_points, 1);
+  check.Positive("max_extent_m", max_extent_m);
+  check.Positive("max_range_m", max_range_m);
+  check.NonNegative("range_edge_margin_m", range_edge_margin_m);
+  check.NonNegative("surface_offset_m", surface_offset_m);
+  check.Rule(FinitePositive(sigma_floor_m) && FiniteNonNegative(sigma_per_extent),
+             "sigma_floor_m",
+             sigma_floor_m,
+             "must be > 0 and sigma_per_extent " + ValueText(sigma_per_extent) + " >= 0");
+  check.InLeftOpenRange("confidence", confidence, 0.0, 1.0, "(0, 1]");
+  check.Rule(attached_beams >= 0 && FiniteNonNegative(attached_range_m),
+             "attached_beams",
+             attached_beams,
+             "and attached_range_m " + ValueText(attached_range_m) + " must be >= 0");
+  check.AtLeast("max_dynamic_points", max_dynamic_points, 1);
+  return check.ok();
 }
 
 std::optional<std::vector<PersonDetection>> DetectDynamicPeople(
@@ -60,8 +50,7 @@ std::optional<std::vector<PersonDetection>> DetectDynamicPeople(
     const std::vector<char>& is_static,
     const Pose2& T_base_laser,
     const DynamicPeopleOptions& options) {
-  std::string why;
-  if (!options.IsValid(&why)) throw std::invalid_argument("DynamicPeopleOptions: " + why);
+  ThrowIfInvalid<std::invalid_argument>(options, "DynamicPeopleOptions: ");
   if (is_static.size() != scan.ranges_m.size()) {
     throw InputError("DetectDynamicPeople: is_static has " + std::to_string(is_static.size()) +
                      " entries, the scan " + std::to_string(scan.ranges_m.size()) + " beams");
