@@ -166,9 +166,9 @@ E Choice(const std::string& flag,
 int RunSmooth(const SmoothArgs& a) {
   const auto t0 = Clock::now();
   RequireRegularFile(a.log, "log");
-  est::SlammotOptions options;
-  using Mode = est::SlammotOptions::Mode;
-  using Tracker = est::SlammotOptions::Tracker;
+  est::Slammot::Options options;
+  using Mode = est::Slammot::Options::Mode;
+  using Tracker = est::Slammot::Options::Tracker;
   using Solver = est::SlammotSmoother::Options::Solver;
   using Assignment = est::TrackManager::Options::Assignment;
   options.mode = Choice("--mode", a.mode, "online", Mode::kOnline, "batch", Mode::kBatch);
@@ -304,7 +304,7 @@ int RunSmooth(const SmoothArgs& a) {
   }
   const auto t_end = Clock::now();
 
-  const est::SlammotSummary& s = slammot.summary();
+  const est::Slammot::Summary& s = slammot.summary();
   std::vector<double> step = s.step_ms;
   std::sort(step.begin(), step.end());
   const double median_ms = step.empty() ? 0.0 : step[step.size() / 2];

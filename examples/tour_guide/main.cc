@@ -330,7 +330,7 @@ int Run(const Args& a) {
   sim::Simulator::Options so;
   so.record_observations = false;
   sim::Simulator simulator(so, s, a.seed);
-  est::SlammotOptions sopt;
+  est::Slammot::Options sopt;
   sopt.initial_pose = s.robot.start.value_or(s.world.robot_post);
   // Every confirmed track's beams stay out of the static map, also those of
   // a person first seen standing (the default 0.5 m of walking lets an
@@ -587,7 +587,7 @@ int RunLog(const Args& a) {
   const double learn_s = std::round(a.learn_minutes * 60.0);
   // The map frame: the log's first ground-truth pose if it has one (as
   // `bcm smooth`), else the scenario's robot post.
-  est::SlammotOptions sopt;
+  est::Slammot::Options sopt;
   sopt.initial_pose = s.robot.start.value_or(s.world.robot_post);
   double t_first = 0.0;
   bool have_first = false;

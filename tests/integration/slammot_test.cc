@@ -58,7 +58,7 @@ struct SmoothRun {
   std::size_t steps = 0;
 };
 
-SmoothRun Smooth(const SimulatedLog& log, SlammotOptions options) {
+SmoothRun Smooth(const SimulatedLog& log, Slammot::Options options) {
   options.initial_pose = log.truth.begin()->second;
   Slammot slammot(log.header, options);
   for (const LogRecord& r : log.records) slammot.Add(r);
@@ -99,8 +99,8 @@ TEST(SlammotTest, TracksTheExhibitionVisitorsAndTheRobot) {
 }
 
 TEST(SlammotTest, BatchIsAsAccurateOnTheOnlineRowsAndStartsTracksEarlier) {
-  SlammotOptions batch_options;
-  batch_options.mode = SlammotOptions::Mode::kBatch;
+  Slammot::Options batch_options;
+  batch_options.mode = Slammot::Options::Mode::kBatch;
   const SmoothRun online = Smooth(Exhibition(), {});
   const SmoothRun batch = Smooth(Exhibition(), batch_options);
   // On the rows both report, the smoothed positions match at least as many
@@ -146,8 +146,8 @@ TEST(SlammotTest, BatchIsAsAccurateOnTheOnlineRowsAndStartsTracksEarlier) {
 }
 
 TEST(SlammotTest, FactorGraphBeatsTheKalmanBaselineOnTheSameFrontEnd) {
-  SlammotOptions options;
-  options.tracker = SlammotOptions::Tracker::kKalman;
+  Slammot::Options options;
+  options.tracker = Slammot::Options::Tracker::kKalman;
   const SmoothRun kalman = Smooth(Exhibition(), options);
   const SmoothRun graph = Smooth(Exhibition(), {});
   EXPECT_GT(kalman.tracks.size(), 0u);
@@ -158,7 +158,7 @@ TEST(SlammotTest, FactorGraphBeatsTheKalmanBaselineOnTheSameFrontEnd) {
 
 TEST(SlammotTest, PeopleStayOutOfTheStaticMap) {
   const SimulatedLog& log = Exhibition();
-  SlammotOptions options;
+  Slammot::Options options;
   options.initial_pose = log.truth.begin()->second;
   Slammot slammot(log.header, options);
   // Where people stood still (speed below 0.1 m/s for the whole of the last
@@ -193,17 +193,17 @@ TEST(SlammotTest, ArrivalsInSeenFreeSpaceStayTrackedAndObserverSeesEachStep) {
   // The exhibition's visitors stand and sit for tens of seconds; those who
   // stopped where the laser had seen through before are kept out of the map
   // and stay tracked: fewer misses than without the free-space evidence.
-  SlammotOptions off;
+  Slammot::Options off;
   off.seen_free_min_scans = 0;
   const SmoothRun without = Smooth(Exhibition(), off);
   const SimulatedLog& log = Exhibition();
-  SlammotOptions options;
+  Slammot::Options options;
   options.initial_pose = log.truth.begin()->second;
   Slammot slammot(log.header, options);
   std::size_t reports = 0;
   bool indices_valid = true;
   double last_t = -1.0;
-  slammot.SetStepObserver([&](const SlammotStepReport& r) {
+  slammot.SetStepObserver([&](const Slammot::StepReport& r) {
     ++reports;
     indices_valid = indices_valid && r.t > last_t;
     last_t = r.t;
@@ -244,12 +244,12 @@ TEST(SlammotTest, DetectionsEnterTheMapFrameWithABoundedRobotCovariance) {
   // covariance (odometry steps and map matches) keeps them near the
   // detector's own.
   const SimulatedLog& log = Exhibition();
-  SlammotOptions options;
+  Slammot::Options options;
   options.initial_pose = log.truth.begin()->second;
   Slammot slammot(log.header, options);
   double max_sd = 0.0;
   std::size_t detections = 0;
-  slammot.SetStepObserver([&](const SlammotStepReport& r) {
+  slammot.SetStepObserver([&](const Slammot::StepReport& r) {
     for (const MapDetection& d : r.detections) {
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(d.covariance_map);
       max_sd = std::max(max_sd, std::sqrt(eig.eigenvalues().maxCoeff()));
@@ -266,7 +266,7 @@ TEST(SlammotTest, StepsWithFewReturnsOnThePersonAreNotReported) {
   // A person with one or two returns (mostly hidden) stays tracked but is
   // not reported at that step: fewer rows and fewer false positives than
   // reporting every observed step.
-  SlammotOptions every;
+  Slammot::Options every;
   every.min_report_returns = 1;
   const SmoothRun all_steps = Smooth(Exhibition(), every);
   const SmoothRun default_run = Smooth(Exhibition(), {});
@@ -279,16 +279,16 @@ TEST(SlammotTest, StepsWithFewReturnsOnThePersonAreNotReported) {
 TEST(SlammotTest, BadInputIsRefused) {
   LogHeader no_laser;
   EXPECT_THROW(Slammot(no_laser, {}), InputError);
-  SlammotOptions bad;
+  Slammot::Options bad;
   bad.stationary_speed_mps = -1.0;
   EXPECT_THROW(Slammot(Exhibition().header, bad), std::invalid_argument);
-  SlammotOptions bad_returns;
+  Slammot::Options bad_returns;
   bad_returns.min_report_returns = 0;
   EXPECT_THROW(Slammot(Exhibition().header, bad_returns), std::invalid_argument);
-  SlammotOptions bad_free;
+  Slammot::Options bad_free;
   bad_free.seen_free_min_scans = -1;
   EXPECT_THROW(Slammot(Exhibition().header, bad_free), std::invalid_argument);
-  SlammotOptions bad_coast;
+  Slammot::Options bad_coast;
   bad_coast.report_coasting_max_s = bad_coast.tracking.confirmed_max_coast_s + 1.0;
   try {
     Slammot s(Exhibition().header, bad_coast);

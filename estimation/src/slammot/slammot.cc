@@ -161,7 +161,7 @@ bool InOpenView(const LaserScan& scan, const Eigen::Vector2d& q, const DynamicPe
 
 }  // namespace
 
-bool SlammotOptions::IsValid(std::string* why) const {
+bool Slammot::Options::IsValid(std::string* why) const {
   OptionCheck check(why);
   check.Nested(mapper, "mapper: ").Nested(detector, "detector: ").Nested(dynamic, "dynamic: ");
   check.Nested(camera, "camera: ").Nested(tracking, "tracking: ").Nested(smoother, "smoother: ");
@@ -198,7 +198,7 @@ bool SlammotOptions::IsValid(std::string* why) const {
   return check.ok();
 }
 
-std::string SlammotSummary::BriefReport() const {
+std::string Slammot::Summary::BriefReport() const {
   std::ostringstream out;
   out << "SLAMMOT: " << scans << " scans, " << odometry << " odometry, " << camera_frames
       << " camera frames (" << skeletons << " skeletons, " << skeletons_associated
@@ -272,7 +272,7 @@ struct StepObservations {
 
 struct Slammot::Impl {
   LogHeader header;
-  SlammotOptions options;
+  Slammot::Options options;
   LaserSetup laser;
   PeopleDetector detector;
   TrackManager manager;
@@ -281,7 +281,7 @@ struct Slammot::Impl {
   OnlineMapper mapper;
   BodyClassifier body_classifier;
   Slammot::StepObserver step_observer;
-  SlammotSummary summary;
+  Slammot::Summary summary;
 
   std::optional<OdometryRecord> last_odometry;
   std::optional<Pose2> odometry_at_last_step;  // T_odom_base at the previous scan
@@ -313,7 +313,7 @@ struct Slammot::Impl {
   std::vector<Pose2> robot_T;
   std::vector<LaserScan> static_scans;
 
-  Impl(const LogHeader& h, const SlammotOptions& o)
+  Impl(const LogHeader& h, const Slammot::Options& o)
       : header(h),
         options(o),
         detector(o.detector),
@@ -321,7 +321,7 @@ struct Slammot::Impl {
         smoother(o.smoother),
         mapper(o.mapper) {
     laser = *header.laser;
-    if (o.tracker == SlammotOptions::Tracker::kKalman) {
+    if (o.tracker == Slammot::Options::Tracker::kKalman) {
       KalmanPeopleTracker::Options k = o.kalman;
       k.manager = o.tracking;
       kalman.emplace(k);
@@ -439,7 +439,7 @@ struct Slammot::Impl {
     last_scan = scan;
     last_scan_t = t;
     // The journal is kept for the batch solve only (online memory stays flat).
-    if (options.mode == SlammotOptions::Mode::kBatch) journal.push_back(std::move(step));
+    if (options.mode == Slammot::Options::Mode::kBatch) journal.push_back(std::move(step));
     ++steps_done;
     summary.step_ms.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
@@ -693,7 +693,7 @@ struct Slammot::Impl {
                                        JournalStep* step) {
     const AssociationResult assoc = manager.Step(t, predictions, detections.map);
     if (step_observer) {
-      SlammotStepReport report;
+      Slammot::StepReport report;
       report.t = t;
       report.T_map_base = T_map_base_now;
       report.detections = detections.map;
@@ -797,7 +797,7 @@ struct Slammot::Impl {
   // the prediction), as estimated now. Batch: the journal step's reported
   // people, and the earlier steps of those now known to be people.
   void ReportRows(const LaserScan& scan, const StepObservations& observed, JournalStep* step) {
-    const bool batch = options.mode == SlammotOptions::Mode::kBatch;
+    const bool batch = options.mode == Slammot::Options::Mode::kBatch;
     if (batch) {
       for (const int id : observed.ids) {
         const auto info = manager.Track(id);
@@ -821,7 +821,7 @@ struct Slammot::Impl {
         for (const std::size_t k : pending) journal[k].reported.insert(id);
         pending.clear();
       }
-      if (options.mode == SlammotOptions::Mode::kOnline) {
+      if (options.mode == Slammot::Options::Mode::kOnline) {
         const auto est = smoother.Person(id, options.covariances);
         if (!est) continue;
         TrackState row;
@@ -950,11 +950,13 @@ struct Slammot::Impl {
   }
 };
 
-Slammot::Slammot(const LogHeader& header, const SlammotOptions& options) {
+Slammot::Slammot(const LogHeader& header) : Slammot(header, Options()) {}
+
+Slammot::Slammot(const LogHeader& header, const Options& options) {
   if (!header.laser) {
     throw InputError("Slammot: the log header has no laser set-up; SLAMMOT needs the laser");
   }
-  ThrowIfInvalid<std::invalid_argument>(options, "SlammotOptions: ");
+  ThrowIfInvalid<std::invalid_argument>(options, "Slammot::Options: ");
   impl_ = std::make_unique<Impl>(header, options);
 }
 
@@ -1004,7 +1006,7 @@ void Slammot::Finish() {
   if (m.finished) return;
   const auto start = std::chrono::steady_clock::now();
   m.finished = true;
-  if (m.options.mode == SlammotOptions::Mode::kBatch && !m.kalman && !m.journal.empty()) {
+  if (m.options.mode == Slammot::Options::Mode::kBatch && !m.kalman && !m.journal.empty()) {
     m.Batch();
   } else {
     m.summary.smoother = m.smoother.summary();
@@ -1024,7 +1026,7 @@ const std::vector<double>& Slammot::robot_times() const { return impl_->robot_t;
 const std::vector<Pose2>& Slammot::robot_poses() const { return impl_->robot_T; }
 const std::vector<LaserScan>& Slammot::static_scans() const { return impl_->static_scans; }
 const OnlineMapper& Slammot::mapper() const { return impl_->mapper; }
-const SlammotSummary& Slammot::summary() const { return impl_->summary; }
+const Slammot::Summary& Slammot::summary() const { return impl_->summary; }
 
 std::vector<TrackState> Slammot::CurrentPeople() const {
   const Impl& m = *impl_;

@@ -51,7 +51,7 @@ SyntheticLog ArrivalLog() {
 
 // The time of the first track row near the person (within 0.5 m), or
 // +infinity when there is none.
-double FirstReport(const SlammotOptions& options) {
+double FirstReport(const Slammot::Options& options) {
   const SyntheticLog log = ArrivalLog();
   Slammot slammot(log.header, options);
   for (const LogRecord& r : log.records) slammot.Add(r);
@@ -64,10 +64,10 @@ double FirstReport(const SlammotOptions& options) {
 }
 
 TEST(SlammotPersonEvidence, ArrivalInSeenThroughSpaceConfirmsAtTheSecondHit) {
-  SlammotOptions with;
+  Slammot::Options with;
   ASSERT_TRUE(with.arrival_evidence);
   ASSERT_EQ(with.tracking.evidence_confirm_hits, 2);
-  SlammotOptions without = with;
+  Slammot::Options without = with;
   without.arrival_evidence = false;
   const double t_with = FirstReport(with);
   const double t_without = FirstReport(without);
@@ -78,20 +78,20 @@ TEST(SlammotPersonEvidence, ArrivalInSeenThroughSpaceConfirmsAtTheSecondHit) {
 }
 
 TEST(SlammotPersonEvidence, EvidenceConfirmHitsOfConfirmHitsTurnsItOff) {
-  SlammotOptions o;
+  Slammot::Options o;
   o.tracking.evidence_confirm_hits = o.tracking.confirm_hits;
   EXPECT_NEAR(FirstReport(o), kAppearT + 0.3, 1e-6);
 }
 
 TEST(SlammotPersonEvidence, InvalidEvidenceOptionsAreRejected) {
   const SyntheticLog log = ArrivalLog();
-  SlammotOptions o;
+  Slammot::Options o;
   o.tracking.evidence_confirm_hits = 0;
   std::string why;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("tracking: evidence_confirm_hits 0"), std::string::npos) << why;
   EXPECT_THROW(Slammot(log.header, o), std::invalid_argument);
-  o = SlammotOptions();
+  o = Slammot::Options();
   o.tracking.reacquire_gate_m = -1.0;
   EXPECT_FALSE(o.IsValid(&why));
   EXPECT_NE(why.find("reacquire_gate_m"), std::string::npos) << why;

@@ -53,139 +53,139 @@
 
 namespace bcm::estimation {
 
-struct SlammotOptions {
-  enum class Mode { kOnline, kBatch };
-  enum class Tracker { kFactorGraph, kKalman };
-  Mode mode = Mode::kOnline;
-  Tracker tracker = Tracker::kFactorGraph;
-  OnlineMapper::Options mapper;
-  // The leg detector, for scans that are not localised against the static
-  // map or see too much unmapped structure, if leg_detector_fallback. Off by
-  // default: without a map the leg detector takes structure (a poster on a
-  // wall, a chair's legs) for people, and a false track that wanders at
-  // start-up keeps its returns out of the map.
-  PeopleDetector::Options detector;
-  bool leg_detector_fallback = false;
-  // People from the returns off the map, once the scan is localised.
-  DynamicPeopleOptions dynamic;
-  CameraDetectionOptions camera;
-  TrackManager::Options tracking;
-  SlammotSmoother::Options smoother;
-  KalmanPeopleTracker::Options kalman;  // its `manager` is replaced by `tracking`
-  // Odometry noise of a robot step: standard deviations proportional to the
-  // distance and angle travelled, plus a floor (m/m, rad/rad, rad/m, m, rad). >= 0, floors > 0.
-  double odometry_sigma_m_per_m = 0.05;
-  double odometry_sigma_rad_per_rad = 0.05;
-  double odometry_sigma_rad_per_m = 0.02;
-  double odometry_floor_sigma_m = 0.005;
-  double odometry_floor_sigma_rad = 0.002;
-  // People: false runs SLAM only (the robot-ATE comparison "without people").
-  bool track_people = true;
-  // A person slower than this (m/s; >= 0) ...
-  double stationary_speed_mps = 0.25;
-  // ... for at least this long (s). >= 0.
-  double stationary_after_s = 1.0;
-  // Detections whose centre is within this distance of the static map are
-  // dropped (counted): the map's structure seen from a new side, or beyond
-  // the range it was mapped at. A person standing closer to a wall is not
-  // tracked. (m) >= 0; 0 = off.
-  double min_map_clearance_m = 0.3;
-  // Beams ending within person_exclusion_radius_m of a track that has moved
-  // at least walked_min_m since its birth (or appeared in seen-through
-  // space, seen_free_min_scans) are kept out of the static map (m). >= 0 both.
-  double walked_min_m = 0.5;
-  double person_exclusion_radius_m = 0.4;
-  // A track first detected where at least this many earlier scans saw
-  // through (the laser passed the place, stopping short of its return by
-  // person_exclusion_radius_m) is someone who arrived there, not structure
-  // seen for the first time: its beams are kept out of the static map as
-  // if it had walked, so people standing still stay tracked. >= 0; 0 = off.
-  int seen_free_min_scans = 30;
-  // A detection at such a place (seen through by seen_free_min_scans scans,
-  // not hit since) is person evidence for the track manager
-  // (MapDetection::person_evidence): a tentative track matched to it is
-  // confirmed at tracking.evidence_confirm_hits hits instead of
-  // tracking.confirm_hits. Someone walking into view arrives where the
-  // laser saw through; structure first seen and a standing person's second,
-  // split detection (hit by that person's beams) do not qualify. Applies to
-  // the Kalman baseline too (the same front end). On the three crowd
-  // sequences (online, docs/slammot.md) it cut the misses of each person's
-  // first scans: MOTA 0.816 -> 0.851 and IDF1 0.778 -> 0.791 on average.
-  bool arrival_evidence = true;
-  // A camera skeleton associated with a live track (Camera frames, within
-  // 1 m) is person evidence: a tentative track is confirmed
-  // (TrackManager::AddPersonEvidence), and the track is known to be a person
-  // for reporting as if it had walked (report_unproven_tracks). Confirmed
-  // tracks take the skeletons first, tentative ones the rest. A small gain
-  // beside arrival_evidence (zara01 MOTA +0.002, IDF1 +0.008; seq_eth and
-  // seq_hotel unchanged): people in the camera's view mostly arrive in
-  // seen-through space already.
-  bool camera_person_evidence = true;
-  // false: a confirmed track is reported only once it is known to be a
-  // person (walked walked_min_m, or appeared in free space); before, it may
-  // be structure seen for the first time. In batch mode its earlier steps
-  // (tentative ones included) are then reported too.
-  bool report_unproven_tracks = false;
-  // The robot pose at the first scan, which fixes the map frame (unset: the
-  // origin). `bcm smooth` sets it to the log's first ground-truth pose when
-  // there is one, so that tracks compare with the simulator's truth.
-  std::optional<Pose2> initial_pose;
-  double initial_sigma_m = 0.01;
-  double initial_sigma_rad = 0.005;
-  // Marginal position covariance of each reported row (the smoother's window
-  // covariance, the one its gating predictions use: once per step); false
-  // writes zeros ("not computed").
-  bool covariances = true;
-  // The camera's clock may lag or lead the laser's by at most this (s); a
-  // camera frame farther than this from the last scan is rejected and counted. >= 0.
-  double max_camera_offset_s = 0.25;
-  // A confirmed track missed by the detector for at most this long (s) is
-  // still reported (online: its state at the step, predicted; batch: smoothed)
-  // if its place is in the laser's open view (in range, not hidden behind a
-  // nearer return): a scan or two without a detection. In [0,
-  // tracking.confirmed_max_coast_s].
-  double report_coasting_max_s = 0.3;
-  // An observed step is reported only if the detection has at least this
-  // many dynamic returns on the person (a person with one or two beams on
-  // the legs, mostly hidden, is still tracked but not reported then; the
-  // Kalman baseline follows the same rule). >= 1.
-  int min_report_returns = 3;
-  bool IsValid(std::string* why) const;
-};
-
-struct SlammotSummary {
-  std::size_t odometry = 0, scans = 0, camera_frames = 0, ground_truth = 0;
-  std::size_t scans_before_odometry = 0;    // skipped: no odometry yet (counted)
-  std::size_t scans_dynamic_detection = 0;  // people from the off-map returns
-  std::size_t scans_without_people = 0;     // not localised, or too much unmapped: no people
-  std::size_t camera_rejected_clock = 0;    // frames too far from the last scan's time
-  std::size_t skeletons = 0, skeletons_associated = 0, skeletons_unusable = 0;
-  std::size_t detections = 0, detections_rejected = 0;
-  std::size_t detections_near_map = 0;  // dropped: within min_map_clearance_m of the map
-  std::size_t track_rows = 0;
-  double wall_s = 0.0;          // time spent in Add / Finish
-  std::vector<double> step_ms;  // wall time of each scan step (online part)
-  OnlineMapper::Summary mapper;
-  TrackManager::Summary tracking;
-  SlammotSmoother::Summary smoother;
-  std::string BriefReport() const;
-};
-
-// What one scan step saw and decided (factor-graph tracker), for diagnosis
-// (Slammot::SetStepObserver): the detections kept for association (map
-// frame), the tracks' predictions they were associated with, the
-// association's decisions and the live tracks after the step.
-struct SlammotStepReport {
-  double t = 0.0;
-  Pose2 T_map_base;  // the pose the detections were mapped with
-  std::vector<MapDetection> detections;
-  std::vector<TrackPrediction> predictions;  // of the live tracks before the step
-  AssociationResult association;
-  std::vector<TrackInfo> live;
-};
-
 class Slammot {
  public:
+  struct Options {
+    enum class Mode { kOnline, kBatch };
+    enum class Tracker { kFactorGraph, kKalman };
+    Mode mode = Mode::kOnline;
+    Tracker tracker = Tracker::kFactorGraph;
+    OnlineMapper::Options mapper;
+    // The leg detector, for scans that are not localised against the static
+    // map or see too much unmapped structure, if leg_detector_fallback. Off by
+    // default: without a map the leg detector takes structure (a poster on a
+    // wall, a chair's legs) for people, and a false track that wanders at
+    // start-up keeps its returns out of the map.
+    PeopleDetector::Options detector;
+    bool leg_detector_fallback = false;
+    // People from the returns off the map, once the scan is localised.
+    DynamicPeopleOptions dynamic;
+    CameraDetectionOptions camera;
+    TrackManager::Options tracking;
+    SlammotSmoother::Options smoother;
+    KalmanPeopleTracker::Options kalman;  // its `manager` is replaced by `tracking`
+    // Odometry noise of a robot step: standard deviations proportional to the
+    // distance and angle travelled, plus a floor (m/m, rad/rad, rad/m, m, rad). >= 0, floors > 0.
+    double odometry_sigma_m_per_m = 0.05;
+    double odometry_sigma_rad_per_rad = 0.05;
+    double odometry_sigma_rad_per_m = 0.02;
+    double odometry_floor_sigma_m = 0.005;
+    double odometry_floor_sigma_rad = 0.002;
+    // People: false runs SLAM only (the robot-ATE comparison "without people").
+    bool track_people = true;
+    // A person slower than this (m/s; >= 0) ...
+    double stationary_speed_mps = 0.25;
+    // ... for at least this long (s). >= 0.
+    double stationary_after_s = 1.0;
+    // Detections whose centre is within this distance of the static map are
+    // dropped (counted): the map's structure seen from a new side, or beyond
+    // the range it was mapped at. A person standing closer to a wall is not
+    // tracked. (m) >= 0; 0 = off.
+    double min_map_clearance_m = 0.3;
+    // Beams ending within person_exclusion_radius_m of a track that has moved
+    // at least walked_min_m since its birth (or appeared in seen-through
+    // space, seen_free_min_scans) are kept out of the static map (m). >= 0 both.
+    double walked_min_m = 0.5;
+    double person_exclusion_radius_m = 0.4;
+    // A track first detected where at least this many earlier scans saw
+    // through (the laser passed the place, stopping short of its return by
+    // person_exclusion_radius_m) is someone who arrived there, not structure
+    // seen for the first time: its beams are kept out of the static map as
+    // if it had walked, so people standing still stay tracked. >= 0; 0 = off.
+    int seen_free_min_scans = 30;
+    // A detection at such a place (seen through by seen_free_min_scans scans,
+    // not hit since) is person evidence for the track manager
+    // (MapDetection::person_evidence): a tentative track matched to it is
+    // confirmed at tracking.evidence_confirm_hits hits instead of
+    // tracking.confirm_hits. Someone walking into view arrives where the
+    // laser saw through; structure first seen and a standing person's second,
+    // split detection (hit by that person's beams) do not qualify. Applies to
+    // the Kalman baseline too (the same front end). On the three crowd
+    // sequences (online, docs/slammot.md) it cut the misses of each person's
+    // first scans: MOTA 0.816 -> 0.851 and IDF1 0.778 -> 0.791 on average.
+    bool arrival_evidence = true;
+    // A camera skeleton associated with a live track (Camera frames, within
+    // 1 m) is person evidence: a tentative track is confirmed
+    // (TrackManager::AddPersonEvidence), and the track is known to be a person
+    // for reporting as if it had walked (report_unproven_tracks). Confirmed
+    // tracks take the skeletons first, tentative ones the rest. A small gain
+    // beside arrival_evidence (zara01 MOTA +0.002, IDF1 +0.008; seq_eth and
+    // seq_hotel unchanged): people in the camera's view mostly arrive in
+    // seen-through space already.
+    bool camera_person_evidence = true;
+    // false: a confirmed track is reported only once it is known to be a
+    // person (walked walked_min_m, or appeared in free space); before, it may
+    // be structure seen for the first time. In batch mode its earlier steps
+    // (tentative ones included) are then reported too.
+    bool report_unproven_tracks = false;
+    // The robot pose at the first scan, which fixes the map frame (unset: the
+    // origin). `bcm smooth` sets it to the log's first ground-truth pose when
+    // there is one, so that tracks compare with the simulator's truth.
+    std::optional<Pose2> initial_pose;
+    double initial_sigma_m = 0.01;
+    double initial_sigma_rad = 0.005;
+    // Marginal position covariance of each reported row (the smoother's window
+    // covariance, the one its gating predictions use: once per step); false
+    // writes zeros ("not computed").
+    bool covariances = true;
+    // The camera's clock may lag or lead the laser's by at most this (s); a
+    // camera frame farther than this from the last scan is rejected and counted. >= 0.
+    double max_camera_offset_s = 0.25;
+    // A confirmed track missed by the detector for at most this long (s) is
+    // still reported (online: its state at the step, predicted; batch: smoothed)
+    // if its place is in the laser's open view (in range, not hidden behind a
+    // nearer return): a scan or two without a detection. In [0,
+    // tracking.confirmed_max_coast_s].
+    double report_coasting_max_s = 0.3;
+    // An observed step is reported only if the detection has at least this
+    // many dynamic returns on the person (a person with one or two beams on
+    // the legs, mostly hidden, is still tracked but not reported then; the
+    // Kalman baseline follows the same rule). >= 1.
+    int min_report_returns = 3;
+    bool IsValid(std::string* why) const;
+  };
+
+  struct Summary {
+    std::size_t odometry = 0, scans = 0, camera_frames = 0, ground_truth = 0;
+    std::size_t scans_before_odometry = 0;    // skipped: no odometry yet (counted)
+    std::size_t scans_dynamic_detection = 0;  // people from the off-map returns
+    std::size_t scans_without_people = 0;     // not localised, or too much unmapped: no people
+    std::size_t camera_rejected_clock = 0;    // frames too far from the last scan's time
+    std::size_t skeletons = 0, skeletons_associated = 0, skeletons_unusable = 0;
+    std::size_t detections = 0, detections_rejected = 0;
+    std::size_t detections_near_map = 0;  // dropped: within min_map_clearance_m of the map
+    std::size_t track_rows = 0;
+    double wall_s = 0.0;          // time spent in Add / Finish
+    std::vector<double> step_ms;  // wall time of each scan step (online part)
+    OnlineMapper::Summary mapper;
+    TrackManager::Summary tracking;
+    SlammotSmoother::Summary smoother;
+    std::string BriefReport() const;
+  };
+
+  // What one scan step saw and decided (factor-graph tracker), for diagnosis
+  // (SetStepObserver): the detections kept for association (map
+  // frame), the tracks' predictions they were associated with, the
+  // association's decisions and the live tracks after the step.
+  struct StepReport {
+    double t = 0.0;
+    Pose2 T_map_base;  // the pose the detections were mapped with
+    std::vector<MapDetection> detections;
+    std::vector<TrackPrediction> predictions;  // of the live tracks before the step
+    AssociationResult association;
+    std::vector<TrackInfo> live;
+  };
+
   // The body classifier hook: given a track id, its skeleton and the frame
   // time, the class probabilities of the window ending now, or nullopt
   // (window not full yet). Unset: no body behavior is attached.
@@ -194,7 +194,8 @@ class Slammot {
 
   // InputError if the header has no laser set-up; std::invalid_argument for
   // invalid options.
-  Slammot(const LogHeader& header, const SlammotOptions& options = {});
+  explicit Slammot(const LogHeader& header);
+  Slammot(const LogHeader& header, const Options& options);
   ~Slammot();
   Slammot(const Slammot&) = delete;
   Slammot& operator=(const Slammot&) = delete;
@@ -202,7 +203,7 @@ class Slammot {
   void SetBodyClassifier(BodyClassifier classifier);
   // Called at each scan step of the factor-graph tracker, right after the
   // association (not with Tracker::kKalman). Unset: nothing is reported.
-  using StepObserver = std::function<void(const SlammotStepReport&)>;
+  using StepObserver = std::function<void(const StepReport&)>;
   void SetStepObserver(StepObserver observer);
 
   // Records in log order (as LogReader gives them). A scan runs one step.
@@ -222,7 +223,7 @@ class Slammot {
   // already removed: set to no return).
   const std::vector<LaserScan>& static_scans() const;
   const OnlineMapper& mapper() const;
-  const SlammotSummary& summary() const;
+  const Summary& summary() const;
   // Live people now (online use: the tour guide), map frame.
   std::vector<TrackState> CurrentPeople() const;
   Pose2 CurrentRobotPose() const;
