@@ -4,6 +4,7 @@ bcm_add_module(NAME estimation
     src/internal/normal_equations.cc
     src/log/laser_scan.cc
     src/log/log.cc
+    src/log/sensor_setup.cc
     src/people/assignment.cc
     src/people/dynamic_people_detector.cc
     src/people/kalman_tracker.cc
