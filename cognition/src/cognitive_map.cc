@@ -406,16 +406,16 @@ void CognitiveMap::ValidateInterval(const PersonInterval& in,
     throw InputError(where() + ": p_map_person = (" + Str(in.p_map_person.x()) + ", " +
                      Str(in.p_map_person.y()) + ") must be finite");
   }
-  const Eigen::Matrix2d& S = in.covariance_m2;
-  if (!S.allFinite()) throw InputError(where() + ": covariance_m2 must be finite");
+  const Eigen::Matrix2d& S = in.covariance_map;
+  if (!S.allFinite()) throw InputError(where() + ": covariance_map must be finite");
   const double asym = std::fabs(S(0, 1) - S(1, 0));
   if (asym > 1e-9 * std::max({std::fabs(S(0, 0)), std::fabs(S(1, 1)), 1e-300})) {
-    throw InputError(where() + ": covariance_m2 off-diagonals " + Str(S(0, 1)) + " and " +
+    throw InputError(where() + ": covariance_map off-diagonals " + Str(S(0, 1)) + " and " +
                      Str(S(1, 0)) + " differ: must be symmetric");
   }
   const double det = S(0, 0) * S(1, 1) - S(0, 1) * S(0, 1);
   if (!(S(0, 0) > 0 && S(1, 1) > 0 && det > 0)) {
-    throw InputError(where() + ": covariance_m2 [" + Str(S(0, 0)) + ", " + Str(S(0, 1)) + "; " +
+    throw InputError(where() + ": covariance_map [" + Str(S(0, 0)) + ", " + Str(S(0, 1)) + "; " +
                      Str(S(1, 0)) + ", " + Str(S(1, 1)) + "] must be positive definite");
   }
   double sum = 0.0;
@@ -471,7 +471,7 @@ void CognitiveMap::SpreadOf(const PersonInterval& in, Spread* spread_out) const 
   spread.too_uncertain = false;
   const double k = options_.truncation_sigma;
   const double c = options_.cell_size_m;
-  const Eigen::Matrix2d& S = in.covariance_m2;
+  const Eigen::Matrix2d& S = in.covariance_map;
   const double mx = in.p_map_person.x(), my = in.p_map_person.y();
   const double sx = std::sqrt(S(0, 0)), sy = std::sqrt(S(1, 1));
   const double X0 = mx - k * sx, X1 = mx + k * sx, Y0 = my - k * sy, Y1 = my + k * sy;
@@ -623,9 +623,9 @@ void CognitiveMap::Observe(Cell& cell, double t_s) {
   ++cell.observations;
 }
 
-double CognitiveMap::PlaceCells(const Eigen::Matrix2d& covariance_m2) const {
+double CognitiveMap::PlaceCells(const Eigen::Matrix2d& covariance_map) const {
   const double det =
-      covariance_m2(0, 0) * covariance_m2(1, 1) - covariance_m2(0, 1) * covariance_m2(1, 0);
+      covariance_map(0, 0) * covariance_map(1, 1) - covariance_map(0, 1) * covariance_map(1, 0);
   return std::max(1.0, 2.0 * M_PI * std::sqrt(det) / (options_.cell_size_m * options_.cell_size_m));
 }
 
@@ -719,10 +719,10 @@ CognitiveMap::RecordSummary CognitiveMap::Record(const std::vector<PersonInterva
     return std::array<double, 14>{in.t_s,
                                   in.p_map_person.x(),
                                   in.p_map_person.y(),
-                                  in.covariance_m2(0, 0),
-                                  in.covariance_m2(0, 1),
-                                  in.covariance_m2(1, 0),
-                                  in.covariance_m2(1, 1),
+                                  in.covariance_map(0, 0),
+                                  in.covariance_map(0, 1),
+                                  in.covariance_map(1, 0),
+                                  in.covariance_map(1, 1),
                                   in.body_probabilities[0],
                                   in.body_probabilities[1],
                                   in.body_probabilities[2],
@@ -890,7 +890,7 @@ CognitiveMap::EmptySummary CognitiveMap::RecordEmptyPolygon(
 
 // ---------------------------------------------------------------- queries
 
-double CognitiveMap::BodyScore(const Cell& cell, const BodyProbabilities& q) const {
+double CognitiveMap::BodyScore(const Cell& cell, const perception::BodyProbabilities& q) const {
   const double ls = LongScale();
   std::array<double, kNumBodyBehaviors> alpha;
   double a0 = 0.0;
@@ -963,7 +963,7 @@ CognitiveMap::CellQuery CognitiveMap::Query(const CellIndex& c) const {
   }
   q.most_likely = static_cast<perception::BodyBehavior>(best);
   if (person > 0) {
-    BodyProbabilities ratio;
+    perception::BodyProbabilities ratio;
     for (int b = 0; b < kNumBodyBehaviors; ++b) ratio[b] = q.mass[b] / person;
     q.frequency_ratio = ratio;
   }
@@ -1005,7 +1005,7 @@ CognitiveMap::Normality CognitiveMap::Judge(const PersonInterval& observed) cons
   }
   const double psum = observed.body_probabilities[0] + observed.body_probabilities[1] +
                       observed.body_probabilities[2];
-  BodyProbabilities q;
+  perception::BodyProbabilities q;
   for (int b = 0; b < kNumBodyBehaviors; ++b) q[b] = observed.body_probabilities[b] / psum;
   double inside = 0.0, seen = 0.0, body = 0.0;
   for (const auto& [index, share] : spread.inside) {
@@ -1021,12 +1021,12 @@ CognitiveMap::Normality CognitiveMap::Judge(const PersonInterval& observed) cons
     thread_local Spread wide;
     PersonInterval widened = observed;
     const double s2 = options_.occupancy_smoothing_m * options_.occupancy_smoothing_m;
-    widened.covariance_m2(0, 0) += s2;
-    widened.covariance_m2(1, 1) += s2;
+    widened.covariance_map(0, 0) += s2;
+    widened.covariance_map(1, 1) += s2;
     SpreadOf(widened, &wide);
     n.occupancy = wide.too_uncertain || wide.inside.empty()
                       ? PooledOccupancyScore(spread, 1.0)
-                      : PooledOccupancyScore(wide, PlaceCells(widened.covariance_m2));
+                      : PooledOccupancyScore(wide, PlaceCells(widened.covariance_map));
   } else {
     n.occupancy = PooledOccupancyScore(spread, 1.0);
   }
@@ -1125,7 +1125,7 @@ CognitiveMap::ChangeSummary CognitiveMap::DetectChanges(double t_s) {
   Spread around;
   PersonInterval place;
   const double s2 = options_.occupancy_smoothing_m * options_.occupancy_smoothing_m;
-  place.covariance_m2 = s2 * Eigen::Matrix2d::Identity();
+  place.covariance_map = s2 * Eigen::Matrix2d::Identity();
   for (std::size_t i = 0; i < n; ++i) {
     const Cell& cell = cells_[i];
     visits[i] = VisitBinsAt(cell, bin);
@@ -1140,12 +1140,12 @@ CognitiveMap::ChangeSummary CognitiveMap::DetectChanges(double t_s) {
           CellCenter({static_cast<int>(i % cells_x_), static_cast<int>(i / cells_x_)});
       SpreadOf(place, &around);
       if (!around.too_uncertain && !around.inside.empty())
-        occ = PooledOccupancyScore(around, PlaceCells(place.covariance_m2));
+        occ = PooledOccupancyScore(around, PlaceCells(place.covariance_map));
     }
     for (int b = 0; b < kNumBodyBehaviors; ++b) {
       const double rb = cell.recent_mass[b] * rs;
       if (!(rb > 0)) continue;
-      BodyProbabilities q{};
+      perception::BodyProbabilities q{};
       q[b] = 1.0;
       contradiction[i] += rb * (1.0 - std::min(BodyScore(cell, q), occ));
     }

@@ -136,9 +136,9 @@ Image MapRenderer::Frame(const CognitiveMap& map, const std::string& title) cons
 }
 
 void MapRenderer::ColorBar(Image& image,
-                            const CognitiveMap& map,
-                            double max_value,
-                            const std::string& unit) const {
+                           const CognitiveMap& map,
+                           double max_value,
+                           const std::string& unit) const {
   const int x0 = kLeft + map.cells_x() * options_.cell_px + 16;
   const int y0 = kTop, y1 = kTop + map.cells_y() * options_.cell_px - 1;
   for (int y = y0; y <= y1; ++y) {
@@ -201,7 +201,7 @@ Image MapRenderer::RenderNormality(const CognitiveMap& map, perception::BodyBeha
   PersonInterval probe;
   probe.t_s = std::isfinite(map.time_s()) ? map.time_s() : 0.0;
   const double sigma = map.options().cell_size_m / 4.0;
-  probe.covariance_m2 = sigma * sigma * Eigen::Matrix2d::Identity();
+  probe.covariance_map = sigma * sigma * Eigen::Matrix2d::Identity();
   probe.body_probabilities = {0.0, 0.0, 0.0};
   probe.body_probabilities[static_cast<int>(b)] = 1.0;
   for (int iy = 0; iy < map.cells_y(); ++iy) {

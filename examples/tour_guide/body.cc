@@ -93,7 +93,7 @@ TrackBodyClassifiers::TrackBodyClassifiers(const perception::BodyModel& model,
   }
 }
 
-std::optional<estimation::BodyProbabilities> TrackBodyClassifiers::Push(
+std::optional<perception::BodyProbabilities> TrackBodyClassifiers::Push(
     int track_id, const perception::Skeleton2D& skeleton, double t_s) {
   auto it = tracks_.find(track_id);
   if (it == tracks_.end()) {
@@ -120,12 +120,12 @@ std::optional<estimation::BodyProbabilities> TrackBodyClassifiers::Push(
   }
   Track& track = it->second;
   const Eigen::VectorXd& p = track.classifier.probabilities();
-  estimation::BodyProbabilities now{};
+  perception::BodyProbabilities now{};
   for (int k = 0; k < perception::kNumBodyBehaviors; ++k) now[k] = p[k];
   // The interval's probabilities: the mean of its last windows.
   track.recent.push_back(now);
   if (static_cast<int>(track.recent.size()) > mean_windows_) track.recent.pop_front();
-  estimation::BodyProbabilities out{};
+  perception::BodyProbabilities out{};
   for (const auto& q : track.recent) {
     for (int k = 0; k < perception::kNumBodyBehaviors; ++k) out[k] += q[k] / track.recent.size();
   }

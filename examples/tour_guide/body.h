@@ -60,7 +60,7 @@ class TrackBodyClassifiers {
   // The mean probabilities of the track's recent windows, this frame's
   // included, or nullopt while the track's window fills up or cannot be
   // normalised.
-  std::optional<estimation::BodyProbabilities> Push(int track_id,
+  std::optional<perception::BodyProbabilities> Push(int track_id,
                                                     const perception::Skeleton2D& skeleton,
                                                     double t_s);
   // When the camera last saw the track: a skeleton associated with it (a
@@ -88,7 +88,7 @@ class TrackBodyClassifiers {
     double classified_t_s = 0.0;
     perception::LmaFeatureExtractor lma;
     std::deque<perception::LmaFrame> lma_frames;  // the last few, oldest first
-    std::deque<estimation::BodyProbabilities> recent;
+    std::deque<perception::BodyProbabilities> recent;
     bool classified = false;
   };
   perception::BodyModel model_;

@@ -99,8 +99,9 @@ std::vector<pol::Command> Pipeline::Tick(double t,
     // records only seconds whose behavior was observed (fresh).
     const std::optional<double> classified = classifiers_->LastClassified(tr.id);
     const bool fresh = classified && t - *classified <= options_.body_fresh_s;
-    int predicted = 0;
-    tr.p_body.maxCoeff(&predicted);
+    const int predicted = static_cast<int>(
+        std::max_element(tr.body_probabilities.begin(), tr.body_probabilities.end()) -
+        tr.body_probabilities.begin());
     const est::PersonTruth* nearest = nullptr;
     double best = 0.5;  // m
     for (const est::PersonTruth& p : truth) {
@@ -109,15 +110,17 @@ std::vector<pol::Command> Pipeline::Tick(double t,
     }
     if (fresh && nearest && !nearest->walking)
       ++confusion_[static_cast<int>(nearest->body)][predicted];
-    cog::BodyProbabilities body{};
-    const double sum = tr.p_body.sum();  // 1 to float rounding (the float GRU-DHN path)
-    for (int k = 0; k < perception::kNumBodyBehaviors; ++k) body[k] = tr.p_body[k] / sum;
-    Eigen::Matrix2d cov = 0.5 * (tr.cov_p + tr.cov_p.transpose());
+    perception::BodyProbabilities body{};
+    const double sum = (tr.body_probabilities[0] + tr.body_probabilities[1]) +
+                       tr.body_probabilities[2];  // 1 to float rounding (the float GRU-DHN path)
+    for (int k = 0; k < perception::kNumBodyBehaviors; ++k)
+      body[k] = tr.body_probabilities[k] / sum;
+    Eigen::Matrix2d cov = 0.5 * (tr.covariance_map + tr.covariance_map.transpose());
     if (!cov.allFinite() || cov.trace() <= 0) cov = 0.01 * Eigen::Matrix2d::Identity();
     cog::PersonInterval in;
     in.t_s = t;
     in.p_map_person = tr.p_map;
-    in.covariance_m2 = cov + 1e-6 * Eigen::Matrix2d::Identity();
+    in.covariance_map = cov + 1e-6 * Eigen::Matrix2d::Identity();
     in.body_probabilities = body;
     in.speed_mps = tr.v_map.norm();
     if (options_.hand_features)
@@ -128,7 +131,7 @@ std::vector<pol::Command> Pipeline::Tick(double t,
     p.id = tr.id;
     p.t_s = t;
     p.p_map = tr.p_map;
-    p.covariance_m2 = cov;
+    p.covariance_map = cov;
     p.v_map_mps = tr.v_map;
     p.body_probabilities = body;
     // A laser-only track may be a ghost of the static map, or lag behind

@@ -33,18 +33,18 @@ void ValidateTrackedPerson(const TrackedPerson& person, const std::string& where
        << ") must be finite";
     Fail(where, id, os.str());
   }
-  const Eigen::Matrix2d& S = person.covariance_m2;
-  if (!S.allFinite()) Fail(where, id, "covariance_m2 must be finite");
+  const Eigen::Matrix2d& S = person.covariance_map;
+  if (!S.allFinite()) Fail(where, id, "covariance_map must be finite");
   const double scale = std::max(1.0, S.cwiseAbs().maxCoeff());
   if (std::abs(S(0, 1) - S(1, 0)) > 1e-9 * scale) {
     std::ostringstream os;
-    os << "covariance_m2 must be symmetric (off-diagonal " << S(0, 1) << " vs " << S(1, 0) << ")";
+    os << "covariance_map must be symmetric (off-diagonal " << S(0, 1) << " vs " << S(1, 0) << ")";
     Fail(where, id, os.str());
   }
   const Eigen::Vector2d eig = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(S).eigenvalues();
   if (eig.minCoeff() < -1e-12 * scale) {
     std::ostringstream os;
-    os << "covariance_m2 must be positive semi-definite (eigenvalue " << eig.minCoeff() << ")";
+    os << "covariance_map must be positive semi-definite (eigenvalue " << eig.minCoeff() << ")";
     Fail(where, id, os.str());
   }
   double sum = 0.0;
@@ -74,7 +74,7 @@ perception::BodyBehavior MostLikelyBehavior(const TrackedPerson& person) {
 
 double MajorSigma(const TrackedPerson& person) {
   const Eigen::Vector2d eig =
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(person.covariance_m2).eigenvalues();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(person.covariance_map).eigenvalues();
   return std::sqrt(std::max(0.0, eig.maxCoeff()));
 }
 

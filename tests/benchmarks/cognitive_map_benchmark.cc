@@ -33,7 +33,7 @@ std::vector<PersonInterval> RandomIntervals(
     in.p_map_person = {pos(rng), pos(rng)};
     const double sx = sigma_m * (0.7 + 0.6 * unit(rng)), sy = sigma_m * (0.7 + 0.6 * unit(rng));
     const double r = correlated ? rho(rng) : 0.0;
-    in.covariance_m2 << sx * sx, r * sx * sy, r * sx * sy, sy * sy;
+    in.covariance_map << sx * sx, r * sx * sy, r * sx * sy, sy * sy;
     const double a = unit(rng), b = unit(rng) * (1.0 - a);
     in.body_probabilities = {a, b, 1.0 - a - b};
   }

@@ -16,18 +16,18 @@ namespace {
 
 using perception::BodyBehavior;
 
-PersonInterval At(double t, double x, double y, double sigma, BodyProbabilities p) {
+PersonInterval At(double t, double x, double y, double sigma, perception::BodyProbabilities p) {
   PersonInterval in;
   in.t_s = t;
   in.p_map_person = {x, y};
-  in.covariance_m2 = sigma * sigma * Eigen::Matrix2d::Identity();
+  in.covariance_map = sigma * sigma * Eigen::Matrix2d::Identity();
   in.body_probabilities = p;
   return in;
 }
 
-constexpr BodyProbabilities kStand{1.0, 0.0, 0.0};
-constexpr BodyProbabilities kSit{0.0, 1.0, 0.0};
-constexpr BodyProbabilities kPickUp{0.0, 0.0, 1.0};
+constexpr perception::BodyProbabilities kStand{1.0, 0.0, 0.0};
+constexpr perception::BodyProbabilities kSit{0.0, 1.0, 0.0};
+constexpr perception::BodyProbabilities kPickUp{0.0, 0.0, 1.0};
 
 double TotalMass(const CognitiveMap& map) {
   double total = 0.0;
@@ -53,7 +53,8 @@ std::vector<PersonInterval> RandomBatch(std::mt19937& rng, int n, double t) {
   for (int i = 0; i < n; ++i) {
     const double a = u(rng), b = u(rng) * (1 - a);
     PersonInterval in = At(t, pos(rng), pos(rng), sig(rng), {a, b, 1.0 - a - b});
-    in.covariance_m2(0, 1) = in.covariance_m2(1, 0) = 0.3 * in.covariance_m2(0, 0) * (u(rng) - 0.5);
+    in.covariance_map(0, 1) = in.covariance_map(1, 0) =
+        0.3 * in.covariance_map(0, 0) * (u(rng) - 0.5);
     in.weight = 0.5 + u(rng);
     if (i % 3 == 0) in.hand_features = Hands(u(rng));
     batch.push_back(in);
@@ -190,7 +191,7 @@ std::map<std::pair<int, int>, double> ReferenceCellMasses(const PersonInterval& 
                                      0.2223810344533745,
                                      0.1012285362903763};
   const double k = map.options().truncation_sigma, c = map.options().cell_size_m;
-  const Eigen::Matrix2d& S = in.covariance_m2;
+  const Eigen::Matrix2d& S = in.covariance_map;
   const Eigen::Matrix2d info = S.inverse();
   const double norm = 1.0 / (2.0 * M_PI * std::sqrt(S.determinant()));
   const Eigen::Vector2d mu = in.p_map_person;
@@ -239,7 +240,7 @@ TEST(CognitiveMap, FastSpreadEqualsReferenceIntegration) {
   for (int i = 0; i < 16; ++i) {
     PersonInterval in = At(1.0, pos(rng), pos(rng), 0.1, kStand);
     const double sx = sig(rng), sy = sig(rng), r = i % 2 == 0 ? 0.0 : rho(rng);
-    in.covariance_m2 << sx * sx, r * sx * sy, r * sx * sy, sy * sy;
+    in.covariance_map << sx * sx, r * sx * sy, r * sx * sy, sy * sy;
     CognitiveMap map;
     ASSERT_EQ(map.Record({in}).intervals, 1u);
     const auto reference = ReferenceCellMasses(in, map);
@@ -363,13 +364,13 @@ TEST(CognitiveMap, BadInputThrowsAndLeavesTheMapUnchanged) {
     EXPECT_TRUE(map == before) << text;
   };
   PersonInterval in = At(11, 2, 2, 0.1, kSit);
-  in.covariance_m2(0, 0) = NAN;
-  expect_error(in, "covariance_m2 must be finite");
+  in.covariance_map(0, 0) = NAN;
+  expect_error(in, "covariance_map must be finite");
   in = At(11, 2, 2, 0.1, kSit);
-  in.covariance_m2 << 1.0, 2.0, 2.0, 1.0;  // indefinite
+  in.covariance_map << 1.0, 2.0, 2.0, 1.0;  // indefinite
   expect_error(in, "positive definite");
   in = At(11, 2, 2, 0.1, kSit);
-  in.covariance_m2(0, 1) = 0.001;  // asymmetric
+  in.covariance_map(0, 1) = 0.001;  // asymmetric
   expect_error(in, "symmetric");
   in = At(11, 2, 2, 0.1, {0.5, 0.3, 0.1});
   expect_error(in, "sum to 0.9");
@@ -465,7 +466,7 @@ CognitiveMap Exhibition(double minutes, CognitiveMap::Options o = {}) {
 TEST(CognitiveMap, JudgesNormalAndAbnormalBehavior) {
   const CognitiveMap map = Exhibition(10);
   const double t = map.time_s();
-  auto judge = [&](double x, double y, BodyProbabilities p) {
+  auto judge = [&](double x, double y, perception::BodyProbabilities p) {
     return map.Judge(At(t, x, y, 0.1, p));
   };
   EXPECT_EQ(judge(1.5, 5.5, kSit).decision, Decision::kNormal);

@@ -19,11 +19,11 @@
 namespace bcm::cognition {
 namespace {
 
-PersonInterval At(double t, double x, double y, BodyProbabilities p) {
+PersonInterval At(double t, double x, double y, perception::BodyProbabilities p) {
   PersonInterval in;
   in.t_s = t;
   in.p_map_person = {x, y};
-  in.covariance_m2 << 0.02, 0.004, 0.004, 0.01;
+  in.covariance_map << 0.02, 0.004, 0.004, 0.01;
   in.body_probabilities = p;
   return in;
 }

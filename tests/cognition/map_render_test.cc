@@ -13,11 +13,11 @@ namespace {
 
 using perception::BodyBehavior;
 
-PersonInterval At(double t, double x, double y, BodyProbabilities p) {
+PersonInterval At(double t, double x, double y, perception::BodyProbabilities p) {
   PersonInterval in;
   in.t_s = t;
   in.p_map_person = {x, y};
-  in.covariance_m2 = 0.01 * Eigen::Matrix2d::Identity();
+  in.covariance_map = 0.01 * Eigen::Matrix2d::Identity();
   in.body_probabilities = p;
   return in;
 }
@@ -87,7 +87,7 @@ TEST(MapRenderer, NormalityMapShowsTheJudgeScore) {
   const CellIndex bench = *map.CellAt({1.65, 5.55});
   PersonInterval probe =
       At(map.time_s(), map.CellCenter(bench).x(), map.CellCenter(bench).y(), {0.0, 1.0, 0.0});
-  probe.covariance_m2 = (0.3 / 4) * (0.3 / 4) * Eigen::Matrix2d::Identity();
+  probe.covariance_map = (0.3 / 4) * (0.3 / 4) * Eigen::Matrix2d::Identity();
   const auto n = map.Judge(probe);
   ASSERT_EQ(n.decision, Decision::kNormal);
   const Eigen::Vector2i p = Inside(renderer, map, bench);

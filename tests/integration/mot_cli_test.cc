@@ -45,7 +45,7 @@ std::string SwappedTracks() {
     const bool swapped = k >= 2;
     estimation::TrackState s;
     s.t = 0.1 * k + 2e-4;
-    s.cov_p = 0.01 * Eigen::Matrix2d::Identity();
+    s.covariance_map = 0.01 * Eigen::Matrix2d::Identity();
     s.id = 10;
     s.p_map = {0.0, swapped ? 3.0 : 0.0};
     states.push_back(s);

@@ -94,7 +94,7 @@ TEST(SlammotTest, TracksTheExhibitionVisitorsAndTheRobot) {
   EXPECT_LT(online.mot.motp_m, 0.2) << online.mot.BriefReport();
   for (const TrackState& s : online.tracks) {
     ASSERT_TRUE(s.p_map.allFinite());
-    EXPECT_GE(s.cov_p(0, 0), 0.0);
+    EXPECT_GE(s.covariance_map(0, 0), 0.0);
   }
 }
 

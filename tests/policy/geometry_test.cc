@@ -134,7 +134,7 @@ TEST(PolicyGeometry, CorridorObstructionTrueAndFalse) {
   EXPECT_FALSE(g.PathObstructed(kPath, {Person(2, 4.0, 4.0)}));
   // ...unless the position is uncertain: sigma 0.4 makes the disc 0.65.
   TrackedPerson vague = Person(2, 4.0, 4.0);
-  vague.covariance_m2 = 0.16 * Eigen::Matrix2d::Identity();
+  vague.covariance_map = 0.16 * Eigen::Matrix2d::Identity();
   EXPECT_TRUE(g.PathObstructed(kPath, {vague}));
   // Beyond the end of the path: measured to the end point.
   EXPECT_FALSE(g.PathObstructed(kPath, {Person(3, 7.8, 3.0)}));
@@ -164,7 +164,7 @@ TEST(PolicyGeometry, BadPathsAndPeopleAreRejected) {
   bad.body_probabilities = {0.5, 0.1, 0.1};
   EXPECT_THROW((void)g.SweepPath(kPath, {bad}), InputError);
   bad = Person(1, 4.0, 3.0);
-  bad.covariance_m2 << 0.01, 0.0, 0.0, -0.01;
+  bad.covariance_map << 0.01, 0.0, 0.0, -0.01;
   EXPECT_THROW((void)g.ApproachPose(bad, estimation::Pose2(1, 3, 0), {}), InputError);
   EXPECT_THROW((void)g.ApproachPose(Person(1, 4, 3), estimation::Pose2(NAN, 3, 0), {}), InputError);
   EXPECT_THROW((void)g.SegmentFree({0, 0}, {NAN, 0}), InputError);

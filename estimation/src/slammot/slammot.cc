@@ -30,7 +30,6 @@ constexpr double kArrivalMaxHitRatio = 0.2;
 
 bool FiniteNonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 bool FinitePositive(double v) { return std::isfinite(v) && v > 0.0; }
-Eigen::Vector3d ToVector(const BodyProbabilities& q) { return {q[0], q[1], q[2]}; }
 
 // Where the laser has seen through and where it has hit: per 0.1 m cell of
 // the map plane, the number of scans with a beam passing through it
@@ -226,7 +225,7 @@ struct JournalEntry {
   Eigen::Vector2d p_base = Eigen::Vector2d::Zero();
   Eigen::Matrix2d covariance = Eigen::Matrix2d::Identity();
   PersonMotionMode mode = PersonMotionMode::kWalking;
-  BodyProbabilities body{};
+  perception::BodyProbabilities body{};
 };
 struct JournalStep {
   double t = 0.0;
@@ -241,10 +240,10 @@ struct JournalStep {
 // smoother's state: the evidence that it is a person, and what its motion
 // mode and its reported rows need.
 struct TrackNotes {
-  std::optional<BodyProbabilities> last_body;  // the body behavior last attached
-  std::optional<double> slow_since;            // time its speed fell below stationary_speed_mps
-  std::optional<Eigen::Vector2d> birth_p;      // first detected position
-  double travel = 0.0;                         // farthest detection from birth_p (m)
+  std::optional<perception::BodyProbabilities> last_body;  // the body behavior last attached
+  std::optional<double> slow_since;        // time its speed fell below stationary_speed_mps
+  std::optional<Eigen::Vector2d> birth_p;  // first detected position
+  double travel = 0.0;                     // farthest detection from birth_p (m)
   // First seen where the laser had seen through before (a person arrived
   // there, not structure first seen): kept out of the map.
   bool appeared_in_free_space = false;
@@ -558,7 +557,7 @@ struct Slammot::Impl {
     robot_T.clear();
     for (std::size_t k = 0; k < steps.size(); ++k) {
       robot_T.push_back(steps[k].T_map_base);
-      std::map<int, BodyProbabilities> body;
+      std::map<int, perception::BodyProbabilities> body;
       for (const auto& [id, q] : steps[k].body) body[id] = q;
       for (const PersonEstimate& p : steps[k].people) {
         if (journal[k].reported.count(p.id) == 0) continue;
@@ -567,9 +566,9 @@ struct Slammot::Impl {
         row.id = p.id;
         row.p_map = p.p_map;
         row.v_map = p.v_map;
-        row.cov_p = p.has_covariance ? p.covariance_p : Eigen::Matrix2d::Zero();
+        row.covariance_map = p.has_covariance ? p.covariance_map : Eigen::Matrix2d::Zero();
         const auto b = body.find(p.id);
-        if (b != body.end()) row.p_body = ToVector(b->second);
+        if (b != body.end()) row.body_probabilities = b->second;
         rows.push_back(row);
       }
     }
@@ -677,7 +676,7 @@ struct Slammot::Impl {
       row.id = s.id;
       row.p_map = s.x.head<2>();
       row.v_map = s.x.tail<2>();
-      row.cov_p = s.P.topLeftCorner<2, 2>();
+      row.covariance_map = s.P.topLeftCorner<2, 2>();
       rows.push_back(row);
     }
   }
@@ -776,7 +775,7 @@ struct Slammot::Impl {
       }
       if (n.last_body) {
         // Sitting or picking up: not walking, whatever the velocity noise says.
-        const BodyProbabilities& q = *n.last_body;
+        const perception::BodyProbabilities& q = *n.last_body;
         if (q[static_cast<int>(perception::BodyBehavior::kSit)] +
                 q[static_cast<int>(perception::BodyBehavior::kPickUp)] >
             0.5) {
@@ -825,13 +824,13 @@ struct Slammot::Impl {
         const auto est = smoother.Person(id, options.covariances);
         if (!est) continue;
         TrackState row;
-        row.cov_p = est->has_covariance ? est->covariance_p : Eigen::Matrix2d::Zero();
+        row.covariance_map = est->has_covariance ? est->covariance_map : Eigen::Matrix2d::Zero();
         row.t = scan.t;
         row.id = id;
         row.p_map = est->p_map;
         row.v_map = est->v_map;
         const auto n = notes.find(id);
-        if (n != notes.end() && n->second.last_body) row.p_body = ToVector(*n->second.last_body);
+        if (n != notes.end() && n->second.last_body) row.body_probabilities = *n->second.last_body;
         rows.push_back(row);
       }
     }
@@ -1038,7 +1037,7 @@ std::vector<TrackState> Slammot::CurrentPeople() const {
       row.id = s.id;
       row.p_map = s.x.head<2>();
       row.v_map = s.x.tail<2>();
-      row.cov_p = s.P.topLeftCorner<2, 2>();
+      row.covariance_map = s.P.topLeftCorner<2, 2>();
       out.push_back(row);
     }
     return out;
@@ -1052,9 +1051,9 @@ std::vector<TrackState> Slammot::CurrentPeople() const {
     row.id = info.id;
     row.p_map = est->p_map;
     row.v_map = est->v_map;
-    row.cov_p = est->covariance_p;
+    row.covariance_map = est->covariance_map;
     const auto n = m.notes.find(info.id);
-    if (n != m.notes.end() && n->second.last_body) row.p_body = ToVector(*n->second.last_body);
+    if (n != m.notes.end() && n->second.last_body) row.body_probabilities = *n->second.last_body;
     out.push_back(row);
   }
   return out;

@@ -98,7 +98,7 @@ struct Step {
   double t = 0.0;
   std::unique_ptr<Array3> pose;
   std::map<int, PersonSlot> people;
-  std::vector<std::pair<int, BodyProbabilities>> body;
+  std::vector<std::pair<int, perception::BodyProbabilities>> body;
 };
 
 struct Track {
@@ -691,7 +691,7 @@ void SlammotSmoother::SetPersonMode(int id, PersonMotionMode mode) {
   impl_->Touch();
 }
 
-void SlammotSmoother::AttachBodyObservation(int id, const BodyProbabilities& p) {
+void SlammotSmoother::AttachBodyObservation(int id, const perception::BodyProbabilities& p) {
   impl_->RequireInitialized("AttachBodyObservation");
   if (impl_->tracks.count(id) == 0) {
     std::ostringstream out;
@@ -817,7 +817,7 @@ std::optional<PersonEstimate> SlammotSmoother::Person(int id, bool with_covarian
   if (with_covariance) {
     impl_->ComputeCovariances(step.people.at(id).x->data());
     if (impl_->cov_ok) {
-      e.covariance_p = impl_->cov.at(step.people.at(id).x->data()).topLeftCorner<2, 2>();
+      e.covariance_map = impl_->cov.at(step.people.at(id).x->data()).topLeftCorner<2, 2>();
       e.has_covariance = true;
     }
   }

@@ -80,7 +80,7 @@ class Runner {
         const Eigen::Vector2d mean = a.sum / a.samples;
         iv.in.p_map_person =
             mean + Eigen::Vector2d(noise_(rng_), noise_(rng_)) * o_.tracking_sigma_m;
-        iv.in.covariance_m2 =
+        iv.in.covariance_map =
             o_.tracking_sigma_m * o_.tracking_sigma_m * Eigen::Matrix2d::Identity();
         iv.walking = 2 * a.walking > a.samples;
         iv.in.speed_mps =

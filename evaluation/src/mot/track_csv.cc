@@ -92,18 +92,19 @@ std::vector<estimation::TrackState> TrackCsv::States() const {
     if (v[7] * v[7] > v[6] * v[8] * (1.0 + 1e-9)) {
       fail("cov_xy", "makes the covariance indefinite (need cov_xy^2 <= cov_xx cov_yy)");
     }
-    s.cov_p << v[6], v[7], v[7], v[8];
+    s.covariance_map << v[6], v[7], v[7], v[8];
     for (std::size_t k = 9; k < 12; ++k) {
       if (v[k] < 0.0 || v[k] > 1.0) fail(names[k], "is not a probability (must be in [0, 1])");
     }
-    s.p_body = {v[9], v[10], v[11]};
-    if (std::abs(s.p_body.sum() - 1.0) > 1e-3) {
+    s.body_probabilities = {v[9], v[10], v[11]};
+    const double sum = (v[9] + v[10]) + v[11];
+    if (std::abs(sum - 1.0) > 1e-3) {
       char buf[120];
       std::snprintf(buf,
                     sizeof(buf),
                     "with p_stand and p_sit sums to %.6g (the probabilities must sum to 1 "
                     "within 1e-3)",
-                    s.p_body.sum());
+                    sum);
       fail("p_pickup", buf);
     }
     out.push_back(s);
@@ -183,7 +184,10 @@ void WriteTracksCsv(const std::string& path, const std::vector<estimation::Track
   for (std::size_t i = 0; i < states.size(); ++i) {
     const estimation::TrackState& s = states[i];
     if (!std::isfinite(s.t) || !s.p_map.allFinite() || !s.v_map.allFinite() ||
-        !s.cov_p.allFinite() || !s.p_body.allFinite()) {
+        !s.covariance_map.allFinite() ||
+        !std::all_of(s.body_probabilities.begin(), s.body_probabilities.end(), [](double p) {
+          return std::isfinite(p);
+        })) {
       throw InputError("WriteTracksCsv: row " + std::to_string(i) + " (id " + std::to_string(s.id) +
                        ") for '" + path + "' has a non-finite value (all must be finite)");
     }
@@ -203,12 +207,12 @@ void WriteTracksCsv(const std::string& path, const std::vector<estimation::Track
                   s.p_map.y(),
                   s.v_map.x(),
                   s.v_map.y(),
-                  s.cov_p(0, 0),
-                  0.5 * (s.cov_p(0, 1) + s.cov_p(1, 0)),
-                  s.cov_p(1, 1),
-                  s.p_body(0),
-                  s.p_body(1),
-                  s.p_body(2));
+                  s.covariance_map(0, 0),
+                  0.5 * (s.covariance_map(0, 1) + s.covariance_map(1, 0)),
+                  s.covariance_map(1, 1),
+                  s.body_probabilities[0],
+                  s.body_probabilities[1],
+                  s.body_probabilities[2]);
     content += buf;
   }
   WriteFileAtomically(path, content);

@@ -26,11 +26,11 @@ TEST(PersonDetectionTest, EachRuleNamesFieldAndValue) {
   d.confidence = 0.0;
   EXPECT_NE(ValidateDetection(d).find("confidence = 0"), std::string::npos);
   d = {};
-  d.body = BodyProbabilities{0.5, 0.6, -0.1};
+  d.body = perception::BodyProbabilities{0.5, 0.6, -0.1};
   EXPECT_NE(ValidateDetection(d).find("body[2]"), std::string::npos);
-  d.body = BodyProbabilities{0.5, 0.4, 0.0};
+  d.body = perception::BodyProbabilities{0.5, 0.4, 0.0};
   EXPECT_NE(ValidateDetection(d).find("sum to 0.9"), std::string::npos);
-  d.body = BodyProbabilities{0.5, 0.4, 0.1};
+  d.body = perception::BodyProbabilities{0.5, 0.4, 0.1};
   EXPECT_EQ(ValidateDetection(d), "");
 }
 

@@ -189,7 +189,7 @@ TEST(SlammotSmoother, FixedLagEqualsBatchOnLinearGaussianProblem) {
       if (with_cov) {
         ASSERT_TRUE(pa->has_covariance && pb->has_covariance);
         max_cov_diff =
-            std::max(max_cov_diff, (pa->covariance_p - pb->covariance_p).cwiseAbs().maxCoeff());
+            std::max(max_cov_diff, (pa->covariance_map - pb->covariance_map).cwiseAbs().maxCoeff());
         ++compared_cov;
       }
     }
@@ -528,7 +528,7 @@ TEST(SlammotSmoother, PredictPersonExtrapolatesMeanAndGrowsCovariance) {
   const auto later = s.PredictPerson(4, p->t + 1.0);
   ASSERT_TRUE(now && later);
   EXPECT_LT((now->first - p->p_map).norm(), 1e-12);
-  EXPECT_LT((now->second - p->covariance_p).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((now->second - p->covariance_map).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((later->first - (p->p_map + p->v_map)).norm(), 1e-9);
   EXPECT_GT(later->second.trace(), 2.0 * now->second.trace());
   EXPECT_FALSE(s.PredictPerson(99, 5.0).has_value());
@@ -571,11 +571,11 @@ TEST(SlammotSmoother, EndedTrackCovarianceOnRequestLeavesOthersUnchanged) {
     const auto p1 = s.Person(1, true);  // ended, its latest state at step 5
     ASSERT_TRUE(p1 && p1->has_covariance);
     EXPECT_NEAR(p1->t, 0.5, 1e-12);
-    EXPECT_GT(p1->covariance_p.trace(), 0.0);
+    EXPECT_GT(p1->covariance_map.trace(), 0.0);
     const auto q0 = s.Person(0, true), q2 = s.Person(2, true);
-    const double scale = p0->covariance_p.cwiseAbs().maxCoeff();
-    EXPECT_LT((q0->covariance_p - p0->covariance_p).cwiseAbs().maxCoeff(), tolerance * scale);
-    EXPECT_LT((q2->covariance_p - p2->covariance_p).cwiseAbs().maxCoeff(), tolerance * scale);
+    const double scale = p0->covariance_map.cwiseAbs().maxCoeff();
+    EXPECT_LT((q0->covariance_map - p0->covariance_map).cwiseAbs().maxCoeff(), tolerance * scale);
+    EXPECT_LT((q2->covariance_map - p2->covariance_map).cwiseAbs().maxCoeff(), tolerance * scale);
     EXPECT_LT((s.RobotCovariance() - robot).cwiseAbs().maxCoeff(),
               tolerance * robot.cwiseAbs().maxCoeff());
   }
@@ -586,7 +586,7 @@ TEST(SlammotSmoother, BodyObservationsTravelWithTheirStep) {
   o.window_s = 0.25;
   SlammotSmoother s(o);
   s.Initialize(0.0, Pose2(), Eigen::Matrix3d::Identity() * 1e-4);
-  const BodyProbabilities sit = {0.1, 0.8, 0.1};
+  const perception::BodyProbabilities sit = {0.1, 0.8, 0.1};
   for (int i = 1; i <= 10; ++i) {
     s.AddRobotStep(0.1 * i, Pose2(), Eigen::Matrix3d::Identity() * 1e-4);
     s.AddPersonObservation(2, Eigen::Vector2d(1.0, 1.0), 0.01 * Eigen::Matrix2d::Identity());
@@ -691,8 +691,8 @@ TEST(SlammotSmoother, BadInputThrowsInputErrorAndChangesNothing) {
   indefinite(2, 2) = -1e-3;
   Eigen::Matrix2d nan2 = good2;
   nan2(0, 0) = nan;
-  const BodyProbabilities not_summing = {0.5, 0.5, 0.5};
-  const BodyProbabilities negative = {-0.1, 0.6, 0.5};
+  const perception::BodyProbabilities not_summing = {0.5, 0.5, 0.5};
+  const perception::BodyProbabilities negative = {-0.1, 0.6, 0.5};
   struct Case {
     std::string what;
     std::function<void()> call;

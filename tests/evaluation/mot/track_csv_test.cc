@@ -77,12 +77,12 @@ TEST(TrackCsv, FullStateRoundTrip) {
   a.id = 4;
   a.p_map = {1.25, -3.5};
   a.v_map = {0.4, -0.1};
-  a.cov_p << 0.04, 0.01, 0.01, 0.09;
-  a.p_body = {0.7, 0.2, 0.1};
+  a.covariance_map << 0.04, 0.01, 0.01, 0.09;
+  a.body_probabilities = {0.7, 0.2, 0.1};
   estimation::TrackState b = a;
   b.id = -2;
   b.t = 12.445678;
-  b.p_body = {0.0, 0.0, 1.0};
+  b.body_probabilities = {0.0, 0.0, 1.0};
   const std::string path = bcm::testing::TempDir() + "/tracks_full.csv";
   WriteTracksCsv(path, {a, b});
   const std::string text = ReadAll(path);
@@ -99,8 +99,10 @@ TEST(TrackCsv, FullStateRoundTrip) {
   EXPECT_EQ(s[1].id, -2);
   EXPECT_TRUE(s[0].p_map.isApprox(a.p_map, 1e-12));
   EXPECT_TRUE(s[0].v_map.isApprox(a.v_map, 1e-12));
-  EXPECT_TRUE(s[0].cov_p.isApprox(a.cov_p, 1e-12));
-  EXPECT_TRUE(s[1].p_body.isApprox(b.p_body, 1e-12));
+  EXPECT_TRUE(s[0].covariance_map.isApprox(a.covariance_map, 1e-12));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(s[1].body_probabilities[k], b.body_probabilities[k], 1e-12);
+  }
 }
 
 TEST(TrackCsv, StateColumnsMayComeInAnyOrderAfterTheFirstFour) {
@@ -112,10 +114,10 @@ TEST(TrackCsv, StateColumnsMayComeInAnyOrderAfterTheFirstFour) {
   ASSERT_EQ(s.size(), 1u);
   EXPECT_DOUBLE_EQ(s[0].v_map.x(), 1.0);
   EXPECT_DOUBLE_EQ(s[0].v_map.y(), -1.0);
-  EXPECT_DOUBLE_EQ(s[0].cov_p(0, 0), 0.25);
-  EXPECT_DOUBLE_EQ(s[0].cov_p(1, 1), 0.5);
-  EXPECT_DOUBLE_EQ(s[0].p_body(0), 0.6);
-  EXPECT_DOUBLE_EQ(s[0].p_body(2), 0.1);
+  EXPECT_DOUBLE_EQ(s[0].covariance_map(0, 0), 0.25);
+  EXPECT_DOUBLE_EQ(s[0].covariance_map(1, 1), 0.5);
+  EXPECT_DOUBLE_EQ(s[0].body_probabilities[0], 0.6);
+  EXPECT_DOUBLE_EQ(s[0].body_probabilities[2], 0.1);
 }
 
 TEST(TrackCsv, BadFilesNameLineColumnValueAndRule) {

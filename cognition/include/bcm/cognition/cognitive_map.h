@@ -16,7 +16,7 @@
 //   bcm::cognition::CognitiveMap map;                // 7 m x 7 m, 30 cm cells
 //   bcm::cognition::PersonInterval in;
 //   in.t_s = 12.0; in.p_map_person = {2.0, 3.1};
-//   in.covariance_m2 = 0.01 * Eigen::Matrix2d::Identity();
+//   in.covariance_map = 0.01 * Eigen::Matrix2d::Identity();
 //   in.body_probabilities = {0.9, 0.05, 0.05};      // stand, sit, pick up
 //   auto summary = map.Record({in});                 // counts, masses
 //   auto seen = map.RecordEmpty(visible_empty_cells, 12.0);
@@ -151,7 +151,6 @@
 namespace bcm::cognition {
 
 inline constexpr int kNumBodyBehaviors = perception::kNumBodyBehaviors;
-using BodyProbabilities = std::array<double, kNumBodyBehaviors>;
 
 struct CellIndex {
   int ix = 0;  // column, along the map's x axis
@@ -165,10 +164,10 @@ struct CellIndex {
 struct PersonInterval {
   double t_s = 0.0;                                        // end of the interval; finite
   Eigen::Vector2d p_map_person = Eigen::Vector2d::Zero();  // mean position (m); finite
-  Eigen::Matrix2d covariance_m2 = 0.01 * Eigen::Matrix2d::Identity();  // symmetric PD
-  BodyProbabilities body_probabilities{1.0, 0.0, 0.0};                 // stand, sit, pick up; sum 1
-  double speed_mps = 0.0;  // tracked speed; finite, >= 0
-  double weight = 1.0;     // evidence weight (interval duration, s); finite, > 0
+  Eigen::Matrix2d covariance_map = 0.01 * Eigen::Matrix2d::Identity();  // symmetric PD
+  perception::BodyProbabilities body_probabilities{1.0, 0.0, 0.0};  // stand, sit, pick up; sum 1
+  double speed_mps = 0.0;                                           // tracked speed; finite, >= 0
+  double weight = 1.0;  // evidence weight (interval duration, s); finite, > 0
   std::optional<perception::LmaInterval> hand_features;  // series of num_samples each
   // The caller judged this interval abnormal (Judge): its person evidence
   // goes to the recent copy only (and counts as a visit for change
@@ -278,12 +277,12 @@ class CognitiveMap {
     perception::BodyBehavior most_likely = perception::BodyBehavior::kStand;
     // The paper's frequency ratio records_b / records (decayed evidence);
     // nullopt when the cell holds no person evidence.
-    std::optional<BodyProbabilities> frequency_ratio;
-    BodyProbabilities mass{};        // decayed person evidence per behavior (s)
-    double empty_evidence = 0.0;     // decayed seen-but-empty evidence (s)
-    Interval occupancy;              // P(someone is recorded here | observed)
-    std::uint64_t observations = 0;  // records and empty sightings touching the cell
-    double first_observed_s = 0.0;   // 0 when never observed
+    std::optional<perception::BodyProbabilities> frequency_ratio;
+    perception::BodyProbabilities mass{};  // decayed person evidence per behavior (s)
+    double empty_evidence = 0.0;           // decayed seen-but-empty evidence (s)
+    Interval occupancy;                    // P(someone is recorded here | observed)
+    std::uint64_t observations = 0;        // records and empty sightings touching the cell
+    double first_observed_s = 0.0;         // 0 when never observed
     double last_observed_s = 0.0;
     std::array<int, kNumBodyBehaviors> prototypes{};  // hand prototypes per layer
   };
@@ -434,7 +433,7 @@ class CognitiveMap {
   // cells large (see Judge in the header comment).
   double PooledOccupancyScore(const Spread& spread, double place_cells) const;
   // The effective area of a Gaussian, 2 pi sqrt(det), in cells (>= 1).
-  double PlaceCells(const Eigen::Matrix2d& covariance_m2) const;
+  double PlaceCells(const Eigen::Matrix2d& covariance_map) const;
   void Observe(Cell& cell, double t_s);
   double PrototypeSimilarity(const Prototype& p, const perception::LmaInterval& x) const;
   // Adds a prototype-weighted observation; returns true if merged.
@@ -442,7 +441,7 @@ class CognitiveMap {
                        const perception::LmaInterval& x,
                        const std::array<double, perception::kNumLmaFeatures>& feature_weight,
                        double weight);
-  double BodyScore(const Cell& cell, const BodyProbabilities& q) const;
+  double BodyScore(const Cell& cell, const perception::BodyProbabilities& q) const;
   double OccupancyScore(const Cell& cell) const;
   // The visit bins of a cell as of bin `bin` (shifted, older bins dropped).
   static std::uint64_t VisitBinsAt(const Cell& cell, std::int64_t bin);

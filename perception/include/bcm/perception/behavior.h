@@ -9,12 +9,18 @@
 #ifndef BCM_PERCEPTION_BEHAVIOR_H_
 #define BCM_PERCEPTION_BEHAVIOR_H_
 
+#include <array>
 #include <string_view>
 
 namespace bcm::perception {
 
 enum class BodyBehavior : int { kStand = 0, kSit = 1, kPickUp = 2 };
 inline constexpr int kNumBodyBehaviors = 3;
+
+// P(stand), P(sit), P(pick up), indexed by BodyBehavior: the one type of a
+// body-behavior belief across the library (a classifier's output, a
+// detection's and a track's evidence, a cognitive-map interval).
+using BodyProbabilities = std::array<double, kNumBodyBehaviors>;
 
 enum class HandBehavior : int {
   kNone = 0,

@@ -28,9 +28,9 @@ struct TrackedPerson {
   int id = 0;                                       // track id; >= 0, unique per tick
   double t_s = 0.0;                                 // time of the estimate; finite
   Eigen::Vector2d p_map = Eigen::Vector2d::Zero();  // position (m); finite
-  Eigen::Matrix2d covariance_m2 = 0.01 * Eigen::Matrix2d::Identity();  // symmetric PSD, finite
-  Eigen::Vector2d v_map_mps = Eigen::Vector2d::Zero();                 // velocity (m/s); finite
-  cognition::BodyProbabilities body_probabilities{1.0, 0.0, 0.0};      // stand, sit, pick up; sum 1
+  Eigen::Matrix2d covariance_map = 0.01 * Eigen::Matrix2d::Identity();  // symmetric PSD, finite
+  Eigen::Vector2d v_map_mps = Eigen::Vector2d::Zero();                  // velocity (m/s); finite
+  perception::BodyProbabilities body_probabilities{1.0, 0.0, 0.0};  // stand, sit, pick up; sum 1
   // The camera has seen a person at this track (a skeleton was associated
   // with it). A laser-only track may be a ghost of the static map: the
   // policy approaches it but speaks only once the camera has seen someone

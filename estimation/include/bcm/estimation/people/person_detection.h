@@ -27,7 +27,6 @@ enum class DetectionSource : int {
 std::string_view ToString(DetectionSource source);
 
 // Body behavior class probabilities (stand, sit, pick up), summing to 1.
-using BodyProbabilities = std::array<double, perception::kNumBodyBehaviors>;
 
 struct PersonDetection {
   double t = 0.0;                                                        // s
@@ -37,7 +36,7 @@ struct PersonDetection {
   DetectionSource source = DetectionSource::kLegPair;
   // Behavior evidence carried by a camera detection (the body classifier's
   // window output), attached to the track it is associated with.
-  std::optional<BodyProbabilities> body;
+  std::optional<perception::BodyProbabilities> body;
 };
 
 // Empty if `d` is valid; otherwise the rule it breaks, naming field and

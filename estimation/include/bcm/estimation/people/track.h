@@ -9,17 +9,19 @@
 
 #include <Eigen/Core>
 
+#include "bcm/perception/behavior.h"
+
 namespace bcm::estimation {
 
 // One person's state at time t.
 struct TrackState {
-  double t = 0.0;                                       // s
-  int id = 0;                                           // track id
-  Eigen::Vector2d p_map = Eigen::Vector2d::Zero();      // position, map frame (m)
-  Eigen::Vector2d v_map = Eigen::Vector2d::Zero();      // velocity, map frame (m/s)
-  Eigen::Matrix2d cov_p = Eigen::Matrix2d::Identity();  // position covariance (m^2)
+  double t = 0.0;                                                // s
+  int id = 0;                                                    // track id
+  Eigen::Vector2d p_map = Eigen::Vector2d::Zero();               // position, map frame (m)
+  Eigen::Vector2d v_map = Eigen::Vector2d::Zero();               // velocity, map frame (m/s)
+  Eigen::Matrix2d covariance_map = Eigen::Matrix2d::Identity();  // position covariance (m^2)
   // P(stand), P(sit), P(pick up): each in [0, 1], summing to 1 within 1e-3.
-  Eigen::Vector3d p_body = Eigen::Vector3d::Constant(1.0 / 3.0);
+  perception::BodyProbabilities body_probabilities{1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0};
 };
 
 }  // namespace bcm::estimation

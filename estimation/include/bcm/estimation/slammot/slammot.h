@@ -189,7 +189,7 @@ class Slammot {
   // The body classifier hook: given a track id, its skeleton and the frame
   // time, the class probabilities of the window ending now, or nullopt
   // (window not full yet). Unset: no body behavior is attached.
-  using BodyClassifier = std::function<std::optional<BodyProbabilities>(
+  using BodyClassifier = std::function<std::optional<perception::BodyProbabilities>(
       int track_id, const perception::Skeleton2D& skeleton, double t)>;
 
   // InputError if the header has no laser set-up; std::invalid_argument for

@@ -62,10 +62,10 @@ PersonMotionMode PersonMotionModeFromString(const std::string& name);
 // One person state at one step.
 struct PersonEstimate {
   int id = 0;
-  double t = 0.0;                                          // s, the step's time
-  Eigen::Vector2d p_map = Eigen::Vector2d::Zero();         // m
-  Eigen::Vector2d v_map = Eigen::Vector2d::Zero();         // m/s
-  Eigen::Matrix2d covariance_p = Eigen::Matrix2d::Zero();  // m^2, marginal of p_map
+  double t = 0.0;                                            // s, the step's time
+  Eigen::Vector2d p_map = Eigen::Vector2d::Zero();           // m
+  Eigen::Vector2d v_map = Eigen::Vector2d::Zero();           // m/s
+  Eigen::Matrix2d covariance_map = Eigen::Matrix2d::Zero();  // m^2, marginal of p_map
   bool has_covariance = false;  // false: not requested, or not computable
 };
 
@@ -148,8 +148,9 @@ class SlammotSmoother {
     int index = 0;
     double t = 0.0;
     Pose2 T_map_base;
-    std::vector<PersonEstimate> people;                   // without covariance
-    std::vector<std::pair<int, BodyProbabilities>> body;  // (track id, evidence) at this step
+    std::vector<PersonEstimate> people;  // without covariance
+    std::vector<std::pair<int, perception::BodyProbabilities>>
+        body;  // (track id, evidence) at this step
   };
 
   // Default options. (Two constructors, not `const Options& = {}`: a nested
@@ -199,7 +200,7 @@ class SlammotSmoother {
   // residual; handed on with the step's estimates). Throws InputError for an
   // unknown id, a track without a state at the current step, or
   // probabilities outside [0, 1] or not summing to 1 (1e-6).
-  void AttachBodyObservation(int id, const BodyProbabilities& p);
+  void AttachBodyObservation(int id, const perception::BodyProbabilities& p);
   // No further states of track `id`; it disappears once its states have
   // left the window. Throws InputError for an unknown or ended id.
   void EndPerson(int id);
