@@ -28,6 +28,7 @@
 #include <CLI/CLI.hpp>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/image.h"
 #include "bcm/core/line_reader.h"
 #include "bcm/evaluation/body/body_evaluation.h"
@@ -84,11 +85,7 @@ struct Curve {
   std::vector<bcm::perception::BodyEpochRecord> epochs;
 };
 
-std::string Format(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
-  return buf;
-}
+std::string Format(double v, int digits) { return bcm::FormatFixed(v, digits); }
 
 // One panel of the training-curve figure: `value` of every curve per
 // epoch, the GRU-DHN curves in one color, the DHN curves in another.

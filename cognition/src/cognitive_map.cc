@@ -9,6 +9,7 @@
 
 #include "bcm/cognition/beta_distribution.h"
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/option_check.h"
 #include "bcm/perception/hand/fuzzy_measure.h"
 
@@ -129,10 +130,7 @@ const NormalCdfTable& FastNormalCdf() {
 
 template <typename T>
 std::string Str(const T& v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  return FormatNumber(v, 17);
 }
 
 // "Class::Function" or "Class::Function: interval i" for error messages.

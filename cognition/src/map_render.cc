@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/option_check.h"
 
 namespace bcm::cognition {
@@ -20,11 +21,7 @@ constexpr int kRight = 110;  // color bar
 constexpr Rgb kBlack{0, 0, 0};
 constexpr Rgb kWhite{255, 255, 255};
 
-std::string Format(double v, int decimals) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
-  return buffer;
-}
+std::string Format(double v, int decimals) { return FormatFixed(v, decimals); }
 
 // Readable text color over a fill.
 Rgb TextOver(Rgb fill) {

@@ -222,7 +222,7 @@ bool PolicyGeometry::Options::IsValid(std::string* why) const {
       const Eigen::Vector2d& v = footprint_polygon[i];
       check.Rule(v.allFinite() && !(v.norm() > 5.0),
                  "footprint_polygon[" + std::to_string(i) + "]",
-                 "(" + ValueText(v.x()) + ", " + ValueText(v.y()) + ")",
+                 "(" + FormatNumber(v.x()) + ", " + FormatNumber(v.y()) + ")",
                  "must be finite and within 5 m of the origin");
     }
     if (check.ok()) {
@@ -238,11 +238,11 @@ bool PolicyGeometry::Options::IsValid(std::string* why) const {
   check.Rule(std::isfinite(zones.personal_m) && zones.personal_m > zones.intimate_m,
              "zones.personal_m",
              zones.personal_m,
-             "must be finite and > zones.intimate_m " + ValueText(zones.intimate_m));
+             "must be finite and > zones.intimate_m " + FormatNumber(zones.intimate_m));
   check.Rule(std::isfinite(zones.social_m) && zones.social_m > zones.personal_m,
              "zones.social_m",
              zones.social_m,
-             "must be finite and > zones.personal_m " + ValueText(zones.personal_m));
+             "must be finite and > zones.personal_m " + FormatNumber(zones.personal_m));
   check.Rule(static_cast<int>(keep_out_zone) >= 0 && static_cast<int>(keep_out_zone) <= 2,
              "keep_out_zone",
              static_cast<int>(keep_out_zone),

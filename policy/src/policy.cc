@@ -8,21 +8,17 @@
 #include <utility>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/option_check.h"
 
 namespace bcm::policy {
 namespace {
 
-std::string Fmt(const Eigen::Vector2d& p) {
-  std::ostringstream os;
-  os << "(" << p.x() << ", " << p.y() << ")";
-  return os.str();
-}
+std::string Fmt(const Eigen::Vector2d& p) { return FormatPoint(p); }
 
 std::string Fmt(const estimation::Pose2& T) {
-  std::ostringstream os;
-  os << "(" << T.x() << ", " << T.y() << ", " << T.theta() << ")";
-  return os.str();
+  return "(" + FormatNumber(T.x()) + ", " + FormatNumber(T.y()) + ", " + FormatNumber(T.theta()) +
+         ")";
 }
 
 const TrackedPerson* Find(const std::vector<TrackedPerson>& people, int id) {

@@ -120,7 +120,7 @@ Scenario BuiltinCrowdScenario(const std::string& obsmat_path,
   EthUcyData data = ReadEthUcy(obsmat_path);
   const double span_s = data.duration_s();
   if (!(span_s > 0.0)) {
-    throw InputError("crowd scenario: '" + obsmat_path + "' spans " + ValueText(span_s) +
+    throw InputError("crowd scenario: '" + obsmat_path + "' spans " + FormatNumber(span_s) +
                      " s (a single annotated frame); the replay needs at least two frames");
   }
   const double period_s = EthUcyReadOptions{}.frame_period_s;

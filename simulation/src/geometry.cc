@@ -7,17 +7,14 @@
 #include <string>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 
 namespace bcm::simulation {
 namespace {
 
 bool IsFinite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
 
-std::string Str(const Eigen::Vector2d& p) {
-  std::ostringstream s;
-  s << "(" << p.x() << ", " << p.y() << ")";
-  return s.str();
-}
+std::string Str(const Eigen::Vector2d& p) { return FormatPoint(p); }
 
 void CheckPoint(const char* where, const char* what, const Eigen::Vector2d& p) {
   if (!IsFinite(p)) {

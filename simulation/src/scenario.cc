@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/line_reader.h"
 #include "bcm/core/strict_json.h"
 
@@ -18,12 +19,7 @@ namespace {
 using estimation::Pose2;
 using json = nlohmann::json;
 
-std::string Num(double x) {
-  std::ostringstream s;
-  s.precision(17);
-  s << x;
-  return s.str();
-}
+std::string Num(double x) { return FormatNumber(x, 17); }
 
 // A field error found while checking a scenario: where (the JSON path) and
 // what.

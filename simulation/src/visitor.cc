@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/option_check.h"
 
 #include "sim_random.h"
@@ -29,11 +30,7 @@ constexpr double kReplayWalkingSpeedMps = 0.25;
 
 bool Finite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
 
-std::string Str(const Eigen::Vector2d& p) {
-  std::ostringstream s;
-  s << "(" << p.x() << ", " << p.y() << ")";
-  return s.str();
-}
+std::string Str(const Eigen::Vector2d& p) { return FormatPoint(p); }
 
 bool IsActivity(StepKind kind) { return kind != StepKind::kWalkTo && kind != StepKind::kLeave; }
 

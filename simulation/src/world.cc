@@ -7,6 +7,7 @@
 #include <string>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 
 namespace bcm::simulation {
 namespace {
@@ -16,11 +17,7 @@ constexpr std::string_view kKindNames[kNumObjectKinds] = {
 
 bool Finite(const Eigen::Vector2d& p) { return std::isfinite(p.x()) && std::isfinite(p.y()); }
 
-std::string Str(const Eigen::Vector2d& p) {
-  std::ostringstream s;
-  s << "(" << p.x() << ", " << p.y() << ")";
-  return s.str();
-}
+std::string Str(const Eigen::Vector2d& p) { return FormatPoint(p); }
 
 double Cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return a.x() * b.y() - a.y() * b.x();

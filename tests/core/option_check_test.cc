@@ -123,11 +123,11 @@ TEST(OptionCheck, IntegerRangesPrintIntegers) {
   EXPECT_EQ(why, "people 0 must be in [1, 100000]");
 }
 
-TEST(OptionCheck, ValueTextPrintsAsAStream) {
-  EXPECT_EQ(ValueText(0.1), "0.1");
-  EXPECT_EQ(ValueText(1e6), "1e+06");
-  EXPECT_EQ(ValueText(1.0 / 3.0), "0.333333");
-  EXPECT_EQ(ValueText(-7), "-7");
+TEST(OptionCheck, FormatNumberPrintsAsAStream) {
+  EXPECT_EQ(FormatNumber(0.1), "0.1");
+  EXPECT_EQ(FormatNumber(1e6), "1e+06");
+  EXPECT_EQ(FormatNumber(1.0 / 3.0), "0.333333");
+  EXPECT_EQ(FormatNumber(-7), "-7");
 }
 
 TEST(OptionCheck, RequireAndNestedKeepTheFirstFailure) {

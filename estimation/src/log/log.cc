@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/line_reader.h"
 #include "bcm/core/option_check.h"
 #include "bcm/core/strict_json.h"
@@ -45,12 +46,7 @@ using strict_json::Join;
 using strict_json::Shown;
 using strict_json::Violation;
 
-std::string Num(double v) {
-  std::ostringstream out;
-  out.precision(17);
-  out << v;
-  return out.str();
-}
+std::string Num(double v) { return FormatNumber(v, 17); }
 
 // ---------------------------------------------------------------------------
 // Checks shared by the writer (before anything is written) and the reader

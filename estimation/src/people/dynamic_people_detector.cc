@@ -35,12 +35,12 @@ bool DynamicPeopleOptions::IsValid(std::string* why) const {
   check.Rule(FinitePositive(sigma_floor_m) && FiniteNonNegative(sigma_per_extent),
              "sigma_floor_m",
              sigma_floor_m,
-             "must be > 0 and sigma_per_extent " + ValueText(sigma_per_extent) + " >= 0");
+             "must be > 0 and sigma_per_extent " + FormatNumber(sigma_per_extent) + " >= 0");
   check.InLeftOpenRange("confidence", confidence, 0.0, 1.0, "(0, 1]");
   check.Rule(attached_beams >= 0 && FiniteNonNegative(attached_range_m),
              "attached_beams",
              attached_beams,
-             "and attached_range_m " + ValueText(attached_range_m) + " must be >= 0");
+             "and attached_range_m " + FormatNumber(attached_range_m) + " must be >= 0");
   check.AtLeast("max_dynamic_points", max_dynamic_points, 1);
   return check.ok();
 }

@@ -42,7 +42,7 @@ bool KalmanPeopleTracker::Options::IsValid(std::string* why) const {
       report_coasting_max_s,
       0.0,
       manager.confirmed_max_coast_s,
-      "[0, manager.confirmed_max_coast_s = " + ValueText(manager.confirmed_max_coast_s) + "]");
+      "[0, manager.confirmed_max_coast_s = " + FormatNumber(manager.confirmed_max_coast_s) + "]");
   return check.ok();
 }
 

@@ -88,23 +88,23 @@ bool PeopleDetector::Options::IsValid(std::string* why) const {
   check.AtLeast("min_points", min_points, 2);
   check.Require(
       leg_min_width_m >= 0.0 && leg_min_width_m < leg_max_width_m && Finite(leg_max_width_m),
-      "leg_min_width_m " + ValueText(leg_min_width_m) + " and leg_max_width_m " +
-          ValueText(leg_max_width_m) +
+      "leg_min_width_m " + FormatNumber(leg_min_width_m) + " and leg_max_width_m " +
+          FormatNumber(leg_max_width_m) +
           " must satisfy 0 <= leg_min_width_m < leg_max_width_m < inf");
   check.Positive("leg_pair_max_separation_m", leg_pair_max_separation_m);
   check.Require(torso_min_width_m >= leg_max_width_m && torso_min_width_m < torso_max_width_m &&
                     Finite(torso_max_width_m),
-                "torso_min_width_m " + ValueText(torso_min_width_m) + " and torso_max_width_m " +
-                    ValueText(torso_max_width_m) +
+                "torso_min_width_m " + FormatNumber(torso_min_width_m) + " and torso_max_width_m " +
+                    FormatNumber(torso_max_width_m) +
                     " must satisfy leg_max_width_m <= torso_min_width_m < torso_max_width_m < "
                     "inf (leg_max_width_m " +
-                    ValueText(leg_max_width_m) + ")");
+                    FormatNumber(leg_max_width_m) + ")");
   check.InRightOpenRange("leg_min_bulge_ratio", leg_min_bulge_ratio, 0.0, 1.0, "[0, 1)");
   check.InRightOpenRange("torso_min_bulge_ratio", torso_min_bulge_ratio, 0.0, 1.0, "[0, 1)");
   check.Rule(merged_legs_max_width_m >= leg_max_width_m && Finite(merged_legs_max_width_m),
              "merged_legs_max_width_m",
              merged_legs_max_width_m,
-             "must be finite and >= leg_max_width_m " + ValueText(leg_max_width_m));
+             "must be finite and >= leg_max_width_m " + FormatNumber(leg_max_width_m));
   check.NonNegative("merged_legs_min_linearity_m", merged_legs_min_linearity_m);
   check.Positive("static_distance_m", static_distance_m);
   check.Positive("covariance_floor_m", covariance_floor_m);

@@ -130,7 +130,7 @@ bool TrackManager::Options::IsValid(std::string* why) const {
       confirmed_max_coast_s >= tentative_max_coast_s && std::isfinite(confirmed_max_coast_s),
       "confirmed_max_coast_s",
       confirmed_max_coast_s,
-      "must be finite and >= tentative_max_coast_s (" + ValueText(tentative_max_coast_s) + ")");
+      "must be finite and >= tentative_max_coast_s (" + FormatNumber(tentative_max_coast_s) + ")");
   check.Positive("reacquire_min_s", reacquire_min_s);
   check.NonNegative("reacquire_gate_m", reacquire_gate_m);
   check.InRange("min_birth_confidence", min_birth_confidence, 0.0, 1.0, "[0, 1]");

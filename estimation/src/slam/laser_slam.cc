@@ -41,7 +41,7 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
     check.Rule(positive(va) && positive(vb),
                a,
                va,
-               std::string("and ") + b + " " + ValueText(vb) + " must be finite and > 0");
+               std::string("and ") + b + " " + FormatNumber(vb) + " must be finite and > 0");
   };
   OptionCheck check(why);
   check.Nested(filter, "filter.").Nested(matcher, "matcher.").Nested(graph, "graph.");

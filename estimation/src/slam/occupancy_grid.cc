@@ -80,7 +80,7 @@ bool OccupancyGrid::Options::IsValid(std::string* why) const {
       free_threshold > 0.0 && free_threshold < occupied_threshold && occupied_threshold < 1.0,
       "free_threshold",
       free_threshold,
-      "and occupied_threshold " + ValueText(occupied_threshold) +
+      "and occupied_threshold " + FormatNumber(occupied_threshold) +
           " must satisfy 0 < free_threshold < occupied_threshold < 1");
   check.Positive("max_range_m", max_range_m);
   check.NonNegative("margin_m", margin_m);

@@ -24,7 +24,7 @@ bool ScanFilterOptions::IsValid(std::string* why) const {
   check.Rule(max_range_m > min_range_m,
              "max_range_m",
              max_range_m,
-             "must be > min_range_m " + ValueText(min_range_m));
+             "must be > min_range_m " + FormatNumber(min_range_m));
   check.NonNegative("voxel_size_m", voxel_size_m);
   return check.ok();
 }

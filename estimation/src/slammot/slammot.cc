@@ -171,7 +171,7 @@ bool Slammot::Options::IsValid(std::string* why) const {
   check.Rule(FinitePositive(odometry_floor_sigma_m) && FinitePositive(odometry_floor_sigma_rad),
              "odometry_floor_sigma_m",
              odometry_floor_sigma_m,
-             "and odometry_floor_sigma_rad " + ValueText(odometry_floor_sigma_rad) +
+             "and odometry_floor_sigma_rad " + FormatNumber(odometry_floor_sigma_rad) +
                  " must be finite and > 0");
   check.NonNegative("stationary_speed_mps", stationary_speed_mps);
   check.NonNegative("stationary_after_s", stationary_after_s);
@@ -189,7 +189,7 @@ bool Slammot::Options::IsValid(std::string* why) const {
       report_coasting_max_s,
       0.0,
       tracking.confirmed_max_coast_s,
-      "[0, tracking.confirmed_max_coast_s = " + ValueText(tracking.confirmed_max_coast_s) + "]");
+      "[0, tracking.confirmed_max_coast_s = " + FormatNumber(tracking.confirmed_max_coast_s) + "]");
   // The Kalman baseline runs with the tracking options of the smoother.
   KalmanPeopleTracker::Options k = kalman;
   k.manager = tracking;

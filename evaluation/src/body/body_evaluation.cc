@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/option_check.h"
 
 namespace bcm::evaluation {
@@ -20,11 +21,7 @@ std::string JsonString(const std::string& s) {
   return out + "\"";
 }
 
-std::string Number(double v) {
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.6g", v);
-  return buffer;
-}
+std::string Number(double v) { return FormatNumber(v); }
 
 }  // namespace
 

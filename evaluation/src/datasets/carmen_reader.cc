@@ -188,7 +188,7 @@ bool CarmenReader::Options::IsValid(std::string* why) const {
   check.Rule(std::isfinite(max_range_m) && max_range_m > min_range_m,
              "max_range_m",
              max_range_m,
-             "must be finite and > min_range_m (" + ValueText(min_range_m) + ")");
+             "must be finite and > min_range_m (" + FormatNumber(min_range_m) + ")");
   check.AtLeast("max_skip_messages", max_skip_messages, 0);
   return check.ok();
 }

@@ -120,7 +120,7 @@ bool HandEvaluationOptions::IsValid(std::string* why) const {
   check.Rule(library.num_samples == intervals.num_samples,
              "library.num_samples",
              library.num_samples,
-             "must equal intervals.num_samples = " + ValueText(intervals.num_samples));
+             "must equal intervals.num_samples = " + FormatNumber(intervals.num_samples));
   check.AtLeast("max_pairs", max_pairs, std::size_t{2});
   check.Rule(scale_method == HandScaleMethod::kPairQuantile ||
                  scale_method == HandScaleMethod::kWithinClass,
@@ -145,10 +145,10 @@ bool HandEvaluationOptions::IsValid(std::string* why) const {
                                     density_sum <= perception::kNumLmaFeatures),
              "density_sum",
              density_sum,
-             "must be 0 or in (0, " + ValueText(perception::kNumLmaFeatures) + "]");
+             "must be 0 or in (0, " + FormatNumber(perception::kNumLmaFeatures) + "]");
   if (check.ok()) {
     std::string speeds = "library_speeds holds";
-    for (double v : library_speeds) speeds += " " + ValueText(v);
+    for (double v : library_speeds) speeds += " " + FormatNumber(v);
     check.Require(
         std::none_of(library_speeds.begin(),
                      library_speeds.end(),

@@ -87,12 +87,12 @@ bool BodyNetworkConfig::IsValid(std::string* why) const {
   check.AtLeast("layers", layers, 1);
   check.AtLeast("num_classes", num_classes, 2);
   check.Require(!IsDhnKind(kind) || static_cast<int>(growing_units.size()) == layers,
-                "growing_units has " + ValueText(growing_units.size()) +
-                    " values, must have one per layer (" + ValueText(layers) + ") for kind " +
-                    ValueText(ToString(kind)));
-  check.Require(
-      IsDhnKind(kind) || growing_units.empty(),
-      "growing_units must be empty for kind highway (has " + ValueText(growing_units.size()) + ")");
+                "growing_units has " + FormatNumber(growing_units.size()) +
+                    " values, must have one per layer (" + FormatNumber(layers) + ") for kind " +
+                    FormatNumber(ToString(kind)));
+  check.Require(IsDhnKind(kind) || growing_units.empty(),
+                "growing_units must be empty for kind highway (has " +
+                    FormatNumber(growing_units.size()) + ")");
   for (std::size_t l = 0; l < growing_units.size(); ++l) {
     check.AtLeast("growing_units[" + std::to_string(l) + "]", growing_units[l], 1);
   }

@@ -217,7 +217,7 @@ bool HandBehaviorLibrary::Options::IsValid(std::string* why) const {
   check.Rule(!(adaptive_scale_multiplier > 0.0) || similarity.offset > 0.0,
              "adaptive_scale_multiplier",
              adaptive_scale_multiplier,
-             "needs similarity.offset > 0 (it is " + ValueText(similarity.offset) + ")");
+             "needs similarity.offset > 0 (it is " + FormatNumber(similarity.offset) + ")");
   check.InRange("same_threshold", same_threshold, 0.0, 1.0, "[0, 1]");
   check.Rule(integral == FuzzyIntegral::kSugeno || integral == FuzzyIntegral::kChoquet,
              "integral",

@@ -35,6 +35,7 @@
 #include <string_view>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 
 namespace bcm {
 
@@ -156,15 +157,6 @@ class OptionCheck {
   Style style_;
   bool ok_ = true;
 };
-
-// `value` as std::ostream prints it (6 significant digits for a double),
-// for rules and messages that quote another field's value.
-template <typename T>
-std::string ValueText(const T& value) {
-  std::ostringstream out;
-  out << value;
-  return out.str();
-}
 
 // Throws InputError (a std::invalid_argument) with `prefix` + the reason
 // when options.IsValid rejects them; the constructors' one check. Where
