@@ -76,9 +76,9 @@ class MapRenderer {
  private:
   Image Frame(const CognitiveMap& map, const std::string& title) const;
   void ColorBar(Image& image,
-                 const CognitiveMap& map,
-                 double max_value,
-                 const std::string& unit) const;
+                const CognitiveMap& map,
+                double max_value,
+                const std::string& unit) const;
 
   void DrawBackground(Image& image, const CognitiveMap& map) const;
 
