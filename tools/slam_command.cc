@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <string>
@@ -129,92 +130,109 @@ SlamInput ReadProject(const std::string& path) {
   return in;
 }
 
+// "slam: 1200/6001 scans (20%), 310 scans/s, 31x real time, 15 s left":
+// rewritten in place on a terminal, every 25 % otherwise; logs under 200
+// scans get none.
 struct ProgressLine {
   bool tty = isatty(2) != 0;
   int last = -1;
-  void operator()(std::size_t done, std::size_t total) {
-    if (total < 200) return;  // short runs: no progress line
+  Clock::time_point start = Clock::now();
+  void operator()(std::size_t done, std::size_t total, double log_s) {
+    if (total < 200) return;
     const int percent = static_cast<int>(100 * done / total);
     const int step = tty ? 1 : 25;
     if (percent / step == last / step && done != total) return;
     if (percent == last) return;
     last = percent;
-    if (tty) {
-      std::cerr << "\rslam: " << done << "/" << total << " scans (" << percent << "%)"
-                << (done == total ? "\n" : "") << std::flush;
-    } else {
-      std::cerr << "slam: " << done << "/" << total << " scans (" << percent << "%)\n";
+    const double elapsed = Seconds(start, Clock::now());
+    char rate[160] = "";
+    if (elapsed > 0.0) {
+      std::snprintf(rate,
+                    sizeof(rate),
+                    ", %.0f scans/s, %.1fx real time, %.0f s left",
+                    done / elapsed,
+                    log_s / elapsed,
+                    elapsed * (total - done) / std::max<std::size_t>(done, 1));
     }
+    std::cerr << (tty ? "\r" : "") << "slam: " << done << "/" << total << " scans (" << percent
+              << "%"
+              << ")" << rate << (tty && done != total ? "" : "\n") << std::flush;
   }
 };
 
-int RunSlam(const std::string& log_path,
-            const std::string& out_dir,
-            double resolution_m,
-            bool json) {
-  const auto t0 = Clock::now();
-  RequireRegularFile(log_path, "SLAM log");
-  if (!(resolution_m > 0.0) || !std::isfinite(resolution_m)) {
-    throw InputError("--resolution " + std::to_string(resolution_m) + " must be > 0 (m)");
-  }
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (!std::filesystem::is_directory(out_dir)) {
-    throw InputError("--out '" + out_dir + "' is not a directory and cannot be created" +
-                     (ec ? ": " + ec.message() : std::string()));
-  }
-  const SlamInput in = IsProjectLog(log_path) ? ReadProject(log_path) : ReadCarmen(log_path);
-  const auto t_read = Clock::now();
+double CpuSeconds() { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; }
 
-  // The online API, scan by scan; the per-scan update time is the front
-  // end plus any solve a closing loop triggers. The final full solve
-  // (Finish) is the batch result (LaserSlam::Run is the same loop).
-  est::OnlineLaserSlam slam;
+struct SlamArgs {
+  std::string log, out;
+  double resolution_m = 0.05;
+  std::string odometry = "log";  // or "none"
+  double keyframe_distance_m = est::LaserSlam::Options().keyframe_min_distance_m;
+  double keyframe_angle_rad = est::LaserSlam::Options().keyframe_min_angle_rad;
+  double revisit_radius_m = est::LaserSlam::Options().revisit_radius_m;
+  bool json = false;
+};
+
+// The online run, scan by scan, with its timing; the per-scan update time
+// is the front end plus any solve a closing loop triggers. The final full
+// solve (Finish) is the batch result (LaserSlam::Run is the same loop).
+struct SlamRun {
+  est::LaserSlamResult result;
   std::vector<double> update_s;
   double online_solve_s = 0.0;  // Ceres time of the online solves
-  update_s.reserve(in.scans.size());
+  double finish_s = 0.0;
+  double cpu_s = 0.0;
+  double log_s = 0.0;  // the log's time span
+};
+
+SlamRun RunOnline(const SlamInput& in, const est::LaserSlam::Options& options) {
+  SlamRun run;
+  est::OnlineLaserSlam slam(options);
+  run.log_s = in.scans.back().scan.t - in.scans.front().scan.t;
+  run.update_s.reserve(in.scans.size());
   ProgressLine progress_line;
+  const double cpu0 = CpuSeconds();
   for (std::size_t i = 0; i < in.scans.size(); ++i) {
     const auto before = Clock::now();
     const est::KeyframeUpdate u = slam.AddScan(in.scans[i]);
-    update_s.push_back(Seconds(before, Clock::now()));
-    if (u.solved) online_solve_s += u.solve.solve_time_s;
-    progress_line(i + 1, in.scans.size());
+    run.update_s.push_back(Seconds(before, Clock::now()));
+    if (u.solved) run.online_solve_s += u.solve.solve_time_s;
+    progress_line(i + 1, in.scans.size(), in.scans[i].scan.t - in.scans.front().scan.t);
   }
   const auto t_finish = Clock::now();
-  const est::LaserSlamResult result = slam.Finish();
-  const double finish_s = Seconds(t_finish, Clock::now());
-  const auto t_slam = Clock::now();
+  run.result = slam.Finish();
+  run.finish_s = Seconds(t_finish, Clock::now());
+  run.cpu_s = CpuSeconds() - cpu0;
+  return run;
+}
 
-  std::vector<double> t_s;
-  std::vector<est::Pose2> T_world_base;
-  std::vector<est::LaserScan> scans;
-  const est::Pose2 T_laser_base = in.T_base_laser.inverse();
-  for (std::size_t i = 0; i < in.scans.size(); ++i) {
-    t_s.push_back(in.scans[i].scan.t);
-    T_world_base.push_back(result.T_world_scan[i] * T_laser_base);
-    scans.push_back(in.scans[i].scan);
-  }
-  const std::string dir = out_dir + "/";
-  evaluation::WriteTumTrajectory(dir + "trajectory.tum", t_s, T_world_base);
-  est::OccupancyGrid::Options grid_options;
-  grid_options.resolution_m = resolution_m;
-  est::OccupancyGrid grid(grid_options);
-  const est::OccupancyGridSummary map = grid.Build(scans, result.T_world_scan);
-  est::WriteRosMap(grid, dir + "map.pgm", dir + "map.yaml");
-  WritePng(est::RenderMap(grid), dir + "map.png");
-  const auto t_end = Clock::now();
+double Percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const auto k = static_cast<std::size_t>(std::ceil(q * v.size())) - 1;
+  return v[std::min(k, v.size() - 1)];
+}
 
-  std::vector<double> sorted = update_s;
-  std::sort(sorted.begin(), sorted.end());
-  const double median_ms = sorted.empty() ? 0.0 : 1e3 * sorted[sorted.size() / 2];
-  const double max_ms = sorted.empty() ? 0.0 : 1e3 * sorted.back();
-  const est::LaserSlamSummary& s = result.summary;
-  if (json) {
+void PrintSlamSummary(const SlamArgs& args,
+                      const SlamInput& in,
+                      const SlamRun& run,
+                      const est::OccupancyGridSummary& map,
+                      const std::vector<double>& phase_s) {
+  const est::LaserSlamSummary& s = run.result.summary;
+  const double median_ms = 1e3 * Percentile(run.update_s, 0.5);
+  const double p99_ms = 1e3 * Percentile(run.update_s, 0.99);
+  const double max_ms = 1e3 * Percentile(run.update_s, 1.0);
+  const double rtf = run.cpu_s > 0.0 ? run.log_s / run.cpu_s : 0.0;
+  const std::string dir = args.out + "/";
+  if (args.json) {
     nlohmann::json j;
-    j["log"] = log_path;
+    j["log"] = args.log;
     j["format"] = in.format;
+    j["odometry"] = s.scans_without_odometry == s.scans ? "none" : "log";
     j["scans"] = s.scans;
+    j["keyframes"] = s.keyframes;
+    j["revisits"] = s.revisits;
+    j["tracked"] = s.tracked;
+    j["tracking_failed"] = s.tracking_failed;
     j["time_regressions"] = in.time_regressions;
     j["matches_accepted"] = s.matches_accepted;
     j["matches_rejected"] = s.matches_rejected;
@@ -224,48 +242,179 @@ int RunSlam(const std::string& log_path,
     j["loop_candidates"] = s.loop_candidates;
     j["loops_accepted"] = s.loops_accepted;
     j["loops_rejected"] = s.loops_rejected;
+    j["loops_degenerate"] = s.loops_degenerate;
+    j["loops_deferred"] = s.loops_deferred;
     j["solves"] = s.solves;
     j["update_ms_median"] = median_ms;
+    j["update_ms_p99"] = p99_ms;
     j["update_ms_max"] = max_ms;
-    j["final_solve_ms"] = 1e3 * finish_s;
-    j["online_solves_s"] = online_solve_s;
+    j["final_solve_ms"] = 1e3 * run.finish_s;
+    j["online_solves_s"] = run.online_solve_s;
+    j["log_s"] = run.log_s;
+    j["slam_cpu_s"] = run.cpu_s;
+    j["real_time_factor"] = rtf;
     j["map"] = {{"width", map.width},
                 {"height", map.height},
-                {"resolution_m", resolution_m},
+                {"resolution_m", args.resolution_m},
                 {"occupied_cells", map.occupied_cells},
                 {"free_cells", map.free_cells}};
-    j["read_s"] = Seconds(t0, t_read);
-    j["slam_s"] = Seconds(t_read, t_slam);
-    j["wall_s"] = Seconds(t0, t_end);
+    j["read_s"] = phase_s[0];
+    j["slam_s"] = phase_s[1];
+    j["wall_s"] = phase_s[0] + phase_s[1] + phase_s[2];
     j["outputs"] = {dir + "trajectory.tum", dir + "map.pgm", dir + "map.yaml", dir + "map.png"};
     std::cout << j.dump() << "\n";
+    return;
+  }
+  std::printf("log: %s (%s): %s\n", args.log.c_str(), in.format.c_str(), in.read_report.c_str());
+  std::printf(
+      "scans: %zu, %zu keyframes (%zu revisits of older keyframes instead of new ones), "
+      "%zu tracked between keyframes (%zu tracking failures)%s\n",
+      s.scans,
+      s.keyframes,
+      s.revisits,
+      s.tracked,
+      s.tracking_failed,
+      s.scans_without_odometry == s.scans ? "; no odometry: laser only" : "");
+  std::printf("keyframe matches: %zu accepted, %zu of them by the recovery search; %zu rejected\n",
+              s.matches_accepted,
+              s.matches_recovered,
+              s.matches_rejected);
+  std::printf(
+      "local anchors: %zu accepted, %zu rejected\n", s.anchors_accepted, s.anchors_rejected);
+  std::printf(
+      "loops: %zu accepted, %zu rejected (%zu degenerate) of %zu candidates, %zu "
+      "deferrals; %zu solves\n",
+      s.loops_accepted,
+      s.loops_rejected,
+      s.loops_degenerate,
+      s.loop_candidates,
+      s.loops_deferred,
+      s.solves);
+  std::printf(
+      "update per scan: median %.2f ms, 99th percentile %.1f ms, max %.1f ms; final "
+      "solve %.1f ms\n",
+      median_ms,
+      p99_ms,
+      max_ms,
+      1e3 * run.finish_s);
+  std::printf(
+      "speed: %.1f s of log in %.2f s of CPU: %.1fx real time\n", run.log_s, run.cpu_s, rtf);
+  std::printf("map: %s\n", map.BriefReport().c_str());
+  std::printf("wall time: %.2f s (read %.2f s, slam %.2f s, outputs %.2f s)\n",
+              phase_s[0] + phase_s[1] + phase_s[2],
+              phase_s[0],
+              phase_s[1],
+              phase_s[2]);
+  std::printf("wrote %strajectory.tum, map.pgm, map.yaml, map.png\n", dir.c_str());
+}
+
+est::LaserSlam::Options SlamOptions(const SlamArgs& args) {
+  est::LaserSlam::Options o;
+  o.keyframe_min_distance_m = args.keyframe_distance_m;
+  o.keyframe_min_angle_rad = args.keyframe_angle_rad;
+  o.revisit_radius_m = args.revisit_radius_m;
+  std::string why;
+  if (!o.IsValid(&why)) throw InputError("bcm slam: " + why);
+  return o;
+}
+
+int RunSlam(const SlamArgs& args) {
+  const auto t0 = Clock::now();
+  RequireRegularFile(args.log, "SLAM log");
+  if (!(args.resolution_m > 0.0) || !std::isfinite(args.resolution_m)) {
+    throw InputError("--resolution " + std::to_string(args.resolution_m) + " must be > 0 (m)");
+  }
+  if (args.odometry != "log" && args.odometry != "none") {
+    throw InputError("--odometry '" + args.odometry + "' must be 'log' or 'none'");
+  }
+  const est::LaserSlam::Options options = SlamOptions(args);
+  std::error_code ec;
+  std::filesystem::create_directories(args.out, ec);
+  if (!std::filesystem::is_directory(args.out)) {
+    throw InputError("--out '" + args.out + "' is not a directory and cannot be created" +
+                     (ec ? ": " + ec.message() : std::string()));
+  }
+  SlamInput in = IsProjectLog(args.log) ? ReadProject(args.log) : ReadCarmen(args.log);
+  if (args.odometry == "none") {
+    for (est::SlamScan& s : in.scans) s.has_odometry = false;
+  }
+  const auto t_read = Clock::now();
+  const SlamRun run = RunOnline(in, options);
+  const auto t_slam = Clock::now();
+
+  std::vector<double> t_s;
+  std::vector<est::Pose2> T_world_base;
+  std::vector<est::LaserScan> scans;
+  const est::Pose2 T_laser_base = in.T_base_laser.inverse();
+  for (std::size_t i = 0; i < in.scans.size(); ++i) {
+    t_s.push_back(in.scans[i].scan.t);
+    T_world_base.push_back(run.result.T_world_scan[i] * T_laser_base);
+    scans.push_back(in.scans[i].scan);
+  }
+  const std::string dir = args.out + "/";
+  evaluation::WriteTumTrajectory(dir + "trajectory.tum", t_s, T_world_base);
+  est::OccupancyGrid::Options grid_options;
+  grid_options.resolution_m = args.resolution_m;
+  est::OccupancyGrid grid(grid_options);
+  const est::OccupancyGridSummary map = grid.Build(scans, run.result.T_world_scan);
+  est::WriteRosMap(grid, dir + "map.pgm", dir + "map.yaml");
+  WritePng(est::RenderMap(grid), dir + "map.png");
+  const auto t_end = Clock::now();
+  PrintSlamSummary(
+      args, in, run, map, {Seconds(t0, t_read), Seconds(t_read, t_slam), Seconds(t_slam, t_end)});
+  return 0;
+}
+
+// ATE of a TUM trajectory against the truth records of a project log
+// (`bcm simulate`), pose by pose at the same time (within 1 ms).
+int RunEvalSlamTruth(const evaluation::TumTrajectory& traj,
+                     const std::string& truth_path,
+                     bool json) {
+  const est::Log log = est::ReadLog(truth_path);
+  std::vector<std::pair<double, est::Pose2>> truth;
+  for (const est::LogRecord& r : log.records) {
+    if (const auto* g = std::get_if<est::GroundTruthRecord>(&r))
+      truth.emplace_back(g->t, g->T_map_base);
+  }
+  if (truth.empty()) throw ParseError(truth_path, 0, "", "no truth record in the log");
+  std::sort(
+      truth.begin(), truth.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<est::Pose2> reference, estimate;
+  std::size_t unmatched = 0;
+  for (std::size_t i = 0; i < traj.t_s.size(); ++i) {
+    auto it = std::lower_bound(
+        truth.begin(), truth.end(), traj.t_s[i] - 1e-3, [](const auto& a, double t) {
+          return a.first < t;
+        });
+    if (it == truth.end() || std::abs(it->first - traj.t_s[i]) > 1e-3) {
+      ++unmatched;
+      continue;
+    }
+    reference.push_back(it->second);
+    estimate.push_back(traj.T_world_base[i]);
+  }
+  if (reference.size() < 2) {
+    throw InputError("'" + traj.path + "': fewer than 2 of its " + std::to_string(traj.t_s.size()) +
+                     " poses have a truth record of '" + truth_path + "' within 1 ms");
+  }
+  const evaluation::AteResult ate = evaluation::AbsoluteTrajectoryError(reference, estimate);
+  if (json) {
+    nlohmann::json j;
+    j["n"] = ate.n;
+    j["unmatched"] = unmatched;
+    j["ate_rmse_m"] = ate.rmse_m;
+    j["ate_mean_m"] = ate.mean_m;
+    j["ate_max_m"] = ate.max_m;
+    j["ate_rot_rmse_deg"] = ate.rot_rmse_deg;
+    std::cout << j.dump() << "\n";
   } else {
-    std::printf("log: %s (%s): %s\n", log_path.c_str(), in.format.c_str(), in.read_report.c_str());
-    std::printf(
-        "scans: %zu (scan matches %zu accepted, %zu of them by the recovery search; %zu "
-        "rejected)\n",
-        s.scans,
-        s.matches_accepted,
-        s.matches_recovered,
-        s.matches_rejected);
-    std::printf(
-        "local anchors: %zu accepted, %zu rejected\n", s.anchors_accepted, s.anchors_rejected);
-    std::printf("loops: %zu accepted, %zu rejected of %zu candidates; %zu solves\n",
-                s.loops_accepted,
-                s.loops_rejected,
-                s.loop_candidates,
-                s.solves);
-    std::printf("update per scan: median %.2f ms, max %.1f ms; final solve %.1f ms\n",
-                median_ms,
-                max_ms,
-                1e3 * finish_s);
-    std::printf("map: %s\n", map.BriefReport().c_str());
-    std::printf("wall time: %.2f s (read %.2f s, slam %.2f s, outputs %.2f s)\n",
-                Seconds(t0, t_end),
-                Seconds(t0, t_read),
-                Seconds(t_read, t_slam),
-                Seconds(t_slam, t_end));
-    std::printf("wrote %strajectory.tum, map.pgm, map.yaml, map.png\n", dir.c_str());
+    std::printf("%zu poses: ATE rmse %.4f m (mean %.4f, max %.4f), heading rmse %.3f deg\n",
+                ate.n,
+                ate.rmse_m,
+                ate.mean_m,
+                ate.max_m,
+                ate.rot_rmse_deg);
+    if (unmatched > 0) std::printf("%zu poses matched no truth record\n", unmatched);
   }
   return 0;
 }
@@ -273,11 +422,13 @@ int RunSlam(const std::string& log_path,
 int RunEvalSlam(const std::string& trajectory_path,
                 const std::string& relations_path,
                 const std::string& reference_path,
+                const std::string& truth_path,
                 bool json) {
-  if (relations_path.empty() == reference_path.empty()) {
-    throw InputError("bcm eval slam: give exactly one of --relations and --reference");
+  if (relations_path.empty() + reference_path.empty() + truth_path.empty() != 2) {
+    throw InputError("bcm eval slam: give exactly one of --relations, --reference and --truth");
   }
   const evaluation::TumTrajectory traj = evaluation::ReadTumTrajectory(trajectory_path);
+  if (!truth_path.empty()) return RunEvalSlamTruth(traj, truth_path, json);
   evaluation::RelationsScore score;
   std::size_t unmatched = 0;
   if (!relations_path.empty()) {
@@ -352,11 +503,6 @@ int RunEvalSlam(const std::string& trajectory_path,
 }  // namespace
 
 void AddSlamCommand(CLI::App& app, CommandAction* action) {
-  struct SlamArgs {
-    std::string log, out;
-    double resolution_m = 0.05;
-    bool json = false;
-  };
   auto args = std::make_shared<SlamArgs>();
   CLI::App* slam = app.add_subcommand(
       "slam", "2D laser SLAM over a CARMEN (.gz) or project log: trajectory.tum and maps");
@@ -364,13 +510,23 @@ void AddSlamCommand(CLI::App& app, CommandAction* action) {
       ->required();
   slam->add_option("--out", args->out, "output folder (created if missing)")->required();
   slam->add_option("--resolution", args->resolution_m, "map cell size (m)");
+  slam->add_option("--odometry",
+                   args->odometry,
+                   "'log' (default) or 'none': ignore the log's odometry (laser only)");
+  slam->add_option("--keyframe-distance",
+                   args->keyframe_distance_m,
+                   "travel that makes a scan a keyframe (m; 0, with --keyframe-angle 0 and "
+                   "--revisit-radius 0: every scan)");
+  slam->add_option(
+      "--keyframe-angle", args->keyframe_angle_rad, "turn that makes a scan a keyframe (rad)");
+  slam->add_option("--revisit-radius",
+                   args->revisit_radius_m,
+                   "reuse an older keyframe this near instead of adding one (m; 0 = off)");
   slam->add_flag("--json", args->json, "print the summary as JSON");
-  slam->callback([args, action] {
-    *action = [args] { return RunSlam(args->log, args->out, args->resolution_m, args->json); };
-  });
+  slam->callback([args, action] { *action = [args] { return RunSlam(*args); }; });
 
   struct EvalArgs {
-    std::string trajectory, relations, reference;
+    std::string trajectory, relations, reference, truth;
     bool json = false;
   };
   auto eval_args = std::make_shared<EvalArgs>();
@@ -384,12 +540,19 @@ void AddSlamCommand(CLI::App& app, CommandAction* action) {
       "--reference",
       eval_args->reference,
       "CARMEN log whose FLASER x y theta is the reference (relations sampled from it)");
+  auto* truth = eval_slam->add_option(
+      "--truth", eval_args->truth, "project log whose truth records are the reference (ATE)");
   rel->excludes(ref);
+  truth->excludes(rel);
+  truth->excludes(ref);
   eval_slam->add_flag("--json", eval_args->json, "print the score as JSON");
   eval_slam->callback([eval_args, action] {
     *action = [eval_args] {
-      return RunEvalSlam(
-          eval_args->trajectory, eval_args->relations, eval_args->reference, eval_args->json);
+      return RunEvalSlam(eval_args->trajectory,
+                         eval_args->relations,
+                         eval_args->reference,
+                         eval_args->truth,
+                         eval_args->json);
     };
   });
 }

@@ -49,7 +49,14 @@ TEST(SlamCli, WritesEveryScanPoseAndTheMapsAndScoresAgainstTheReference) {
   const nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("scans"), 120);
   EXPECT_EQ(j.at("format"), "carmen");
-  EXPECT_EQ(j.at("matches_accepted").get<int>() + j.at("matches_rejected").get<int>(), 119);
+  // Every scan a keyframe, a revisit of another one, or tracked between them.
+  const int keyframes = j.at("keyframes").get<int>();
+  EXPECT_EQ(keyframes + j.at("revisits").get<int>() + j.at("tracked").get<int>(), 120);
+  EXPECT_EQ(j.at("matches_accepted").get<int>() + j.at("matches_rejected").get<int>(),
+            keyframes - 1);
+  EXPECT_EQ(j.at("odometry"), "log");
+  EXPECT_GE(j.at("update_ms_p99").get<double>(), j.at("update_ms_median").get<double>());
+  EXPECT_GT(j.at("real_time_factor").get<double>(), 0.0);
   EXPECT_LE(j.at("matches_recovered").get<int>(), j.at("matches_accepted").get<int>());
   // Local anchors: every 2nd scan from scan 10 on tries two (docs/slam.md).
   EXPECT_GT(j.at("anchors_accepted").get<int>(), 0);
@@ -127,7 +134,18 @@ TEST(SlamCli, BadInputExitsTwoWithAClearMessage) {
   const std::string traj = "--trajectory '" + good_out + "/trajectory.tum'";
   r = RunTool("eval slam " + traj + " --json");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("exactly one of --relations and --reference"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("exactly one of --relations, --reference and --truth"), std::string::npos)
+      << r.err;
+  // --truth needs a project log with truth records.
+  r = RunTool("eval slam " + traj + " --truth '" + log + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(log), std::string::npos) << r.err;
+  r = RunTool("slam --log '" + log + "' --out '" + good_out + "' --odometry wheels");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--odometry 'wheels' must be 'log' or 'none'"), std::string::npos) << r.err;
+  r = RunTool("slam --log '" + log + "' --out '" + good_out + "' --keyframe-distance -1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("keyframe_min_distance_m"), std::string::npos) << r.err;
   // A relations file whose times match no pose.
   const std::string rel = testing::WriteTempFile("far.relations", "1.0 2.0 0.1 0 0 0 0 0\n");
   r = RunTool("eval slam " + traj + " --relations '" + rel + "'");
@@ -137,6 +155,33 @@ TEST(SlamCli, BadInputExitsTwoWithAClearMessage) {
   r = RunTool("eval slam " + traj + " --reference '" + IntelHead(41) + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("has 40 poses but the reference log"), std::string::npos) << r.err;
+}
+
+// A simulated exhibition log: the trajectory scored against the simulator's
+// truth (ATE), with the log's odometry and without it (laser only).
+TEST(SlamCli, ScoresASimulatedLogAgainstItsTruthWithAndWithoutOdometry) {
+  const std::string sim = testing::TempDir() + "/slam_sim";
+  ASSERT_EQ(RunTool("simulate --builtin exhibition --duration 30 --out '" + sim + "'").exit_code,
+            0);
+  for (const char* odometry : {"log", "none"}) {
+    const std::string out = sim + "/slam_" + odometry;
+    const ToolRun r = RunTool("slam --log '" + sim + "/log.jsonl' --out '" + out + "' --odometry " +
+                              odometry + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("odometry"), odometry);
+    EXPECT_EQ(j.at("scans"), 301);
+    // 10 Hz, a keyframe every 0.2 m or 0.2 rad of the robot's path.
+    EXPECT_LT(j.at("keyframes").get<int>(), 100) << r.out;
+    const ToolRun e = RunTool("eval slam --trajectory '" + out + "/trajectory.tum' --truth '" +
+                              sim + "/log.jsonl' --json");
+    ASSERT_EQ(e.exit_code, 0) << e.err;
+    const nlohmann::json a = nlohmann::json::parse(e.out);
+    EXPECT_EQ(a.at("n"), 301);
+    EXPECT_EQ(a.at("unmatched"), 0);
+    // Measured 0.005-0.012 m on 60-600 s logs (docs/slam.md).
+    EXPECT_LT(a.at("ate_rmse_m").get<double>(), 0.03) << odometry;
+  }
 }
 
 }  // namespace

@@ -201,10 +201,19 @@ CorrelativeMatch CorrelativeSearch(const LikelihoodGrid& field,
                                    const std::vector<Eigen::Vector2d>& points,
                                    const Pose2& T_ref_scan_guess,
                                    const ScanMatcher::Options& options) {
+  return CorrelativeSearch(
+      field, SlidingMax(field, options.coarse_factor), points, T_ref_scan_guess, options);
+}
+
+CorrelativeMatch CorrelativeSearch(const LikelihoodGrid& field,
+                                   const LikelihoodGrid& bound,
+                                   const std::vector<Eigen::Vector2d>& points,
+                                   const Pose2& T_ref_scan_guess,
+                                   const ScanMatcher::Options& options) {
   const SearchWindow window(options, points.size());
   const int k = window.k, n_xy = window.n_xy, span = window.span;
   const AngleCells cells = ScanCells(field, points, T_ref_scan_guess, options, window);
-  std::vector<Candidate> candidates = BlockBounds(SlidingMax(field, k), cells, window);
+  std::vector<Candidate> candidates = BlockBounds(bound, cells, window);
   CorrelativeMatch match;
   // Blocks in decreasing bound, from a heap: the search usually stops after
   // a few, so sorting them all would be wasted.

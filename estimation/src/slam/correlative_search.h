@@ -72,6 +72,13 @@ CorrelativeMatch CorrelativeSearch(const LikelihoodGrid& field,
                                    const std::vector<Eigen::Vector2d>& points,
                                    const Pose2& T_ref_scan_guess,
                                    const ScanMatcher::Options& options);
+// The same with the block bound given: `bound` is SlidingMax(field,
+// options.coarse_factor) (a prepared reference computes it once).
+CorrelativeMatch CorrelativeSearch(const LikelihoodGrid& field,
+                                   const LikelihoodGrid& bound,
+                                   const std::vector<Eigen::Vector2d>& points,
+                                   const Pose2& T_ref_scan_guess,
+                                   const ScanMatcher::Options& options);
 
 }  // namespace bcm::estimation::internal
 

@@ -1,8 +1,10 @@
 #include "bcm/estimation/slam/laser_slam.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <deque>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -16,19 +18,25 @@ namespace bcm::estimation {
 
 std::string LaserSlamSummary::BriefReport() const {
   std::ostringstream out;
-  out << scans << " scans; matches " << matches_accepted << " accepted (" << matches_recovered
-      << " by the recovery search), " << matches_rejected << " rejected; loop closures "
-      << loops_accepted << " accepted, " << loops_rejected << " rejected of " << loop_candidates
-      << " candidates; local anchors " << anchors_accepted << " accepted, " << anchors_rejected
+  out << scans << " scans, " << keyframes << " keyframes (" << revisits << " revisits, " << tracked
+      << " tracked, " << tracking_failed << " tracking failures, " << scans_without_odometry
+      << " without odometry); keyframe matches " << matches_accepted << " accepted ("
+      << matches_recovered << " by the recovery search), " << matches_rejected
+      << " rejected; loop closures " << loops_accepted << " accepted, " << loops_rejected
+      << " rejected (" << loops_degenerate << " degenerate) of " << loop_candidates
+      << " candidates, " << loops_deferred << " deferrals, " << loops_pending
+      << " pending; local anchors " << anchors_accepted << " accepted, " << anchors_rejected
       << " rejected; " << solves << " solves; final " << final_solve.BriefReport();
   return out.str();
 }
 
 std::string KeyframeUpdate::BriefReport() const {
   std::ostringstream out;
-  out << "scan " << index << ": " << (matched ? "matched" : "odometry only") << " (score "
-      << match_score << (recovered ? ", recovered" : "") << "), loops " << loops_accepted << " of "
-      << loop_candidates << " candidates";
+  out << "scan " << index << ": "
+      << (keyframe ? "keyframe" : (revisit ? "revisit of keyframe" : "tracked on keyframe")) << " "
+      << keyframe_index << ", " << (matched ? "matched" : "unmatched") << " (score " << match_score
+      << (recovered ? ", recovered" : "") << "), loops " << loops_accepted << " of "
+      << loop_candidates << " candidates, " << loops_deferred << " deferred";
   for (const auto& [j, score] : loop_scores) out << " [" << j << ": " << score << "]";
   if (solved) out << ", solved: " << solve.BriefReport();
   return out.str();
@@ -47,6 +55,17 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
   check.Nested(filter, "filter.").Nested(matcher, "matcher.").Nested(graph, "graph.");
   check.NonNegative("loop_search_window_m", loop_search_window_m);
   check.InRange("loop_search_window_rad", loop_search_window_rad, 0.0, M_PI, "[0, pi]");
+  check.NonNegative("keyframe_min_distance_m", keyframe_min_distance_m);
+  check.NonNegative("keyframe_min_angle_rad", keyframe_min_angle_rad);
+  check.NonNegative("keyframe_max_interval_s", keyframe_max_interval_s);
+  check.NonNegative("tracking_window_m", tracking_window_m);
+  check.InRange("tracking_window_rad", tracking_window_rad, 0.0, M_PI, "[0, pi]");
+  check.NonNegative("revisit_radius_m", revisit_radius_m);
+  check.InRange("revisit_angle_rad", revisit_angle_rad, 0.0, M_PI, "[0, pi]");
+  check.NonNegative("revisit_max_correction_m", revisit_max_correction_m);
+  check.InRange("revisit_max_correction_rad", revisit_max_correction_rad, 0.0, M_PI, "[0, pi]");
+  check.NonNegative("no_odometry_window_m", no_odometry_window_m);
+  check.InRange("no_odometry_window_rad", no_odometry_window_rad, 0.0, M_PI, "[0, pi]");
   check.AtLeast("submap_scans", submap_scans, 1);
   positive_pair(
       check, "odometry_sigma_m", odometry_sigma_m, "odometry_sigma_rad", odometry_sigma_rad);
@@ -66,10 +85,16 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
   check.NonNegative("recovery_window_m", recovery_window_m);
   check.InRange("recovery_window_rad", recovery_window_rad, 0.0, M_PI, "[0, pi]");
   check.InRange("min_loop_score", min_loop_score, 0.0, 1.0, "[0, 1]");
+  check.Rule(max_loop_sigma_m > 0.0 && !std::isnan(max_loop_sigma_m),
+             "max_loop_sigma_m",
+             max_loop_sigma_m,
+             "must be > 0 (infinity = off)");
   check.Positive("loop_search_radius_m", loop_search_radius_m);
   check.AtLeast("loop_min_index_gap", loop_min_index_gap, 1);
   check.AtLeast("loop_search_every", loop_search_every, 1);
   check.AtLeast("max_loop_candidates", max_loop_candidates, 1);
+  check.AtLeast("max_loop_matches_per_scan", max_loop_matches_per_scan, 1);
+  check.NonNegative("loop_time_budget_s", loop_time_budget_s);
   check.AtLeast("anchor_gap", anchor_gap, 0);
   check.NonNegative("anchor_window_m", anchor_window_m);
   check.InRange("anchor_window_rad", anchor_window_rad, 0.0, M_PI, "[0, pi]");
@@ -97,21 +122,6 @@ Eigen::Matrix3d Information(double sigma_m, double sigma_rad) {
       .asDiagonal();
 }
 
-// The points of scans [first, last] in the frame of scan `frame`.
-std::vector<Eigen::Vector2d> Submap(const std::vector<std::vector<Eigen::Vector2d>>& points,
-                                    const std::vector<Pose2>& T_world_scan,
-                                    std::size_t frame,
-                                    std::size_t first,
-                                    std::size_t last) {
-  std::vector<Eigen::Vector2d> out;
-  const Pose2 T_frame_world = T_world_scan[frame].inverse();
-  for (std::size_t k = first; k <= last; ++k) {
-    const Pose2 T_frame_k = T_frame_world * T_world_scan[k];
-    for (const auto& p : points[k]) out.push_back(T_frame_k * p);
-  }
-  return out;
-}
-
 void CheckScan(const SlamScan& scan, const std::string& where) {
   ValidateScan(scan.scan, where);
   if (!scan.T_odom_base.IsFinite()) throw InputError(where + ": odometry is not finite");
@@ -119,19 +129,61 @@ void CheckScan(const SlamScan& scan, const std::string& where) {
 
 }  // namespace
 
+// The scan and odometry of one keyframe (graph node).
+struct Keyframe {
+  LaserScan scan;
+  std::vector<Eigen::Vector2d> points;
+  std::size_t scan_index = 0;
+};
+
+// A loop-closure candidate waiting for its match: keyframe `from` (older)
+// and keyframe `to` (the one whose search found it).
+struct LoopCandidate {
+  std::size_t from = 0, to = 0;
+  bool deferred = false;  // left for a later scan at least once
+};
+
 struct OnlineLaserSlam::Impl {
   LaserSlam::Options options;
   ScanMatcher matcher;
   ScanMatcher loop_matcher;
   ScanMatcher recovery_matcher;
   ScanMatcher anchor_matcher;
+  ScanMatcher tracking_matcher;
+  ScanMatcher no_odometry_matcher;
   PoseGraph graph;
-  std::vector<LaserScan> scans;
-  std::vector<Pose2> odometry;  // T_odom_base per scan
-  std::vector<std::vector<Eigen::Vector2d>> points;
-  std::vector<Pose2> T_world_scan;
+  std::vector<Keyframe> keyframes;
+  std::vector<Pose2> T_world_kf;  // per keyframe
+  std::vector<std::size_t> keyframe_scans;
+  // Per scan: the keyframe its pose hangs on and its pose there.
+  std::vector<std::size_t> scan_keyframe;
+  std::vector<Pose2> T_kf_scan;
+  std::vector<Pose2> T_world_scan;  // per scan, T_world_kf * T_kf_scan
   LaserSlamSummary summary;
   int loops_since_solve = 0;
+  std::deque<LoopCandidate> loop_queue;
+
+  // The tracking state: the current keyframe, the last scan's pose in it,
+  // and the keyframes of the local submap (the last ones visited, in order).
+  std::size_t current = 0;
+  std::deque<std::size_t> recent;
+  ScanReference reference;  // the submap of `recent` in `current`'s frame
+  bool reference_valid = false;
+  // Where odometry factors start: the pose in `current` of the scan at
+  // which the robot became attached to it, and the odometry there.
+  Pose2 T_kf_odometry_start;
+  Pose2 odometry_start;
+  bool odometry_start_valid = false;
+  // The last scan: time, odometry, and the last step (for the
+  // constant-velocity guess).
+  double last_t = 0.0;
+  Pose2 last_odometry;
+  bool last_has_odometry = false;
+  Pose2 last_step;
+  double last_step_dt = 0.0;
+  bool any_odometry = false;
+  Pose2 latest_T_odom_scan;  // odometry of the latest scan that had it
+  std::size_t latest_odometry_scan = 0;
 
   static ScanMatcher::Options Widened(ScanMatcher::Options o, double window_m, double window_rad) {
     o.search_window_m = window_m;
@@ -139,6 +191,12 @@ struct OnlineLaserSlam::Impl {
     // The guess of a loop closure or a recovery is not to be trusted.
     o.translation_delta_cost = 0.0;
     o.rotation_delta_cost = 0.0;
+    return o;
+  }
+  // The consecutive matcher's prior in another window.
+  static ScanMatcher::Options Windowed(ScanMatcher::Options o, double window_m, double window_rad) {
+    o.search_window_m = window_m;
+    o.search_window_rad = window_rad;
     return o;
   }
 
@@ -149,14 +207,14 @@ struct OnlineLaserSlam::Impl {
             Widened(options.matcher, options.loop_search_window_m, options.loop_search_window_rad)),
         recovery_matcher(
             Widened(options.matcher, options.recovery_window_m, options.recovery_window_rad)),
-        anchor_matcher([&] {
-          // The guess of an anchor is the chain it is to correct, over a few
-          // scans: good to a few cm and degrees, so a narrow window suffices.
-          ScanMatcher::Options m = options.matcher;
-          m.search_window_m = options.anchor_window_m;
-          m.search_window_rad = options.anchor_window_rad;
-          return m;
-        }()),
+        // The guess of an anchor is the chain it is to correct, over a few
+        // scans: good to a few cm and degrees, so a narrow window suffices.
+        anchor_matcher(
+            Windowed(options.matcher, options.anchor_window_m, options.anchor_window_rad)),
+        tracking_matcher(
+            Windowed(options.matcher, options.tracking_window_m, options.tracking_window_rad)),
+        no_odometry_matcher(Windowed(
+            options.matcher, options.no_odometry_window_m, options.no_odometry_window_rad)),
         graph(options.graph) {}
 
   Eigen::Matrix3d OdometryInformation(const Pose2& odometry) const {
@@ -192,22 +250,118 @@ struct OnlineLaserSlam::Impl {
     return 0.5 * (info + info.transpose());
   }
 
-  void Solve(const PoseGraph::SolveBudget& budget, LaserSlamSummary* s, PoseGraph::Summary* out) {
-    *out = graph.Solve(budget);
-    s->final_solve = *out;
-    ++s->solves;
-    for (std::size_t k = 0; k < T_world_scan.size(); ++k) T_world_scan[k] = graph.pose(k);
+  // A loop-type match is accepted at min_loop_score unless degenerate (a
+  // translation direction looser than max_loop_sigma_m).
+  bool LoopAccepted(const ScanMatchSummary& m) {
+    const LaserSlam::Options& o = options;
+    if (!m.ok || m.score < o.min_loop_score) return false;
+    if (std::isfinite(o.max_loop_sigma_m)) {
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(m.covariance.topLeftCorner<2, 2>());
+      if (eig.eigenvalues().maxCoeff() > o.max_loop_sigma_m * o.max_loop_sigma_m) {
+        ++summary.loops_degenerate;
+        return false;
+      }
+    }
+    return true;
   }
 
-  // Scan i (> 0) against the submap of the scans before it, from odometry;
-  // the recovery search when that match is weak.
-  ScanMatchSummary MatchStep(std::size_t i, const Pose2& step_odometry, KeyframeUpdate* u) const {
+  void RefreshScanPoses() {
+    for (std::size_t k = 0; k < T_world_scan.size(); ++k) {
+      T_world_scan[k] = T_world_kf[scan_keyframe[k]] * T_kf_scan[k];
+    }
+  }
+
+  void Solve(const PoseGraph::SolveBudget& budget, PoseGraph::Summary* out) {
+    *out = graph.Solve(budget);
+    summary.final_solve = *out;
+    ++summary.solves;
+    for (std::size_t k = 0; k < T_world_kf.size(); ++k) T_world_kf[k] = graph.pose(k);
+    RefreshScanPoses();
+    reference_valid = false;  // the submap's geometry moved
+  }
+
+  // The points of keyframes `members` in the frame of keyframe `frame`.
+  std::vector<Eigen::Vector2d> Submap(std::size_t frame,
+                                      const std::deque<std::size_t>& members) const {
+    std::vector<Eigen::Vector2d> out;
+    const Pose2 T_frame_world = T_world_kf[frame].inverse();
+    for (std::size_t k : members) {
+      const Pose2 T_frame_k = T_frame_world * T_world_kf[k];
+      for (const auto& p : keyframes[k].points) out.push_back(T_frame_k * p);
+    }
+    return out;
+  }
+  // Keyframes [first, last] in the frame of `frame`.
+  std::vector<Eigen::Vector2d> Submap(std::size_t frame,
+                                      std::size_t first,
+                                      std::size_t last) const {
+    std::deque<std::size_t> members;
+    for (std::size_t k = first; k <= last; ++k) members.push_back(k);
+    return Submap(frame, members);
+  }
+
+  // The motion guess of the new scan in the current keyframe's frame:
+  // odometry when this scan and the last have it, else constant velocity.
+  Pose2 Predict(const SlamScan& scan) const {
+    const Pose2 T_kf_last = T_kf_scan.back();
+    if (scan.has_odometry && last_has_odometry) {
+      return T_kf_last * last_odometry.between(scan.T_odom_base);
+    }
+    const double dt = scan.scan.t - last_t;
+    if (last_step_dt > 0.0 && dt > 0.0) {
+      const double u = dt / last_step_dt;
+      return T_kf_last * Pose2(u * last_step.x(), u * last_step.y(), u * last_step.theta());
+    }
+    return T_kf_last * last_step;
+  }
+
+  bool KeyframeDue(const Pose2& T_kf_guess, double t) const {
     const LaserSlam::Options& o = options;
-    const std::size_t first = i > static_cast<std::size_t>(o.submap_scans) ? i - o.submap_scans : 0;
-    const std::vector<Eigen::Vector2d> submap = Submap(points, T_world_scan, i - 1, first, i - 1);
-    ScanMatchSummary m = matcher.Match(submap, points[i], step_odometry);
+    if (T_kf_guess.translation().norm() >= o.keyframe_min_distance_m) return true;
+    if (std::abs(T_kf_guess.theta()) >= o.keyframe_min_angle_rad) return true;
+    const double since = t - keyframes[current].scan.t;
+    return o.keyframe_max_interval_s > 0.0 && since >= o.keyframe_max_interval_s;
+  }
+
+  // Makes keyframe kf the current one, the scan at T_kf_scan_now in it.
+  // A new keyframe joins the recent ones; a revisited one brings its own
+  // neighbours (the submap_scans keyframes around it by index, one chain
+  // of consistent poses) instead of mixing the chain that arrived there,
+  // whose drift the solve has not yet taken out, with the older map.
+  void Attach(std::size_t kf, const Pose2& T_kf_scan_now, const SlamScan& scan, bool revisit) {
+    current = kf;
+    const auto size = static_cast<std::size_t>(options.submap_scans);
+    if (revisit) {
+      recent.clear();
+      const std::size_t lo = kf >= size / 2 ? kf - size / 2 : 0;
+      for (std::size_t k = lo; k < keyframes.size() && recent.size() + 1 < size; ++k) {
+        if (k != kf) recent.push_back(k);
+      }
+    }
+    recent.erase(std::remove(recent.begin(), recent.end(), kf), recent.end());
+    recent.push_back(kf);
+    while (recent.size() > size) recent.pop_front();
+    reference_valid = false;
+    T_kf_odometry_start = T_kf_scan_now;
+    odometry_start = scan.T_odom_base;
+    odometry_start_valid = scan.has_odometry;
+  }
+
+  // The submap the next scan is matched against: the last submap_scans
+  // keyframes the robot was at, the current one last.
+  const std::deque<std::size_t>& SubmapMembers() const { return recent; }
+
+  // A new keyframe's match against the submap, from the guess; the
+  // recovery search when that match is weak.
+  ScanMatchSummary MatchKeyframe(const std::vector<Eigen::Vector2d>& points,
+                                 const Pose2& guess,
+                                 bool odometry,
+                                 KeyframeUpdate* u) const {
+    const LaserSlam::Options& o = options;
+    const std::vector<Eigen::Vector2d> submap = Submap(current, SubmapMembers());
+    ScanMatchSummary m = (odometry ? matcher : no_odometry_matcher).Match(submap, points, guess);
     if (o.recovery_below_score > 0.0 && (!m.ok || m.score < o.recovery_below_score)) {
-      const ScanMatchSummary wide = recovery_matcher.Match(submap, points[i], step_odometry);
+      const ScanMatchSummary wide = recovery_matcher.Match(submap, points, guess);
       if (wide.ok && wide.score >= o.recovery_min_score && (!m.ok || wide.score > m.score)) {
         m = wide;
         u->recovered = true;
@@ -216,31 +370,103 @@ struct OnlineLaserSlam::Impl {
     return m;
   }
 
-  // Pose i (> 0) placed by its match, or by odometry if the match is
-  // rejected, with its odometry and scan-match factors.
-  void AddStep(std::size_t i, KeyframeUpdate* u) {
+  // The scan as a new keyframe n, placed by its match (or the guess), with
+  // its odometry and scan-match factors to the current keyframe.
+  // `m` is the scan's match against the submap (MatchKeyframe).
+  void AddKeyframe(const SlamScan& scan,
+                   std::vector<Eigen::Vector2d> points,
+                   const Pose2& guess,
+                   const ScanMatchSummary& m,
+                   KeyframeUpdate* u) {
     const LaserSlam::Options& o = options;
-    const Pose2 step_odometry = odometry[i - 1].between(odometry[i]);
-    const ScanMatchSummary m = MatchStep(i, step_odometry, u);
+    const std::size_t n = keyframes.size();
+    const std::size_t a = current;
+    const bool odometry = scan.has_odometry && odometry_start_valid;
     u->matched = m.ok && m.score >= o.min_match_score;
     u->match_score = m.ok ? m.score : 0.0;
-    T_world_scan.push_back(T_world_scan[i - 1] * (u->matched ? m.T_ref_scan : step_odometry));
-    graph.AddPose(i, T_world_scan[i]);
+    const Pose2 T_a_n = u->matched ? m.T_ref_scan : guess;
+    T_world_kf.push_back(T_world_kf[a] * T_a_n);
+    graph.AddPose(n, T_world_kf[n]);
     // A step the recovery search placed has odometry known to be wrong beyond
     // the normal window (a slip or a heading jump): it gets no odometry factor.
-    if (!(u->matched && u->recovered)) {
-      graph.AddBetween(
-          i - 1, i, step_odometry, OdometryInformation(step_odometry), ConstraintKind::kOdometry);
+    if (odometry && !(u->matched && u->recovered)) {
+      const Pose2 step = odometry_start.between(scan.T_odom_base);
+      const Pose2 T_a_n_odometry = T_kf_odometry_start * step;
+      graph.AddBetween(a, n, T_a_n_odometry, OdometryInformation(step), ConstraintKind::kOdometry);
     }
     if (u->matched) {
       u->match_information = MatchInformation(m, o.match_sigma_m, o.match_sigma_rad);
-      graph.AddBetween(i - 1, i, m.T_ref_scan, u->match_information, ConstraintKind::kScanMatch);
+      graph.AddBetween(a, n, m.T_ref_scan, u->match_information, ConstraintKind::kScanMatch);
       ++summary.matches_accepted;
       if (u->recovered) ++summary.matches_recovered;
     } else {
       u->recovered = false;
       ++summary.matches_rejected;
     }
+    keyframes.push_back({scan.scan, std::move(points), T_world_scan.size()});
+    keyframe_scans.push_back(T_world_scan.size());
+    ++summary.keyframes;
+    u->keyframe = true;
+    Attach(n, Pose2(), scan, false);
+    AddAnchors(n);
+    QueueLoopCandidates(n);
+  }
+
+  // A keyframe is due, matched at m_current in the current submap: the
+  // nearest other keyframe within the revisit radius,
+  // if the scan matches there where the estimate has it. Returns true (and
+  // attaches to it, with a loop closure from the current keyframe) or false.
+  bool Revisit(const SlamScan& scan,
+               const std::vector<Eigen::Vector2d>& points,
+               const ScanMatchSummary& m_current,
+               KeyframeUpdate* u) {
+    const LaserSlam::Options& o = options;
+    if (o.revisit_radius_m <= 0.0) return false;
+    // Only from a scan placed by its match in the current submap: the
+    // relation to the older keyframe goes through that pose.
+    if (!m_current.ok || m_current.score < o.min_match_score || u->recovered) return false;
+    const Pose2 guess = m_current.T_ref_scan;
+    const Pose2 T_world_guess = T_world_kf[current] * guess;
+    std::size_t best = keyframes.size();
+    double best_d = o.revisit_radius_m;
+    for (std::size_t j = 0; j < keyframes.size(); ++j) {
+      if (j == current) continue;
+      const Pose2 d = T_world_kf[j].between(T_world_guess);
+      if (d.translation().norm() <= best_d && std::abs(d.theta()) <= o.revisit_angle_rad) {
+        best = j;
+        best_d = d.translation().norm();
+      }
+    }
+    if (best == keyframes.size()) return false;
+    const std::size_t j = best;
+    const std::size_t lo = j >= 2 ? j - 2 : 0;
+    const std::size_t hi = std::min(j + 2, keyframes.size() - 1);
+    const Pose2 T_j_guess = T_world_kf[j].between(T_world_guess);
+    const ScanMatchSummary m = anchor_matcher.Match(Submap(j, lo, hi), points, T_j_guess);
+    // Only where the estimate and the older keyframe already agree: a
+    // larger correction is drift, for the loop search and the solve.
+    const Pose2 correction = T_j_guess.between(m.T_ref_scan);
+    if (!m.ok || correction.translation().norm() > o.revisit_max_correction_m ||
+        std::abs(correction.theta()) > o.revisit_max_correction_rad) {
+      return false;
+    }
+    if (!LoopAccepted(m)) return false;
+    // The current keyframe -> j, through the scan: its pose in the current
+    // keyframe's submap and in j's (the two matches).
+    const Pose2 T_current_j = guess * m.T_ref_scan.inverse();
+    graph.AddBetween(current,
+                     j,
+                     T_current_j,
+                     MatchInformation(m, o.loop_sigma_m, o.loop_sigma_rad),
+                     ConstraintKind::kLoopClosure);
+    ++summary.revisits;
+    ++loops_since_solve;
+    u->revisit = true;
+    u->matched = true;
+    u->match_score = m.score;
+    T_kf_scan.push_back(m.T_ref_scan);
+    Attach(j, m.T_ref_scan, scan, true);
+    return true;
   }
 
   // Local anchors (Options::anchor_*); they do not count toward
@@ -254,9 +480,8 @@ struct OnlineLaserSlam::Impl {
       const std::size_t j = i - back;
       const auto count = static_cast<std::size_t>(o.anchor_submap_scans);
       const std::size_t lo = j + 1 > count ? j + 1 - count : 0;
-      const ScanMatchSummary am = anchor_matcher.Match(Submap(points, T_world_scan, j, lo, j),
-                                                       points[i],
-                                                       T_world_scan[j].between(T_world_scan[i]));
+      const ScanMatchSummary am = anchor_matcher.Match(
+          Submap(j, lo, j), keyframes[i].points, T_world_kf[j].between(T_world_kf[i]));
       if (am.ok && am.score >= o.min_loop_score) {
         graph.AddBetween(j,
                          i,
@@ -270,14 +495,16 @@ struct OnlineLaserSlam::Impl {
     }
   }
 
-  // Loop-closure candidates of scan i: nearest first, at most one per
-  // stretch of loop_min_index_gap scans, at most max_loop_candidates.
-  std::vector<std::size_t> LoopCandidates(std::size_t i) const {
+  // Loop-closure candidates of keyframe i: nearest first, at most one per
+  // stretch of loop_min_index_gap keyframes, at most max_loop_candidates;
+  // queued for matching.
+  void QueueLoopCandidates(std::size_t i) {
     const LaserSlam::Options& o = options;
     const auto gap = static_cast<std::size_t>(o.loop_min_index_gap);
+    if (i % o.loop_search_every != 0 || i < gap) return;
     std::vector<std::pair<double, std::size_t>> near;
     for (std::size_t j = 0; j + gap <= i; ++j) {
-      const double d = (T_world_scan[j].translation() - T_world_scan[i].translation()).norm();
+      const double d = (T_world_kf[j].translation() - T_world_kf[i].translation()).norm();
       if (d <= o.loop_search_radius_m) near.emplace_back(d, j);
     }
     std::sort(near.begin(), near.end());
@@ -289,23 +516,33 @@ struct OnlineLaserSlam::Impl {
       });
       if (separate) chosen.push_back(j);
     }
-    return chosen;
+    for (std::size_t j : chosen) loop_queue.push_back({j, i});
   }
 
-  void AddLoopClosures(std::size_t i, KeyframeUpdate* u) {
+  // Matches queued candidates within the per-scan bound.
+  void MatchLoopCandidates(KeyframeUpdate* u) {
     const LaserSlam::Options& o = options;
     const auto gap = static_cast<std::size_t>(o.loop_min_index_gap);
-    if (i % o.loop_search_every != 0 || i < gap) return;
-    for (std::size_t j : LoopCandidates(i)) {
+    const auto start = std::chrono::steady_clock::now();
+    int matched = 0;
+    while (!loop_queue.empty() && matched < o.max_loop_matches_per_scan) {
+      if (o.loop_time_budget_s > 0.0 && matched > 0 &&
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >=
+              o.loop_time_budget_s) {
+        break;
+      }
+      const LoopCandidate c = loop_queue.front();
+      loop_queue.pop_front();
+      ++matched;
+      const std::size_t j = c.from, i = c.to;
       ++u->loop_candidates;
       ++summary.loop_candidates;
       const std::size_t lo = j >= 2 ? j - 2 : 0;
       const std::size_t hi = std::min(j + 2, i - gap);
-      const ScanMatchSummary lm = loop_matcher.Match(Submap(points, T_world_scan, j, lo, hi),
-                                                     points[i],
-                                                     T_world_scan[j].between(T_world_scan[i]));
+      const ScanMatchSummary lm = loop_matcher.Match(
+          Submap(j, lo, hi), keyframes[i].points, T_world_kf[j].between(T_world_kf[i]));
       u->loop_scores.emplace_back(j, lm.ok ? lm.score : 0.0);
-      if (lm.ok && lm.score >= o.min_loop_score) {
+      if (LoopAccepted(lm)) {
         graph.AddBetween(j,
                          i,
                          lm.T_ref_scan,
@@ -318,6 +555,12 @@ struct OnlineLaserSlam::Impl {
         ++summary.loops_rejected;
       }
     }
+    u->loops_deferred = loop_queue.size();
+    for (LoopCandidate& c : loop_queue) {
+      if (!c.deferred) ++summary.loops_deferred;
+      c.deferred = true;
+    }
+    summary.loops_pending = loop_queue.size();
   }
 
   // The online solve, every solve_every_loops accepted loop closures.
@@ -328,9 +571,50 @@ struct OnlineLaserSlam::Impl {
     budget.max_solver_time_s = o.online_solve_budget_s;
     budget.max_iterations = o.online_max_iterations;
     budget.function_tolerance = o.online_function_tolerance;
-    Solve(budget, &summary, &u->solve);
+    Solve(budget, &u->solve);
     u->solved = true;
     loops_since_solve = 0;
+  }
+
+  // A scan between keyframes against the prepared submap; false if the
+  // match fails (the scan is then made a keyframe).
+  bool Track(const std::vector<Eigen::Vector2d>& points,
+             const Pose2& guess,
+             bool odometry,
+             KeyframeUpdate* u) {
+    const LaserSlam::Options& o = options;
+    if (!reference_valid) {
+      reference = tracking_matcher.Prepare(Submap(current, SubmapMembers()));
+      reference_valid = true;
+    }
+    const ScanMatcher& m_matcher = odometry ? tracking_matcher : no_odometry_matcher;
+    const ScanMatchSummary m = m_matcher.Match(reference, points, guess);
+    if (!m.ok || m.score < o.min_match_score) return false;
+    u->matched = true;
+    u->match_score = m.score;
+    T_kf_scan.push_back(m.T_ref_scan);
+    ++summary.tracked;
+    return true;
+  }
+
+  void Record(const SlamScan& scan, std::size_t i) {
+    if (T_kf_scan.size() == i) T_kf_scan.push_back(Pose2());  // a new keyframe: its origin
+    scan_keyframe.push_back(current);
+    T_world_scan.push_back(T_world_kf[current] * T_kf_scan.back());
+    if (i > 0) {
+      last_step = T_world_scan[i - 1].between(T_world_scan[i]);
+      last_step_dt = scan.scan.t - last_t;
+    }
+    last_t = scan.scan.t;
+    last_odometry = scan.T_odom_base;
+    last_has_odometry = scan.has_odometry;
+    if (scan.has_odometry) {
+      any_odometry = true;
+      latest_T_odom_scan = scan.T_odom_base;
+      latest_odometry_scan = i;
+    } else {
+      ++summary.scans_without_odometry;
+    }
   }
 };
 
@@ -347,26 +631,48 @@ OnlineLaserSlam& OnlineLaserSlam::operator=(OnlineLaserSlam&&) noexcept = defaul
 
 KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
   Impl& s = *impl_;
-  const std::size_t i = s.scans.size();
+  const std::size_t i = s.T_world_scan.size();
   CheckScan(scan, "OnlineLaserSlam::AddScan: scan " + std::to_string(i));
+  if (i > 0 && !(scan.scan.t >= s.last_t) && !scan.has_odometry) {
+    throw InputError("OnlineLaserSlam::AddScan: scan " + std::to_string(i) + " at t " +
+                     FormatNumber(scan.scan.t) + " s is not after the previous scan at " +
+                     FormatNumber(s.last_t) +
+                     " s: without odometry the motion guess needs time order");
+  }
   PreprocessedScan pre = PreprocessScan(scan.scan, s.options.filter);
 
   KeyframeUpdate u;
   u.index = i;
-  s.scans.push_back(scan.scan);
-  s.odometry.push_back(scan.T_odom_base);
-  s.points.push_back(std::move(pre.points));
   ++s.summary.scans;
   if (i == 0) {
-    s.T_world_scan.push_back(Pose2());
+    s.keyframes.push_back({scan.scan, std::move(pre.points), 0});
+    s.keyframe_scans.push_back(0);
+    ++s.summary.keyframes;
+    s.T_world_kf.push_back(Pose2());
     s.graph.AddPose(0, Pose2());
     s.graph.AddPrior(0, Pose2(), Information(1e-3, 1e-3));
+    s.Attach(0, Pose2(), scan, false);
+    s.Record(scan, i);
+    u.keyframe = true;
     u.T_world_scan = Pose2();
     return u;
   }
-  s.AddStep(i, &u);
-  s.AddAnchors(i);
-  s.AddLoopClosures(i, &u);
+  const Pose2 guess = s.Predict(scan);
+  const bool odometry = scan.has_odometry && s.last_has_odometry;
+  bool keyframe = s.KeyframeDue(guess, scan.scan.t);
+  if (!keyframe && !s.Track(pre.points, guess, odometry, &u)) {
+    ++s.summary.tracking_failed;
+    keyframe = true;
+  }
+  if (keyframe) {
+    const ScanMatchSummary m = s.MatchKeyframe(pre.points, guess, odometry, &u);
+    if (!s.Revisit(scan, pre.points, m, &u)) {
+      s.AddKeyframe(scan, std::move(pre.points), guess, m, &u);
+    }
+  }
+  s.Record(scan, i);
+  u.keyframe_index = s.current;
+  s.MatchLoopCandidates(&u);
   s.SolveIfDue(&u);
   u.T_world_scan = s.T_world_scan[i];
   return u;
@@ -374,21 +680,28 @@ KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
 
 LaserSlamResult OnlineLaserSlam::Finish() {
   Impl& s = *impl_;
-  if (s.scans.empty()) throw InputError("OnlineLaserSlam::Finish: no scan was added");
+  if (s.T_world_scan.empty()) throw InputError("OnlineLaserSlam::Finish: no scan was added");
+  // The candidates still waiting are matched now: Finish is the batch result.
+  while (!s.loop_queue.empty()) {
+    KeyframeUpdate u;
+    s.MatchLoopCandidates(&u);
+  }
   PoseGraph::Summary solve;
   PoseGraph::SolveBudget budget;
   budget.max_solver_time_s = s.options.graph.max_solver_time_s;
   budget.max_iterations = s.options.graph.max_iterations;
   budget.function_tolerance = s.options.graph.function_tolerance;
-  s.Solve(budget, &s.summary, &solve);
+  s.Solve(budget, &solve);
   s.loops_since_solve = 0;
   LaserSlamResult r;
   r.T_world_scan = s.T_world_scan;
+  r.keyframe_scans = s.keyframe_scans;
   r.summary = s.summary;
   return r;
 }
 
-std::size_t OnlineLaserSlam::num_scans() const { return impl_->scans.size(); }
+std::size_t OnlineLaserSlam::num_scans() const { return impl_->T_world_scan.size(); }
+std::size_t OnlineLaserSlam::num_keyframes() const { return impl_->keyframes.size(); }
 
 Pose2 OnlineLaserSlam::CurrentPose() const {
   if (impl_->T_world_scan.empty()) {
@@ -397,14 +710,28 @@ Pose2 OnlineLaserSlam::CurrentPose() const {
   return impl_->T_world_scan.back();
 }
 
+Pose2 OnlineLaserSlam::MapToOdom() const {
+  if (!impl_->any_odometry) {
+    throw InputError("OnlineLaserSlam::MapToOdom: no scan with odometry was added");
+  }
+  const Impl& s = *impl_;
+  return s.T_world_scan[s.latest_odometry_scan] * s.latest_T_odom_scan.inverse();
+}
+
 const std::vector<Pose2>& OnlineLaserSlam::poses() const { return impl_->T_world_scan; }
+const std::vector<std::size_t>& OnlineLaserSlam::keyframe_scans() const {
+  return impl_->keyframe_scans;
+}
 const LaserSlamSummary& OnlineLaserSlam::summary() const { return impl_->summary; }
 const LaserSlam::Options& OnlineLaserSlam::options() const { return impl_->options; }
 
 OccupancyGridSummary OnlineLaserSlam::BuildMap(OccupancyGrid* grid) const {
-  if (impl_->scans.empty()) throw InputError("OnlineLaserSlam::BuildMap: no scan was added");
+  if (impl_->keyframes.empty()) throw InputError("OnlineLaserSlam::BuildMap: no scan was added");
   if (grid == nullptr) throw InputError("OnlineLaserSlam::BuildMap: grid is null");
-  return grid->Build(impl_->scans, impl_->T_world_scan);
+  std::vector<LaserScan> scans;
+  scans.reserve(impl_->keyframes.size());
+  for (const Keyframe& k : impl_->keyframes) scans.push_back(k.scan);
+  return grid->Build(scans, impl_->T_world_kf);
 }
 
 LaserSlamResult LaserSlam::Run(const std::vector<SlamScan>& scans, const Progress& progress) const {

@@ -137,6 +137,74 @@ void CheckMatchInput(const std::vector<Eigen::Vector2d>& reference_points,
 
 }  // namespace
 
+struct ScanReference::Data {
+  std::vector<Eigen::Vector2d> points;
+  double resolution_m = 0.0, sigma_m = 0.0;
+  int coarse_factor = 0;
+  internal::LikelihoodGrid field, bound;  // empty below min_points
+};
+
+ScanReference::ScanReference() = default;
+bool ScanReference::empty() const { return data_ == nullptr; }
+std::size_t ScanReference::num_points() const { return data_ ? data_->points.size() : 0; }
+
+ScanReference ScanMatcher::Prepare(const std::vector<Eigen::Vector2d>& reference_points) const {
+  CheckMatchInput(reference_points, {}, Pose2());
+  auto data = std::make_shared<ScanReference::Data>();
+  data->points = reference_points;
+  data->resolution_m = options_.resolution_m;
+  data->sigma_m = options_.sigma_m;
+  data->coarse_factor = options_.coarse_factor;
+  if (reference_points.size() >= static_cast<std::size_t>(options_.min_points)) {
+    data->field =
+        internal::BuildLikelihoodGrid(reference_points, options_.resolution_m, options_.sigma_m);
+    data->bound = internal::SlidingMax(data->field, options_.coarse_factor);
+  }
+  ScanReference r;
+  r.data_ = std::move(data);
+  return r;
+}
+
+namespace {
+
+// True, with the message in s, when either side has fewer than min_points.
+bool TooFewPoints(std::size_t scan_points,
+                  std::size_t reference_points,
+                  int min_points,
+                  ScanMatchSummary* s) {
+  const auto min = static_cast<std::size_t>(min_points);
+  if (scan_points >= min && reference_points >= min) return false;
+  std::ostringstream out;
+  out << scan_points << " scan points and " << reference_points
+      << " reference points, need at least " << min << " each";
+  s->message = out.str();
+  return true;
+}
+
+}  // namespace
+
+ScanMatchSummary ScanMatcher::Match(const ScanReference& reference,
+                                    const std::vector<Eigen::Vector2d>& points,
+                                    const Pose2& T_ref_scan_guess) const {
+  if (reference.empty()) throw InputError("ScanMatcher::Match: the reference is empty");
+  const ScanReference::Data& r = *reference.data_;
+  if (r.resolution_m != options_.resolution_m || r.sigma_m != options_.sigma_m ||
+      r.coarse_factor != options_.coarse_factor) {
+    throw InputError("ScanMatcher::Match: the reference was prepared with resolution_m " +
+                     FormatNumber(r.resolution_m) + ", sigma_m " + FormatNumber(r.sigma_m) +
+                     ", coarse_factor " + std::to_string(r.coarse_factor) +
+                     " but this matcher has " + FormatNumber(options_.resolution_m) + ", " +
+                     FormatNumber(options_.sigma_m) + ", " +
+                     std::to_string(options_.coarse_factor));
+  }
+  CheckMatchInput({}, points, T_ref_scan_guess);
+  ScanMatchSummary s;
+  s.points = points.size();
+  s.T_ref_scan = T_ref_scan_guess;
+  if (TooFewPoints(points.size(), r.points.size(), options_.min_points, &s)) return s;
+  return MatchInField(r.field, &r.bound, r.points, points, T_ref_scan_guess);
+}
+
 ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& reference_points,
                                     const std::vector<Eigen::Vector2d>& points,
                                     const Pose2& T_ref_scan_guess) const {
@@ -145,13 +213,7 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
   s.points = points.size();
   s.T_ref_scan = T_ref_scan_guess;
   const auto min_points = static_cast<std::size_t>(options_.min_points);
-  if (points.size() < min_points || reference_points.size() < min_points) {
-    std::ostringstream out;
-    out << points.size() << " scan points and " << reference_points.size()
-        << " reference points, need at least " << min_points << " each";
-    s.message = out.str();
-    return s;
-  }
+  if (TooFewPoints(points.size(), reference_points.size(), options_.min_points, &s)) return s;
   // Only reference points the scan can reach within the window shape the field.
   const std::vector<Eigen::Vector2d> reference =
       internal::ReferenceWithinReach(reference_points, points, T_ref_scan_guess, options_);
@@ -164,8 +226,20 @@ ScanMatchSummary ScanMatcher::Match(const std::vector<Eigen::Vector2d>& referenc
   }
   const internal::LikelihoodGrid field =
       internal::BuildLikelihoodGrid(reference, options_.resolution_m, options_.sigma_m);
+  return MatchInField(field, nullptr, reference_points, points, T_ref_scan_guess);
+}
+
+ScanMatchSummary ScanMatcher::MatchInField(const internal::LikelihoodGrid& field,
+                                           const internal::LikelihoodGrid* bound,
+                                           const std::vector<Eigen::Vector2d>& reference_points,
+                                           const std::vector<Eigen::Vector2d>& points,
+                                           const Pose2& T_ref_scan_guess) const {
+  ScanMatchSummary s;
+  s.points = points.size();
   const internal::CorrelativeMatch correlative =
-      internal::CorrelativeSearch(field, points, T_ref_scan_guess, options_);
+      bound != nullptr
+          ? internal::CorrelativeSearch(field, *bound, points, T_ref_scan_guess, options_)
+          : internal::CorrelativeSearch(field, points, T_ref_scan_guess, options_);
   s.candidates_scored = correlative.candidates_scored;
   s.blocks_pruned = correlative.blocks_pruned;
   s.correlative_score = correlative.field_sum / points.size();

@@ -44,7 +44,9 @@ TEST(LaserSlam, CorrectsTheStartOfTheIntelLogFarBeyondOdometry) {
   const LaserSlamResult r = LaserSlam().Run(input);
   ASSERT_EQ(r.T_world_scan.size(), n);
   EXPECT_EQ(r.summary.scans, n);
-  EXPECT_EQ(r.summary.matches_accepted + r.summary.matches_rejected, n - 1);
+  // Each scan a keyframe, a revisit of an older one, or tracked between them.
+  EXPECT_EQ(r.summary.keyframes + r.summary.revisits + r.summary.tracked, n);
+  EXPECT_EQ(r.summary.matches_accepted + r.summary.matches_rejected, r.summary.keyframes - 1);
   EXPECT_GT(r.summary.loops_accepted, 10u);
   EXPECT_EQ(r.summary.loops_accepted + r.summary.loops_rejected, r.summary.loop_candidates);
   EXPECT_TRUE(r.summary.final_solve.usable()) << r.summary.final_solve.BriefReport();
@@ -101,7 +103,7 @@ TEST(OnlineLaserSlam, RunToTheEndGivesTheBatchResult) {
   // The map of the current poses.
   OccupancyGrid grid;
   const OccupancyGridSummary map = online.BuildMap(&grid);
-  EXPECT_EQ(map.scans, n);
+  EXPECT_EQ(map.scans, online.num_keyframes());
   EXPECT_GT(map.free_cells, 10 * map.occupied_cells);
 }
 

@@ -60,6 +60,49 @@ TEST(ScanMatcher, RecoversAKnownOffsetInASyntheticRoom) {
   EXPECT_LT(m.covariance(0, 0), 1e-3);
 }
 
+// A prepared reference answers as the points do, match after match, and
+// refuses what it was not prepared for.
+TEST(ScanMatcher, PreparedReferenceMatchesLikeThePoints) {
+  const std::vector<Wall> room = Room();
+  const Pose2 T_world_a(-1.0, -0.5, 0.3);
+  const PreprocessedScan a = PreprocessScan(Simulate(room, T_world_a), ScanFilterOptions());
+  const ScanMatcher matcher;
+  const ScanReference reference = matcher.Prepare(a.points);
+  EXPECT_FALSE(reference.empty());
+  EXPECT_EQ(reference.num_points(), a.points.size());
+  for (const Pose2& T_a_b : {Pose2(0.23, -0.17, 0.12), Pose2(-0.1, 0.3, -0.2), Pose2(0.4, 0, 0)}) {
+    const PreprocessedScan b =
+        PreprocessScan(Simulate(room, T_world_a * T_a_b), ScanFilterOptions());
+    const ScanMatchSummary direct = matcher.Match(a.points, b.points, Pose2());
+    const ScanMatchSummary prepared = matcher.Match(reference, b.points, Pose2());
+    ASSERT_TRUE(prepared.ok) << prepared.message;
+    EXPECT_NEAR(prepared.T_ref_scan.x(), T_a_b.x(), 0.01);
+    EXPECT_NEAR(prepared.T_ref_scan.y(), T_a_b.y(), 0.01);
+    EXPECT_NEAR(prepared.T_ref_scan.theta(), T_a_b.theta(), 0.005);
+    EXPECT_NEAR(prepared.score, direct.score, 0.02);
+    EXPECT_TRUE(prepared.covariance_from_hessian);
+  }
+  // Too few reference points: every match is a normal no-match.
+  const std::vector<Eigen::Vector2d> few(a.points.begin(), a.points.begin() + 5);
+  const ScanMatchSummary none = matcher.Match(matcher.Prepare(few), a.points, Pose2());
+  EXPECT_FALSE(none.ok);
+  EXPECT_NE(none.message.find("5 reference points"), std::string::npos) << none.message;
+  // Refused: an empty reference, another field, a non-finite guess.
+  EXPECT_THROW((void)matcher.Match(ScanReference(), a.points, Pose2()), InputError);
+  ScanMatcher::Options other;
+  other.sigma_m = 0.1;
+  try {
+    (void)ScanMatcher(other).Match(reference, a.points, Pose2());
+    ADD_FAILURE() << "no throw";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("sigma_m 0.05"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)matcher.Match(reference, a.points, Pose2(NAN, 0, 0)), InputError);
+  std::vector<Eigen::Vector2d> bad = a.points;
+  bad[3].x() = INFINITY;
+  EXPECT_THROW((void)matcher.Prepare(bad), InputError);
+}
+
 TEST(ScanMatcher, BranchAndBoundFindsTheSameOptimumAsExhaustiveSearch) {
   const std::vector<Wall> room = Room();
   const Pose2 T_world_a(0.5, 1.0, -2.0), T_a_b(-0.3, 0.12, -0.2);

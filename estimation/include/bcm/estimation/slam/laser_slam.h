@@ -21,9 +21,10 @@
 //   }
 //   LaserSlamResult r = slam.Finish();  // the final full solve
 //
-// Every scan is a node (the Radish logs are already sparse keyframe logs).
-// Constraints: odometry between consecutive scans (Options::odometry_*: a
-// base sigma, plus a part growing with the motion, zero by default); the
+// Keyframes are the nodes (Options::keyframe_*: the Radish logs are already
+// sparse keyframe logs, where every scan is one); scans between them are
+// tracked against the current submap. Constraints: odometry between consecutive keyframes
+// (Options::odometry_*: a base sigma, plus a part growing with the motion, zero by default); the
 // scan match of scan i against a submap of the previous submap_scans scans,
 // when it scores at least min_match_score, with the information the matcher
 // measured (its Laplace covariance, scaled and floored, Options::match_*;
@@ -48,6 +49,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -66,16 +68,36 @@ namespace bcm::estimation {
 struct SlamScan {
   LaserScan scan;
   Pose2 T_odom_base;  // raw odometry at the scan
+  // False: no odometry at this scan (T_odom_base is ignored); the motion
+  // guess is then the constant velocity of the last tracked scans, searched
+  // in the wider Options::no_odometry_window_*, with no odometry factor.
+  bool has_odometry = true;
 };
 
 struct LaserSlamSummary {
   std::size_t scans = 0;
+  std::size_t keyframes = 0;  // graph nodes (Options::keyframe_*)
+  // Keyframes due but not added: the robot was at another keyframe and its
+  // scan matched there (Options::revisit_*); each adds a loop-closure
+  // constraint (counted here, not in loops_accepted) and counts toward
+  // solve_every_loops.
+  std::size_t revisits = 0;
+  std::size_t tracked = 0;                 // scans between keyframes matched to the submap
+  std::size_t tracking_failed = 0;         // ... whose match failed: made keyframes instead
+  std::size_t scans_without_odometry = 0;  // SlamScan::has_odometry false
+  // Loop-closure candidates left for a later scan by the per-scan bound
+  // (Options::max_loop_matches_per_scan, loop_time_budget_s), each counted
+  // once, and those still waiting now (Finish matches them all).
+  std::size_t loops_deferred = 0;
+  std::size_t loops_pending = 0;
   std::size_t matches_accepted = 0;   // consecutive scan-to-submap matches used
   std::size_t matches_rejected = 0;   // ... below min_match_score (odometry only)
   std::size_t matches_recovered = 0;  // ... accepted from the wide recovery search
   std::size_t loop_candidates = 0;    // candidates matched
   std::size_t loops_accepted = 0;
-  std::size_t loops_rejected = 0;    // matched but below min_loop_score
+  std::size_t loops_rejected = 0;  // matched but below min_loop_score
+  // ... of them scoring enough but degenerate (Options::max_loop_sigma_m).
+  std::size_t loops_degenerate = 0;
   std::size_t anchors_accepted = 0;  // local anchor constraints (Options::anchor_gap)
   std::size_t anchors_rejected = 0;  // ... matched, below min_loop_score
   std::size_t solves = 0;
@@ -85,6 +107,8 @@ struct LaserSlamSummary {
 
 struct LaserSlamResult {
   std::vector<Pose2> T_world_scan;  // one per input scan; scan 0 at the origin
+  // The input index of each keyframe (graph node), in node order.
+  std::vector<std::size_t> keyframe_scans;
   LaserSlamSummary summary;
 };
 
@@ -104,7 +128,40 @@ class LaserSlam {
     // Loop closure matches: the same matcher with a wider window.
     double loop_search_window_m = 1.0;     // >= 0
     double loop_search_window_rad = 0.35;  // in [0, pi]
-    // Previous scans in the local submap. >= 1.
+    // Keyframes: a scan becomes a graph node when, since the current
+    // keyframe, the robot has moved at least keyframe_min_distance_m or
+    // turned keyframe_min_angle_rad (by the motion guess), or
+    // keyframe_max_interval_s has passed (0 = no time rule), or its tracking
+    // match failed. A scan between keyframes is matched against the current
+    // submap (prepared once per keyframe, ScanReference) in the window
+    // tracking_window_*, with the matcher's prior, and is not a node: its
+    // pose is the keyframe's times the match. 0 and 0, with
+    // revisit_radius_m 0, make every scan a keyframe. All >= 0; the window angle in [0, pi].
+    double keyframe_min_distance_m = 0.2;
+    double keyframe_min_angle_rad = 0.2;
+    double keyframe_max_interval_s = 0.0;
+    double tracking_window_m = 0.15;
+    double tracking_window_rad = 0.15;
+    // Revisits: a keyframe due within revisit_radius_m (and
+    // revisit_angle_rad of heading) of another keyframe is not added if its
+    // scan, as matched in the current submap, also matches there (the local
+    // anchors' window, at min_loop_score) and the match moves it at most
+    // revisit_max_correction_* from where the estimate has it: that keyframe
+    // becomes the current one, with its own neighbours as the submap, and
+    // the relation between the two keyframes is added as a loop closure. A
+    // robot driving through a mapped room then adds no nodes. Where the
+    // estimate and the older keyframe disagree more, the difference is
+    // drift, left to the loop search and the solve (a revisit would bake it
+    // into the chain). Radius 0 = off; all >= 0, angles in [0, pi].
+    double revisit_radius_m = 0.15;
+    double revisit_angle_rad = 0.2;
+    double revisit_max_correction_m = 0.05;
+    double revisit_max_correction_rad = 0.03;
+    // No odometry (SlamScan::has_odometry false): the window around the
+    // constant-velocity guess. >= 0, angle in [0, pi].
+    double no_odometry_window_m = 0.5;
+    double no_odometry_window_rad = 0.5;
+    // Keyframes in the local submap (the last ones the robot was at). >= 1.
     int submap_scans = 10;
     // Odometry constraint standard deviations: sigma = base + per unit of
     // motion, (m) + (m/m) * distance and (rad) + (rad/rad) * |rotation|. > 0 and >= 0.
@@ -142,6 +199,10 @@ class LaserSlam {
     double recovery_min_score = 0.6;
     // Score to accept a loop closure. In [0, 1].
     double min_loop_score = 0.55;
+    // A loop closure (or revisit) whose match leaves a direction with a
+    // standard deviation above this (m; the matcher's covariance, e.g. along
+    // a corridor) is degenerate: rejected and counted. > 0; infinity = off.
+    double max_loop_sigma_m = std::numeric_limits<double>::infinity();
     // Loop candidates: older scans at least loop_min_index_gap scans back,
     // within loop_search_radius_m of the current estimate (m). > 0, >= 1.
     double loop_search_radius_m = 2.0;
@@ -151,6 +212,13 @@ class LaserSlam {
     // loop_min_index_gap scans). >= 1.
     int loop_search_every = 2;
     int max_loop_candidates = 3;
+    // The per-scan bound of the loop search: candidates wait in a queue and
+    // each scan (keyframe or not) matches at most max_loop_matches_per_scan
+    // of them, oldest first, stopping early once loop_time_budget_s of wall
+    // time has gone (0 = no time bound, the default: results then do not
+    // depend on the machine); the rest wait for the next scan. >= 1, >= 0.
+    int max_loop_matches_per_scan = 3;
+    double loop_time_budget_s = 0.0;
     // Local anchors: every anchor_every-th scan i is also matched against
     // the submap of the anchor_submap_scans scans ending at j = i - k *
     // anchor_gap, for k = 1 .. anchors_per_scan (in j's frame, at the
@@ -212,15 +280,19 @@ class LaserSlam {
 
 // What one OnlineLaserSlam::AddScan did.
 struct KeyframeUpdate {
-  std::size_t index = 0;     // the scan's node id (0, 1, ...)
-  bool matched = false;      // the consecutive match was used
-  bool recovered = false;    // ... from the wide recovery search
-  double match_score = 0.0;  // its score (0 for the first scan)
+  std::size_t index = 0;           // the scan's index (0, 1, ...)
+  bool keyframe = false;           // the scan became a graph node
+  bool revisit = false;            // a keyframe was due; an older one was taken instead
+  std::size_t keyframe_index = 0;  // the node the scan's pose hangs on
+  bool matched = false;            // its match (keyframe or tracking) was used
+  bool recovered = false;          // ... from the wide recovery search
+  double match_score = 0.0;        // its score (0 for the first scan)
   // The information of the scan-match constraint as added (zero if none).
   Eigen::Matrix3d match_information = Eigen::Matrix3d::Zero();
-  std::size_t loop_candidates = 0;
+  std::size_t loop_candidates = 0;  // matched in this update
   std::size_t loops_accepted = 0;
-  // Per candidate matched: the older scan and the match score.
+  std::size_t loops_deferred = 0;  // left in the queue by the per-scan bound
+  // Per candidate matched: the older keyframe and the match score.
   std::vector<std::pair<std::size_t, double>> loop_scores;
   bool solved = false;       // a graph solve ran (loops closed)
   PoseGraph::Summary solve;  // that solve, when solved
@@ -254,13 +326,22 @@ class OnlineLaserSlam {
   LaserSlamResult Finish();
 
   std::size_t num_scans() const;
+  std::size_t num_keyframes() const;
   // The latest scan's pose; throws InputError if no scan was added.
   Pose2 CurrentPose() const;
+  // The map -> odom correction at the latest scan with odometry:
+  // CurrentPose() * T_odom_laser^-1, so that map -> odom -> laser is the
+  // estimate. Between solves it changes only by the scan matches; a solve
+  // moves it at once (the odometry frame stays continuous, as ROS robots
+  // expect). Throws InputError if no scan with odometry was added.
+  Pose2 MapToOdom() const;
   // Every scan's current pose estimate, in order.
   const std::vector<Pose2>& poses() const;
+  // The input index of each keyframe, in node order.
+  const std::vector<std::size_t>& keyframe_scans() const;
   const LaserSlamSummary& summary() const;
-  // Builds `grid` from the scans at their current poses (OccupancyGrid::Build).
-  // Throws InputError if no scan was added.
+  // Builds `grid` from the keyframe scans at their current poses
+  // (OccupancyGrid::Build). Throws InputError if no scan was added.
   OccupancyGridSummary BuildMap(OccupancyGrid* grid) const;
 
   const LaserSlam::Options& options() const;

@@ -32,6 +32,7 @@
 #define BCM_ESTIMATION_SLAM_SCAN_MATCHER_H_
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,10 @@
 #include "bcm/estimation/pose2.h"
 
 namespace bcm::estimation {
+
+namespace internal {
+struct LikelihoodGrid;  // the field of the correlative stage (private)
+}  // namespace internal
 
 struct ScanFilterOptions {
   // Returns nearer than this are dropped (m). >= 0.
@@ -123,6 +128,25 @@ struct ScanMatchSummary {
   std::string BriefReport() const;
 };
 
+// A reference prepared once for many matches (ScanMatcher::Prepare): the
+// likelihood field over all of its points and the coarse bound of the
+// search, so that scans tracked against the same submap do not rebuild
+// them. Cheap to copy (shared, immutable). Matches against it search the
+// same window as Match on the points, over a field laid on the whole
+// reference rather than the part within reach, so the grid optimum may
+// differ by a cell.
+class ScanReference {
+ public:
+  ScanReference();
+  bool empty() const;
+  std::size_t num_points() const;
+
+ private:
+  friend class ScanMatcher;
+  struct Data;
+  std::shared_ptr<const Data> data_;
+};
+
 class ScanMatcher {
  public:
   struct Options {
@@ -174,9 +198,29 @@ class ScanMatcher {
                          const std::vector<Eigen::Vector2d>& points,
                          const Pose2& T_ref_scan_guess) const;
 
+  // The reference prepared for Match below. Throws InputError for a
+  // non-finite point. Fewer than Options::min_points points give a
+  // reference every match refuses (ok false), as Match does.
+  ScanReference Prepare(const std::vector<Eigen::Vector2d>& reference_points) const;
+
+  // Match against a prepared reference; the result as Match above. Throws
+  // InputError for an empty reference (default-constructed), a reference
+  // prepared with another resolution_m, sigma_m or coarse_factor, or a
+  // non-finite guess or point.
+  ScanMatchSummary Match(const ScanReference& reference,
+                         const std::vector<Eigen::Vector2d>& points,
+                         const Pose2& T_ref_scan_guess) const;
+
   const Options& options() const { return options_; }
 
  private:
+  // Stages 1 and 2 and the covariance on a built field.
+  ScanMatchSummary MatchInField(const internal::LikelihoodGrid& field,
+                                const internal::LikelihoodGrid* bound,
+                                const std::vector<Eigen::Vector2d>& reference_points,
+                                const std::vector<Eigen::Vector2d>& points,
+                                const Pose2& T_ref_scan_guess) const;
+
   Options options_;
 };
 

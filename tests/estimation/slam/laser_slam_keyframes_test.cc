@@ -1,0 +1,217 @@
+// Keyframes, tracking between them, revisits of older keyframes, the
+// per-scan bound of the loop search and laser-only operation of the laser
+// SLAM, on scans ray-cast in a synthetic room and on real still-sensor scans.
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "bcm/core/error.h"
+#include "bcm/estimation/slam/laser_slam.h"
+#include "bcm/evaluation/datasets/leg_tracker_reader.h"
+
+#include "testing/synthetic_scan.h"
+#include "testing/test_data.h"
+
+namespace bcm::estimation {
+namespace {
+
+using testing::Wall;
+
+// A 10 m x 7 m room with three boxes and a wall stub: no symmetry. The
+// robot's circle (DriveLaps) runs round the first box.
+std::vector<Wall> Room() {
+  std::vector<Wall> room = testing::Box(-5.0, -3.5, 5.0, 3.5);
+  for (const Wall& s : testing::Box(0.5, -0.6, 1.2, 0.0)) room.push_back(s);
+  for (const Wall& s : testing::Box(-3.0, -2.5, -2.6, -1.0)) room.push_back(s);
+  for (const Wall& s : testing::Box(3.2, -2.6, 3.6, -2.2)) room.push_back(s);
+  room.push_back({{-1.0, 3.5}, {-1.0, 2.6}});
+  return room;
+}
+
+struct Drive {
+  std::vector<Pose2> truth;  // laser poses
+  std::vector<SlamScan> input;
+};
+
+// `laps` laps of a circle of radius 2 m about (0, -0.5) at 0.3 m/s, 10
+// scans a second; odometry 3 % long and turning 0.002 rad too much per
+// scan, so that it drifts.
+Drive DriveLaps(double laps) {
+  const std::vector<Wall> room = Room();
+  Drive d;
+  const double radius = 2.0, step_m = 0.03;
+  const int n = static_cast<int>(laps * 2 * M_PI * radius / step_m);
+  const Pose2 step(step_m, 0.0, step_m / radius);
+  const Pose2 odometry_step(1.03 * step_m, 0.0, step_m / radius + 0.002);
+  Pose2 T_world_laser(0.0, -0.5 - radius, 0.0), T_odom_laser;
+  for (int i = 0; i < n; ++i) {
+    d.truth.push_back(T_world_laser);
+    d.input.push_back(
+        {testing::CastScan(room, T_world_laser, 361, 0.02, 8.0, 0.1 * i), T_odom_laser});
+    T_world_laser = T_world_laser * step;
+    T_odom_laser = T_odom_laser * odometry_step;
+  }
+  return d;
+}
+
+// The largest position error of `estimate` against `truth`, both relative
+// to their first pose (the SLAM frame is the first scan's).
+double MaxError(const std::vector<Pose2>& truth, const std::vector<Pose2>& estimate) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < truth.size(); ++i) {
+    const Pose2 e = truth[0].between(truth[i]).between(estimate[i]);
+    worst = std::max(worst, e.translation().norm());
+  }
+  return worst;
+}
+
+TEST(LaserSlamKeyframes, ANodeOnlyAfterTheMinimumTravelAndTheScansBetweenAreTracked) {
+  const Drive d = DriveLaps(1.0);
+  const LaserSlamResult r = LaserSlam().Run(d.input);
+  const LaserSlamSummary& s = r.summary;
+  std::cout << s.BriefReport() << "\nmax error " << MaxError(d.truth, r.T_world_scan) << " m\n";
+  ASSERT_EQ(r.T_world_scan.size(), d.input.size());
+  // 12.6 m of path, a keyframe every 0.2 m of it (0.2 m is 0.1 rad of turn):
+  // about 63, each 7 scans apart, the 6 between them tracked.
+  EXPECT_GE(s.keyframes, 55u);
+  EXPECT_LE(s.keyframes, 70u);
+  EXPECT_EQ(r.keyframe_scans.size(), s.keyframes);
+  EXPECT_EQ(s.keyframes + s.revisits + s.tracked, s.scans);
+  for (std::size_t k = 1; k < r.keyframe_scans.size(); ++k) {
+    const Pose2 gap = d.truth[r.keyframe_scans[k - 1]].between(d.truth[r.keyframe_scans[k]]);
+    EXPECT_GE(gap.translation().norm(), 0.18) << "keyframe " << k;
+  }
+  EXPECT_LT(MaxError(d.truth, r.T_world_scan), 0.03);
+
+  // Both thresholds 0 and no revisits: every scan a node, as the sparse
+  // logs have it.
+  LaserSlam::Options every;
+  every.keyframe_min_distance_m = 0.0;
+  every.keyframe_min_angle_rad = 0.0;
+  every.revisit_radius_m = 0.0;
+  const Drive shortd = DriveLaps(0.15);
+  const LaserSlamResult all = LaserSlam(every).Run(shortd.input);
+  EXPECT_EQ(all.summary.keyframes, shortd.input.size());
+  EXPECT_EQ(all.summary.tracked, 0u);
+}
+
+// A second lap over the same circle adds (almost) no node: the robot is
+// at older keyframes, which it takes up again, with a loop closure each.
+TEST(LaserSlamKeyframes, RevisitsAddNoNodesAndKeepTheEstimate) {
+  const Drive one = DriveLaps(1.0);
+  const Drive three = DriveLaps(3.0);
+  const LaserSlamResult r1 = LaserSlam().Run(one.input);
+  const LaserSlamResult r3 = LaserSlam().Run(three.input);
+  std::cout << r3.summary.BriefReport() << "\nmax error " << MaxError(three.truth, r3.T_world_scan)
+            << " m\n";
+  // Three times the path, at most a fifth more nodes.
+  EXPECT_LE(r3.summary.keyframes, r1.summary.keyframes + r1.summary.keyframes / 5);
+  EXPECT_GT(r3.summary.revisits, 2 * r1.summary.keyframes / 2);
+  EXPECT_LT(MaxError(three.truth, r3.T_world_scan), 0.04);
+
+  LaserSlam::Options off;
+  off.revisit_radius_m = 0.0;
+  const LaserSlamResult r3_off = LaserSlam(off).Run(three.input);
+  EXPECT_EQ(r3_off.summary.revisits, 0u);
+  EXPECT_GT(r3_off.summary.keyframes, 2 * r1.summary.keyframes);
+}
+
+// With one loop match per scan, the candidates of a keyframe wait for the
+// following scans: deferred and counted, never dropped, and Finish matches
+// what is left.
+TEST(LaserSlamKeyframes, LoopCandidatesBeyondThePerScanBoundAreDeferredNotDropped) {
+  const Drive d = DriveLaps(0.6);
+  LaserSlam::Options o;
+  o.revisit_radius_m = 0.0;  // loops by the search alone
+  o.max_loop_candidates = 3;
+  o.loop_min_index_gap = 5;
+  o.loop_search_every = 1;
+  o.keyframe_min_distance_m = 0.0;  // every scan a keyframe: no scan between to spread them
+  o.keyframe_min_angle_rad = 0.0;
+  o.max_loop_matches_per_scan = 1;
+  OnlineLaserSlam slam(o);
+  std::size_t matched = 0, deferred_seen = 0;
+  for (const SlamScan& s : d.input) {
+    const KeyframeUpdate u = slam.AddScan(s);
+    EXPECT_LE(u.loop_candidates, 1u);
+    matched += u.loop_candidates;
+    deferred_seen += u.loops_deferred > 0 ? 1 : 0;
+  }
+  EXPECT_GT(deferred_seen, 0u);
+  EXPECT_GT(slam.summary().loops_pending, 0u);
+  const LaserSlamResult r = slam.Finish();
+  std::cout << r.summary.BriefReport() << "\n";
+  EXPECT_EQ(r.summary.loops_pending, 0u);
+  EXPECT_GT(r.summary.loop_candidates, matched);  // Finish matched the rest
+  EXPECT_EQ(r.summary.loops_accepted + r.summary.loops_rejected, r.summary.loop_candidates);
+  EXPECT_GT(r.summary.loops_deferred, 0u);
+}
+
+// No odometry at all: the constant-velocity guess in the wider window is the
+// motion model, and the estimate stays close to the truth.
+TEST(LaserSlamKeyframes, LaserOnlyFollowsTheRobotWithoutOdometry) {
+  Drive d = DriveLaps(1.2);
+  for (SlamScan& s : d.input) {
+    s.has_odometry = false;
+    s.T_odom_base = Pose2(1e3, -1e3, 2.0);  // ignored
+  }
+  const LaserSlamResult r = LaserSlam().Run(d.input);
+  std::cout << r.summary.BriefReport() << "\nmax error " << MaxError(d.truth, r.T_world_scan)
+            << " m\n";
+  EXPECT_EQ(r.summary.scans_without_odometry, d.input.size());
+  EXPECT_EQ(r.summary.tracking_failed, 0u);
+  EXPECT_LT(MaxError(d.truth, r.T_world_scan), 0.05);
+
+  OnlineLaserSlam slam;
+  (void)slam.AddScan(d.input[0]);
+  EXPECT_THROW((void)slam.MapToOdom(), InputError);  // no odometry: no map -> odom
+  SlamScan back = d.input[1];
+  back.scan.t = -1.0;  // before the first scan: no constant velocity from it
+  EXPECT_THROW((void)slam.AddScan(back), InputError);
+  EXPECT_EQ(slam.num_scans(), 1u);
+}
+
+// The map -> odom correction composes with the odometry to the estimate.
+TEST(LaserSlamKeyframes, MapToOdomComposesWithTheOdometryToTheEstimate) {
+  const Drive d = DriveLaps(0.5);
+  OnlineLaserSlam slam;
+  for (const SlamScan& s : d.input) {
+    (void)slam.AddScan(s);
+    const Pose2 e = (slam.MapToOdom() * s.T_odom_base).between(slam.CurrentPose());
+    ASSERT_LT(e.translation().norm(), 1e-9);
+    ASSERT_LT(std::abs(e.theta()), 1e-9);
+  }
+}
+
+// The real still sensor of the leg_tracker demo (people walk past it, no
+// odometry): the robot stays where it is.
+TEST(LaserSlamKeyframes, TheLegTrackerDemoSensorStaysStillWithoutOdometry) {
+  evaluation::LegTrackerReader::Options ro;
+  ro.nan_as_invalid = true;
+  const std::vector<evaluation::LegTrackerScan> scans =
+      evaluation::LegTrackerReader(ro)
+          .ReadScans(bcm::testing::SharedData(
+              "people/leg_tracker/demo_stationary_simple_environment_scans.txt"))
+          .scans;
+  ASSERT_GT(scans.size(), 1000u);
+  OnlineLaserSlam slam;
+  double worst_m = 0.0, worst_rad = 0.0;
+  for (const evaluation::LegTrackerScan& s : scans) {
+    SlamScan in{s.scan, Pose2(), false};
+    (void)slam.AddScan(in);
+    worst_m = std::max(worst_m, slam.CurrentPose().translation().norm());
+    worst_rad = std::max(worst_rad, std::abs(slam.CurrentPose().theta()));
+  }
+  const LaserSlamResult r = slam.Finish();
+  std::cout << r.summary.BriefReport() << "\nlargest offset " << worst_m << " m, " << worst_rad
+            << " rad\n";
+  EXPECT_LT(worst_m, 0.05);
+  EXPECT_LT(worst_rad, 0.02);
+  EXPECT_LE(r.summary.keyframes, 3u);
+}
+
+}  // namespace
+}  // namespace bcm::estimation
