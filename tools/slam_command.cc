@@ -169,8 +169,20 @@ struct SlamArgs {
   double keyframe_distance_m = est::LaserSlam::Options().keyframe_min_distance_m;
   double keyframe_angle_rad = est::LaserSlam::Options().keyframe_min_angle_rad;
   double revisit_radius_m = est::LaserSlam::Options().revisit_radius_m;
+  std::string timing;  // per-scan CSV, or empty
   bool json = false;
 };
+
+// Resident memory of this process (MiB), from /proc/self/statm; 0 where
+// that file is not there.
+double ResidentMiB() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (f == nullptr) return 0.0;
+  long pages = 0, resident = 0;
+  const int n = std::fscanf(f, "%ld %ld", &pages, &resident);
+  std::fclose(f);
+  return n == 2 ? resident * static_cast<double>(sysconf(_SC_PAGESIZE)) / (1024.0 * 1024.0) : 0.0;
+}
 
 // The online run, scan by scan, with its timing; the per-scan update time
 // is the front end plus any solve a closing loop triggers. The final full
@@ -184,12 +196,17 @@ struct SlamRun {
   double log_s = 0.0;  // the log's time span
 };
 
-SlamRun RunOnline(const SlamInput& in, const est::LaserSlam::Options& options) {
+// `timing`, if not null, gets one CSV row per scan: its update time, what
+// it became, the graph's size and the process's resident memory.
+SlamRun RunOnline(const SlamInput& in,
+                  const est::LaserSlam::Options& options,
+                  std::string* timing) {
   SlamRun run;
   est::OnlineLaserSlam slam(options);
   run.log_s = in.scans.back().scan.t - in.scans.front().scan.t;
   run.update_s.reserve(in.scans.size());
   ProgressLine progress_line;
+  if (timing != nullptr) *timing = "scan,t_s,update_ms,keyframe,revisit,solved,keyframes,rss_mib\n";
   const double cpu0 = CpuSeconds();
   for (std::size_t i = 0; i < in.scans.size(); ++i) {
     const auto before = Clock::now();
@@ -197,6 +214,21 @@ SlamRun RunOnline(const SlamInput& in, const est::LaserSlam::Options& options) {
     run.update_s.push_back(Seconds(before, Clock::now()));
     if (u.solved) run.online_solve_s += u.solve.solve_time_s;
     progress_line(i + 1, in.scans.size(), in.scans[i].scan.t - in.scans.front().scan.t);
+    if (timing != nullptr) {
+      char row[200];
+      std::snprintf(row,
+                    sizeof(row),
+                    "%zu,%.6f,%.4f,%d,%d,%d,%zu,%.1f\n",
+                    i,
+                    in.scans[i].scan.t,
+                    1e3 * run.update_s.back(),
+                    u.keyframe ? 1 : 0,
+                    u.revisit ? 1 : 0,
+                    u.solved ? 1 : 0,
+                    slam.num_keyframes(),
+                    ResidentMiB());
+      *timing += row;
+    }
   }
   const auto t_finish = Clock::now();
   run.result = slam.Finish();
@@ -231,6 +263,7 @@ void PrintSlamSummary(const SlamArgs& args,
     j["scans"] = s.scans;
     j["keyframes"] = s.keyframes;
     j["revisits"] = s.revisits;
+    j["revisit_constraints"] = s.revisit_constraints;
     j["tracked"] = s.tracked;
     j["tracking_failed"] = s.tracking_failed;
     j["time_regressions"] = in.time_regressions;
@@ -267,11 +300,12 @@ void PrintSlamSummary(const SlamArgs& args,
   }
   std::printf("log: %s (%s): %s\n", args.log.c_str(), in.format.c_str(), in.read_report.c_str());
   std::printf(
-      "scans: %zu, %zu keyframes (%zu revisits of older keyframes instead of new ones), "
-      "%zu tracked between keyframes (%zu tracking failures)%s\n",
+      "scans: %zu, %zu keyframes (%zu revisits of other keyframes instead of new ones, %zu "
+      "constraints), %zu tracked between keyframes (%zu tracking failures)%s\n",
       s.scans,
       s.keyframes,
       s.revisits,
+      s.revisit_constraints,
       s.tracked,
       s.tracking_failed,
       s.scans_without_odometry == s.scans ? "; no odometry: laser only" : "");
@@ -339,7 +373,9 @@ int RunSlam(const SlamArgs& args) {
     for (est::SlamScan& s : in.scans) s.has_odometry = false;
   }
   const auto t_read = Clock::now();
-  const SlamRun run = RunOnline(in, options);
+  std::string timing;
+  const SlamRun run = RunOnline(in, options, args.timing.empty() ? nullptr : &timing);
+  if (!args.timing.empty()) WriteFileAtomically(args.timing, timing);
   const auto t_slam = Clock::now();
 
   std::vector<double> t_s;
@@ -522,6 +558,9 @@ void AddSlamCommand(CLI::App& app, CommandAction* action) {
   slam->add_option("--revisit-radius",
                    args->revisit_radius_m,
                    "reuse an older keyframe this near instead of adding one (m; 0 = off)");
+  slam->add_option("--timing",
+                   args->timing,
+                   "write a CSV with each scan's update time, keyframes and resident memory");
   slam->add_flag("--json", args->json, "print the summary as JSON");
   slam->callback([args, action] { *action = [args] { return RunSlam(*args); }; });
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <deque>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -18,13 +19,13 @@ namespace bcm::estimation {
 
 std::string LaserSlamSummary::BriefReport() const {
   std::ostringstream out;
-  out << scans << " scans, " << keyframes << " keyframes (" << revisits << " revisits, " << tracked
-      << " tracked, " << tracking_failed << " tracking failures, " << scans_without_odometry
-      << " without odometry); keyframe matches " << matches_accepted << " accepted ("
-      << matches_recovered << " by the recovery search), " << matches_rejected
-      << " rejected; loop closures " << loops_accepted << " accepted, " << loops_rejected
-      << " rejected (" << loops_degenerate << " degenerate) of " << loop_candidates
-      << " candidates, " << loops_deferred << " deferrals, " << loops_pending
+  out << scans << " scans, " << keyframes << " keyframes (" << revisits << " revisits with "
+      << revisit_constraints << " constraints, " << tracked << " tracked, " << tracking_failed
+      << " tracking failures, " << scans_without_odometry << " without odometry); keyframe matches "
+      << matches_accepted << " accepted (" << matches_recovered << " by the recovery search), "
+      << matches_rejected << " rejected; loop closures " << loops_accepted << " accepted, "
+      << loops_rejected << " rejected (" << loops_degenerate << " degenerate) of "
+      << loop_candidates << " candidates, " << loops_deferred << " deferrals, " << loops_pending
       << " pending; local anchors " << anchors_accepted << " accepted, " << anchors_rejected
       << " rejected; " << solves << " solves; final " << final_solve.BriefReport();
   return out.str();
@@ -85,10 +86,7 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
   check.NonNegative("recovery_window_m", recovery_window_m);
   check.InRange("recovery_window_rad", recovery_window_rad, 0.0, M_PI, "[0, pi]");
   check.InRange("min_loop_score", min_loop_score, 0.0, 1.0, "[0, 1]");
-  check.Rule(max_loop_sigma_m > 0.0 && !std::isnan(max_loop_sigma_m),
-             "max_loop_sigma_m",
-             max_loop_sigma_m,
-             "must be > 0 (infinity = off)");
+  check.InRange("min_loop_normal_spread", min_loop_normal_spread, 0.0, 0.5, "[0, 0.5]");
   check.Positive("loop_search_radius_m", loop_search_radius_m);
   check.AtLeast("loop_min_index_gap", loop_min_index_gap, 1);
   check.AtLeast("loop_search_every", loop_search_every, 1);
@@ -134,7 +132,42 @@ struct Keyframe {
   LaserScan scan;
   std::vector<Eigen::Vector2d> points;
   std::size_t scan_index = 0;
+  double normal_spread = 0.0;  // NormalSpread(points)
 };
+
+// How evenly the surface normals of a scan point in the plane: the smaller
+// eigenvalue of the mean of n n^T over the points whose neighbours (the two
+// before and after, within 0.3 m) lie on a line, n that line's normal. 0:
+// every surface parallel (a corridor: a match slides along it), 0.5: normals
+// in all directions. 0 when fewer than 10 points have a line.
+double NormalSpread(const std::vector<Eigen::Vector2d>& points) {
+  constexpr int kHalf = 2;
+  constexpr double kReach = 0.3;
+  Eigen::Matrix2d sum = Eigen::Matrix2d::Zero();
+  int lines = 0;
+  const int n = static_cast<int>(points.size());
+  for (int i = kHalf; i + kHalf < n; ++i) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    bool near = true;
+    for (int k = i - kHalf; k <= i + kHalf; ++k) {
+      near = near && (points[k] - points[i]).norm() <= kReach;
+      mean += points[k];
+    }
+    if (!near) continue;
+    mean /= 2 * kHalf + 1;
+    Eigen::Matrix2d c = Eigen::Matrix2d::Zero();
+    for (int k = i - kHalf; k <= i + kHalf; ++k) {
+      c += (points[k] - mean) * (points[k] - mean).transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(c);
+    if (eig.eigenvalues()(0) > 0.1 * eig.eigenvalues()(1)) continue;  // not a line
+    const Eigen::Vector2d normal = eig.eigenvectors().col(0);
+    sum += normal * normal.transpose();
+    ++lines;
+  }
+  if (lines < 10) return 0.0;
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(sum / lines).eigenvalues()(0);
+}
 
 // A loop-closure candidate waiting for its match: keyframe `from` (older)
 // and keyframe `to` (the one whose search found it).
@@ -162,6 +195,7 @@ struct OnlineLaserSlam::Impl {
   LaserSlamSummary summary;
   int loops_since_solve = 0;
   std::deque<LoopCandidate> loop_queue;
+  std::set<std::pair<std::size_t, std::size_t>> revisit_pairs;  // (lower, higher)
 
   // The tracking state: the current keyframe, the last scan's pose in it,
   // and the keyframes of the local submap (the last ones visited, in order).
@@ -250,17 +284,15 @@ struct OnlineLaserSlam::Impl {
     return 0.5 * (info + info.transpose());
   }
 
-  // A loop-type match is accepted at min_loop_score unless degenerate (a
-  // translation direction looser than max_loop_sigma_m).
-  bool LoopAccepted(const ScanMatchSummary& m) {
+  // A loop-type match of a scan whose normal spread is `spread`: accepted
+  // at min_loop_score unless the scan is degenerate (NormalSpread below
+  // min_loop_normal_spread: it fixes the pose in one direction only).
+  bool LoopAccepted(const ScanMatchSummary& m, double spread) {
     const LaserSlam::Options& o = options;
     if (!m.ok || m.score < o.min_loop_score) return false;
-    if (std::isfinite(o.max_loop_sigma_m)) {
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(m.covariance.topLeftCorner<2, 2>());
-      if (eig.eigenvalues().maxCoeff() > o.max_loop_sigma_m * o.max_loop_sigma_m) {
-        ++summary.loops_degenerate;
-        return false;
-      }
+    if (spread < o.min_loop_normal_spread) {
+      ++summary.loops_degenerate;
+      return false;
     }
     return true;
   }
@@ -301,7 +333,10 @@ struct OnlineLaserSlam::Impl {
   }
 
   // The motion guess of the new scan in the current keyframe's frame:
-  // odometry when this scan and the last have it, else constant velocity.
+  // odometry when this scan and the last have it, else constant velocity
+  // (the last step scaled to the time since the last scan; the last step
+  // as it was where the clock did not advance, as in logs whose clock
+  // steps back).
   Pose2 Predict(const SlamScan& scan) const {
     const Pose2 T_kf_last = T_kf_scan.back();
     if (scan.has_odometry && last_has_odometry) {
@@ -403,7 +438,8 @@ struct OnlineLaserSlam::Impl {
       u->recovered = false;
       ++summary.matches_rejected;
     }
-    keyframes.push_back({scan.scan, std::move(points), T_world_scan.size()});
+    const double spread = NormalSpread(points);
+    keyframes.push_back({scan.scan, std::move(points), T_world_scan.size(), spread});
     keyframe_scans.push_back(T_world_scan.size());
     ++summary.keyframes;
     u->keyframe = true;
@@ -450,17 +486,24 @@ struct OnlineLaserSlam::Impl {
         std::abs(correction.theta()) > o.revisit_max_correction_rad) {
       return false;
     }
-    if (!LoopAccepted(m)) return false;
+    if (!LoopAccepted(m, NormalSpread(points))) return false;
     // The current keyframe -> j, through the scan: its pose in the current
     // keyframe's submap and in j's (the two matches).
-    const Pose2 T_current_j = guess * m.T_ref_scan.inverse();
-    graph.AddBetween(current,
-                     j,
-                     T_current_j,
-                     MatchInformation(m, o.loop_sigma_m, o.loop_sigma_rad),
-                     ConstraintKind::kLoopClosure);
+    // One such constraint per pair of keyframes: a robot going round a
+    // mapped room passes the same pairs again and again, and more of the
+    // same (correlated) matches would only grow the graph with time.
+    const auto pair = std::minmax(current, j);
+    if (revisit_pairs.insert({pair.first, pair.second}).second) {
+      const Pose2 T_current_j = guess * m.T_ref_scan.inverse();
+      graph.AddBetween(current,
+                       j,
+                       T_current_j,
+                       MatchInformation(m, o.loop_sigma_m, o.loop_sigma_rad),
+                       ConstraintKind::kLoopClosure);
+      ++summary.revisit_constraints;
+      ++loops_since_solve;
+    }
     ++summary.revisits;
-    ++loops_since_solve;
     u->revisit = true;
     u->matched = true;
     u->match_score = m.score;
@@ -542,7 +585,7 @@ struct OnlineLaserSlam::Impl {
       const ScanMatchSummary lm = loop_matcher.Match(
           Submap(j, lo, hi), keyframes[i].points, T_world_kf[j].between(T_world_kf[i]));
       u->loop_scores.emplace_back(j, lm.ok ? lm.score : 0.0);
-      if (LoopAccepted(lm)) {
+      if (LoopAccepted(lm, keyframes[i].normal_spread)) {
         graph.AddBetween(j,
                          i,
                          lm.T_ref_scan,
@@ -633,19 +676,14 @@ KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
   Impl& s = *impl_;
   const std::size_t i = s.T_world_scan.size();
   CheckScan(scan, "OnlineLaserSlam::AddScan: scan " + std::to_string(i));
-  if (i > 0 && !(scan.scan.t >= s.last_t) && !scan.has_odometry) {
-    throw InputError("OnlineLaserSlam::AddScan: scan " + std::to_string(i) + " at t " +
-                     FormatNumber(scan.scan.t) + " s is not after the previous scan at " +
-                     FormatNumber(s.last_t) +
-                     " s: without odometry the motion guess needs time order");
-  }
   PreprocessedScan pre = PreprocessScan(scan.scan, s.options.filter);
 
   KeyframeUpdate u;
   u.index = i;
   ++s.summary.scans;
   if (i == 0) {
-    s.keyframes.push_back({scan.scan, std::move(pre.points), 0});
+    const double spread = NormalSpread(pre.points);
+    s.keyframes.push_back({scan.scan, std::move(pre.points), 0, spread});
     s.keyframe_scans.push_back(0);
     ++s.summary.keyframes;
     s.T_world_kf.push_back(Pose2());

@@ -168,10 +168,15 @@ TEST(LaserSlamKeyframes, LaserOnlyFollowsTheRobotWithoutOdometry) {
   OnlineLaserSlam slam;
   (void)slam.AddScan(d.input[0]);
   EXPECT_THROW((void)slam.MapToOdom(), InputError);  // no odometry: no map -> odom
-  SlamScan back = d.input[1];
-  back.scan.t = -1.0;  // before the first scan: no constant velocity from it
-  EXPECT_THROW((void)slam.AddScan(back), InputError);
-  EXPECT_EQ(slam.num_scans(), 1u);
+  // A clock that steps back (Radish intel has such scans): the last step
+  // is the guess, and the scan is placed.
+  (void)slam.AddScan(d.input[1]);
+  SlamScan back = d.input[2];
+  back.scan.t = -1.0;
+  const KeyframeUpdate u = slam.AddScan(back);
+  EXPECT_TRUE(u.matched);
+  EXPECT_LT(d.truth[0].between(d.truth[2]).between(u.T_world_scan).translation().norm(), 0.02);
+  EXPECT_EQ(slam.num_scans(), 3u);
 }
 
 // The map -> odom correction composes with the odometry to the estimate.
@@ -211,6 +216,49 @@ TEST(LaserSlamKeyframes, TheLegTrackerDemoSensorStaysStillWithoutOdometry) {
   EXPECT_LT(worst_m, 0.05);
   EXPECT_LT(worst_rad, 0.02);
   EXPECT_LE(r.summary.keyframes, 3u);
+}
+
+// A featureless corridor: a match there slides along the corridor's axis
+// (its Laplace covariance does not show it), so loop closures and revisits
+// of such scans are rejected as degenerate and counted, not accepted
+// (Options::min_loop_normal_spread). Accepted, the revisits hold the robot
+// at the keyframes it passes: 13 nodes for 24 m of corridor. (The
+// consecutive matches slide there too, whatever the loop rule: their
+// information along the corridor comes from the field's ripple.)
+TEST(LaserSlamKeyframes, DegenerateLoopClosuresInACorridorAreRejectedAndCounted) {
+  // Two walls 2 m apart, 40 m long: the ends are beyond the laser's 8 m.
+  const std::vector<Wall> corridor = {{{-20.0, -1.0}, {20.0, -1.0}}, {{-20.0, 1.0}, {20.0, 1.0}}};
+  std::vector<SlamScan> input;
+  Pose2 T_world_laser(-6.0, 0.0, 0.0), T_odom_laser;
+  auto add = [&](const Pose2& step, int n) {
+    for (int i = 0; i < n; ++i) {
+      input.push_back(
+          {testing::CastScan(corridor, T_world_laser, 361, 0.02, 8.0, 0.1 * input.size()),
+           T_odom_laser});
+      T_world_laser = T_world_laser * step;
+      T_odom_laser = T_odom_laser * step;
+    }
+  };
+  add(Pose2(0.3, 0.0, 0.0), 40);        // 12 m down the corridor
+  add(Pose2(0.0, 0.0, M_PI / 10), 10);  // turn round on the spot
+  add(Pose2(0.3, 0.0, 0.0), 40);        // and back
+  LaserSlam::Options o;
+  o.loop_min_index_gap = 10;
+  o.loop_search_every = 1;
+  const LaserSlamResult r = LaserSlam(o).Run(input);
+  std::cout << r.summary.BriefReport() << "\n";
+  EXPECT_GT(r.summary.loops_degenerate, 100u);
+  EXPECT_EQ(r.summary.loops_accepted, 0u);
+  EXPECT_LE(r.summary.loops_degenerate, r.summary.loops_rejected);
+  EXPECT_EQ(r.summary.revisits, 0u);
+  EXPECT_EQ(r.summary.keyframes, input.size());
+
+  o.min_loop_normal_spread = 0.0;
+  const LaserSlamResult off = LaserSlam(o).Run(input);
+  std::cout << off.summary.BriefReport() << "\n";
+  EXPECT_EQ(off.summary.loops_degenerate, 0u);
+  EXPECT_GT(off.summary.revisits, 20u);
+  EXPECT_LT(off.summary.keyframes, input.size() / 4);
 }
 
 }  // namespace

@@ -78,10 +78,13 @@ struct LaserSlamSummary {
   std::size_t scans = 0;
   std::size_t keyframes = 0;  // graph nodes (Options::keyframe_*)
   // Keyframes due but not added: the robot was at another keyframe and its
-  // scan matched there (Options::revisit_*); each adds a loop-closure
-  // constraint (counted here, not in loops_accepted) and counts toward
-  // solve_every_loops.
+  // scan matched there (Options::revisit_*). The first revisit between two
+  // keyframes adds a loop-closure constraint between them (counted in
+  // revisit_constraints, not in loops_accepted; it counts toward
+  // solve_every_loops), later ones between the same two add nothing, so
+  // that the graph stops growing once the robot only drives where it was.
   std::size_t revisits = 0;
+  std::size_t revisit_constraints = 0;
   std::size_t tracked = 0;                 // scans between keyframes matched to the submap
   std::size_t tracking_failed = 0;         // ... whose match failed: made keyframes instead
   std::size_t scans_without_odometry = 0;  // SlamScan::has_odometry false
@@ -96,7 +99,7 @@ struct LaserSlamSummary {
   std::size_t loop_candidates = 0;    // candidates matched
   std::size_t loops_accepted = 0;
   std::size_t loops_rejected = 0;  // matched but below min_loop_score
-  // ... of them scoring enough but degenerate (Options::max_loop_sigma_m).
+  // ... of them scoring enough but degenerate (Options::min_loop_normal_spread).
   std::size_t loops_degenerate = 0;
   std::size_t anchors_accepted = 0;  // local anchor constraints (Options::anchor_gap)
   std::size_t anchors_rejected = 0;  // ... matched, below min_loop_score
@@ -199,10 +202,13 @@ class LaserSlam {
     double recovery_min_score = 0.6;
     // Score to accept a loop closure. In [0, 1].
     double min_loop_score = 0.55;
-    // A loop closure (or revisit) whose match leaves a direction with a
-    // standard deviation above this (m; the matcher's covariance, e.g. along
-    // a corridor) is degenerate: rejected and counted. > 0; infinity = off.
-    double max_loop_sigma_m = std::numeric_limits<double>::infinity();
+    // A loop closure (or revisit) of a scan whose surfaces are nearly all
+    // parallel (a corridor: the match slides along it, and its Laplace
+    // covariance does not say so, the field's ripple holds it) is
+    // degenerate: rejected and counted. The measure is the spread of the
+    // scan's surface normals, the smaller eigenvalue of their mean n n^T
+    // (0: all parallel, 0.5: every direction). In [0, 0.5]; 0 = off.
+    double min_loop_normal_spread = 0.05;
     // Loop candidates: older scans at least loop_min_index_gap scans back,
     // within loop_search_radius_m of the current estimate (m). > 0, >= 1.
     double loop_search_radius_m = 2.0;
