@@ -66,6 +66,11 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
   check.NonNegative("revisit_max_correction_m", revisit_max_correction_m);
   check.InRange("revisit_max_correction_rad", revisit_max_correction_rad, 0.0, M_PI, "[0, pi]");
   check.NonNegative("no_odometry_window_m", no_odometry_window_m);
+  positive_pair(check,
+                "no_odometry_sigma_m",
+                no_odometry_sigma_m,
+                "no_odometry_sigma_rad",
+                no_odometry_sigma_rad);
   check.InRange("no_odometry_window_rad", no_odometry_window_rad, 0.0, M_PI, "[0, pi]");
   check.AtLeast("submap_scans", submap_scans, 1);
   positive_pair(
@@ -169,6 +174,14 @@ double NormalSpread(const std::vector<Eigen::Vector2d>& points) {
   return Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(sum / lines).eigenvalues()(0);
 }
 
+// A between constraint of the graph, as added.
+struct Constraint {
+  std::size_t from = 0, to = 0;
+  Pose2 T_from_to;
+  Eigen::Matrix3d information;
+  ConstraintKind kind = ConstraintKind::kOdometry;
+};
+
 // A loop-closure candidate waiting for its match: keyframe `from` (older)
 // and keyframe `to` (the one whose search found it).
 struct LoopCandidate {
@@ -196,6 +209,7 @@ struct OnlineLaserSlam::Impl {
   int loops_since_solve = 0;
   std::deque<LoopCandidate> loop_queue;
   std::set<std::pair<std::size_t, std::size_t>> revisit_pairs;  // (lower, higher)
+  std::vector<Constraint> constraints;  // every between constraint, in order
 
   // The tracking state: the current keyframe, the last scan's pose in it,
   // and the keyframes of the local submap (the last ones visited, in order).
@@ -250,6 +264,17 @@ struct OnlineLaserSlam::Impl {
         no_odometry_matcher(Windowed(
             options.matcher, options.no_odometry_window_m, options.no_odometry_window_rad)),
         graph(options.graph) {}
+
+  // A between constraint into the graph, and into the record a saved map
+  // keeps.
+  void AddConstraint(std::size_t from,
+                     std::size_t to,
+                     const Pose2& T_from_to,
+                     const Eigen::Matrix3d& information,
+                     ConstraintKind kind) {
+    graph.AddBetween(from, to, T_from_to, information, kind);
+    constraints.push_back({from, to, T_from_to, information, kind});
+  }
 
   Eigen::Matrix3d OdometryInformation(const Pose2& odometry) const {
     const LaserSlam::Options& o = options;
@@ -427,11 +452,19 @@ struct OnlineLaserSlam::Impl {
     if (odometry && !(u->matched && u->recovered)) {
       const Pose2 step = odometry_start.between(scan.T_odom_base);
       const Pose2 T_a_n_odometry = T_kf_odometry_start * step;
-      graph.AddBetween(a, n, T_a_n_odometry, OdometryInformation(step), ConstraintKind::kOdometry);
+      AddConstraint(a, n, T_a_n_odometry, OdometryInformation(step), ConstraintKind::kOdometry);
+    } else if (!odometry && !u->matched) {
+      // No odometry and no match: the motion guess, loosely, so that the
+      // graph stays one piece.
+      AddConstraint(a,
+                    n,
+                    guess,
+                    Information(o.no_odometry_sigma_m, o.no_odometry_sigma_rad),
+                    ConstraintKind::kOdometry);
     }
     if (u->matched) {
       u->match_information = MatchInformation(m, o.match_sigma_m, o.match_sigma_rad);
-      graph.AddBetween(a, n, m.T_ref_scan, u->match_information, ConstraintKind::kScanMatch);
+      AddConstraint(a, n, m.T_ref_scan, u->match_information, ConstraintKind::kScanMatch);
       ++summary.matches_accepted;
       if (u->recovered) ++summary.matches_recovered;
     } else {
@@ -495,11 +528,11 @@ struct OnlineLaserSlam::Impl {
     const auto pair = std::minmax(current, j);
     if (revisit_pairs.insert({pair.first, pair.second}).second) {
       const Pose2 T_current_j = guess * m.T_ref_scan.inverse();
-      graph.AddBetween(current,
-                       j,
-                       T_current_j,
-                       MatchInformation(m, o.loop_sigma_m, o.loop_sigma_rad),
-                       ConstraintKind::kLoopClosure);
+      AddConstraint(current,
+                    j,
+                    T_current_j,
+                    MatchInformation(m, o.loop_sigma_m, o.loop_sigma_rad),
+                    ConstraintKind::kLoopClosure);
       ++summary.revisit_constraints;
       ++loops_since_solve;
     }
@@ -526,11 +559,11 @@ struct OnlineLaserSlam::Impl {
       const ScanMatchSummary am = anchor_matcher.Match(
           Submap(j, lo, j), keyframes[i].points, T_world_kf[j].between(T_world_kf[i]));
       if (am.ok && am.score >= o.min_loop_score) {
-        graph.AddBetween(j,
-                         i,
-                         am.T_ref_scan,
-                         MatchInformation(am, o.loop_sigma_m, o.loop_sigma_rad),
-                         ConstraintKind::kLoopClosure);
+        AddConstraint(j,
+                      i,
+                      am.T_ref_scan,
+                      MatchInformation(am, o.loop_sigma_m, o.loop_sigma_rad),
+                      ConstraintKind::kLoopClosure);
         ++summary.anchors_accepted;
       } else {
         ++summary.anchors_rejected;
@@ -586,11 +619,11 @@ struct OnlineLaserSlam::Impl {
           Submap(j, lo, hi), keyframes[i].points, T_world_kf[j].between(T_world_kf[i]));
       u->loop_scores.emplace_back(j, lm.ok ? lm.score : 0.0);
       if (LoopAccepted(lm, keyframes[i].normal_spread)) {
-        graph.AddBetween(j,
-                         i,
-                         lm.T_ref_scan,
-                         MatchInformation(lm, o.loop_sigma_m, o.loop_sigma_rad),
-                         ConstraintKind::kLoopClosure);
+        AddConstraint(j,
+                      i,
+                      lm.T_ref_scan,
+                      MatchInformation(lm, o.loop_sigma_m, o.loop_sigma_rad),
+                      ConstraintKind::kLoopClosure);
         ++u->loops_accepted;
         ++summary.loops_accepted;
         ++loops_since_solve;
