@@ -6,4 +6,4 @@ bcm_add_module(NAME cognition
     src/map_render.cc
     src/response_accumulator.cc
   PUBLIC_DEPS bcm::perception
-  PRIVATE_DEPS ZLIB::ZLIB)
+  PRIVATE_DEPS $<BUILD_INTERFACE:bcm_core_binary_io>)

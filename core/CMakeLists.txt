@@ -1,5 +1,6 @@
 bcm_add_module(NAME core
   SOURCES
+    src/binary_io.cc
     src/error.cc
     src/image.cc
     src/line_reader.cc
@@ -15,3 +16,11 @@ target_include_directories(bcm_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/internal
 add_library(bcm_core_strict_json INTERFACE)
 target_include_directories(bcm_core_strict_json INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
 target_link_libraries(bcm_core_strict_json INTERFACE bcm_core nlohmann_json::nlohmann_json)
+
+# The library's private binary encoding and file envelope
+# (internal/bcm/core/binary_io.h, compiled into bcm_core): for the modules
+# that read and write binary formats (the cognitive map, the saved SLAM map);
+# not installed.
+add_library(bcm_core_binary_io INTERFACE)
+target_include_directories(bcm_core_binary_io INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+target_link_libraries(bcm_core_binary_io INTERFACE bcm_core)

@@ -1,105 +1,22 @@
 // Persistence of the cognitive map: a versioned binary format with a CRC32
 // of the payload, written atomically (see cognitive_map.h for the layout).
-#include <zlib.h>
-
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <sstream>
+#include <limits>
+#include <string>
 
 #include "bcm/cognition/cognitive_map.h"
+#include "bcm/core/binary_io.h"
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
 
 namespace bcm::cognition {
 namespace {
 
-constexpr char kMagic[8] = {'B', 'C', 'M', 'C', 'M', 'A', 'P', '1'};
-constexpr std::uint32_t kVersion = 2;  // 2: visit bins, smoothing and visit options
-constexpr std::size_t kHeaderSize = 8 + 4 + 8;
+using binary_io::Reader;
+using binary_io::Writer;
 
-class Writer {
- public:
-  void U8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
-  void U32(std::uint32_t v) {
-    for (int i = 0; i < 4; ++i) U8(static_cast<std::uint8_t>(v >> (8 * i)));
-  }
-  void U64(std::uint64_t v) {
-    for (int i = 0; i < 8; ++i) U8(static_cast<std::uint8_t>(v >> (8 * i)));
-  }
-  void I32(int v) { U32(static_cast<std::uint32_t>(v)); }
-  void F64(double v) {
-    std::uint64_t bits;
-    std::memcpy(&bits, &v, sizeof bits);
-    U64(bits);
-  }
-  std::string& str() { return out_; }
-
- private:
-  std::string out_;
-};
-
-class Reader {
- public:
-  Reader(std::string_view bytes, std::string path) : bytes_(bytes), path_(std::move(path)) {}
-  [[noreturn]] void Fail(const std::string& field, const std::string& message) const {
-    throw ParseError(path_, 0, field, message + " (at byte " + std::to_string(pos_) + ")");
-  }
-  void Need(std::size_t n, const std::string& field) const {
-    if (bytes_.size() - pos_ < n) Fail(field, "payload ends early: truncated or corrupt map");
-  }
-  std::uint8_t U8(const std::string& field) {
-    Need(1, field);
-    return static_cast<std::uint8_t>(bytes_[pos_++]);
-  }
-  std::uint32_t U32(const std::string& field) {
-    Need(4, field);
-    std::uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= std::uint32_t(std::uint8_t(bytes_[pos_++])) << (8 * i);
-    return v;
-  }
-  std::uint64_t U64(const std::string& field) {
-    Need(8, field);
-    std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= std::uint64_t(std::uint8_t(bytes_[pos_++])) << (8 * i);
-    return v;
-  }
-  int I32(const std::string& field) { return static_cast<int>(U32(field)); }
-  double F64(const std::string& field) {
-    const std::uint64_t bits = U64(field);
-    double v;
-    std::memcpy(&v, &bits, sizeof v);
-    if (std::isnan(v)) Fail(field, "is NaN");
-    return v;
-  }
-  double Finite(const std::string& field) {
-    const double v = F64(field);
-    if (!std::isfinite(v)) Fail(field, "is not finite");
-    return v;
-  }
-  double NonNegative(const std::string& field) {
-    const double v = Finite(field);
-    if (v < 0) Fail(field, "is negative");
-    return v;
-  }
-  bool done() const { return pos_ == bytes_.size(); }
-
- private:
-  std::string_view bytes_;
-  std::string path_;
-  std::size_t pos_ = 0;
-};
-
-std::uint32_t Crc(std::string_view payload) {
-  uLong crc = crc32(0L, Z_NULL, 0);
-  std::size_t pos = 0;
-  while (pos < payload.size()) {
-    const std::size_t n = std::min<std::size_t>(payload.size() - pos, 1u << 30);
-    crc = crc32(crc, reinterpret_cast<const Bytef*>(payload.data() + pos), static_cast<uInt>(n));
-    pos += n;
-  }
-  return static_cast<std::uint32_t>(crc);
-}
+constexpr binary_io::Envelope kEnvelope{
+    "BCMCMAP1", 2, "cognitive map"};  // version 2: visit bins, smoothing and visit options
 
 }  // namespace
 
@@ -282,73 +199,18 @@ class CognitiveMapCodec {
 };
 
 std::string CognitiveMap::Serialize() const {
-  const std::string payload = CognitiveMapCodec::Payload(*this);
-  Writer w;
-  for (char c : kMagic) w.U8(static_cast<std::uint8_t>(c));
-  w.U32(kVersion);
-  w.U64(payload.size());
-  std::string out = std::move(w.str());
-  out += payload;
-  Writer crc;
-  crc.U32(Crc(payload));
-  out += crc.str();
-  return out;
+  return binary_io::Wrap(kEnvelope, CognitiveMapCodec::Payload(*this));
 }
 
 void CognitiveMap::Save(const std::string& path) const { WriteFileAtomically(path, Serialize()); }
 
 CognitiveMap CognitiveMap::Deserialize(std::string_view bytes, const std::string& path) {
-  if (bytes.size() < kHeaderSize || std::memcmp(bytes.data(), kMagic, 8) != 0) {
-    throw ParseError(path,
-                     0,
-                     "magic",
-                     "not a bcm cognitive map (expected the \"BCMCMAP1\" header, file has " +
-                         std::to_string(bytes.size()) + " bytes)");
-  }
-  Reader header(bytes.substr(8, 12), path);
-  const std::uint32_t version = header.U32("version");
-  if (version != kVersion) {
-    throw ParseError(path,
-                     0,
-                     "version",
-                     "map file version " + std::to_string(version) + ", this build reads version " +
-                         std::to_string(kVersion) + " only");
-  }
-  const std::uint64_t size = header.U64("payload_size");
-  const std::uint64_t available = bytes.size() - kHeaderSize;
-  if (available < 4 || size != available - 4) {
-    throw ParseError(path,
-                     0,
-                     "payload_size",
-                     "header announces a " + std::to_string(size) +
-                         "-byte payload plus checksum, "
-                         "file holds " +
-                         std::to_string(available) +
-                         " bytes after the header: "
-                         "truncated or corrupt map");
-  }
-  const std::string_view payload = bytes.substr(kHeaderSize, size);
-  Reader tail(bytes.substr(kHeaderSize + size), path);
-  const std::uint32_t stored = tail.U32("crc32");
-  const std::uint32_t actual = Crc(payload);
-  if (stored != actual) {
-    std::ostringstream os;
-    os << std::hex << "checksum mismatch (stored crc32 0x" << stored << ", content 0x" << actual
-       << "): corrupt map";
-    throw ParseError(path, 0, "crc32", os.str());
-  }
-  Reader reader(payload, path);
+  Reader reader(binary_io::Unwrap(bytes, path, kEnvelope), path);
   return CognitiveMapCodec::FromPayload(reader);
 }
 
 CognitiveMap CognitiveMap::Load(const std::string& path) {
-  RequireRegularFile(path, "cognitive map");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError("cannot open cognitive map '" + path + "' for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw IoError("cannot read cognitive map '" + path + "'");
-  return Deserialize(buffer.str(), path);
+  return Deserialize(binary_io::ReadFile(path, "cognitive map"), path);
 }
 
 }  // namespace bcm::cognition
