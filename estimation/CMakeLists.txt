@@ -21,9 +21,11 @@ bcm_add_module(NAME estimation
     src/slam/ros_map.cc
     src/slam/scan_matcher.cc
     src/slam/scan_refinement.cc
+    src/slam/slam_map.cc
     src/slammot/slammot.cc
     src/slammot/slammot_smoother.cc
   PUBLIC_DEPS bcm::perception Eigen3::Eigen
-  PRIVATE_DEPS Ceres::ceres $<BUILD_INTERFACE:bcm_core_strict_json>)
+  PRIVATE_DEPS Ceres::ceres $<BUILD_INTERFACE:bcm_core_strict_json>
+               $<BUILD_INTERFACE:bcm_core_binary_io>)
 target_include_directories(bcm_estimation PRIVATE ${BCM_CAMD_INCLUDE_DIR})
 target_link_libraries(bcm_estimation PRIVATE ${BCM_CAMD_LIBRARY})
