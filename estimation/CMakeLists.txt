@@ -20,6 +20,7 @@ bcm_add_module(NAME estimation
     src/slam/pose_graph.cc
     src/slam/ros_map.cc
     src/slam/scan_matcher.cc
+    src/slam/relocalizer.cc
     src/slam/scan_refinement.cc
     src/slam/slam_map.cc
     src/slammot/slammot.cc

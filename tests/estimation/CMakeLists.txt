@@ -13,6 +13,7 @@ bcm_add_test(estimation match_covariance SOURCES slam/match_covariance_test.cc D
 target_include_directories(estimation_match_covariance_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
 bcm_add_test(estimation laser_slam SOURCES slam/laser_slam_test.cc DEPS bcm::evaluation bcm::estimation)
 bcm_add_test(estimation slam_map SOURCES slam/slam_map_test.cc DEPS bcm::estimation bcm_core_binary_io)
+bcm_add_test(estimation relocalizer SOURCES slam/relocalizer_test.cc DEPS bcm::evaluation bcm::estimation)
 bcm_add_test(estimation occupancy_grid SOURCES slam/occupancy_grid_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation ros_map SOURCES slam/ros_map_test.cc DEPS bcm::estimation)
 bcm_add_test(estimation assignment SOURCES people/assignment_test.cc DEPS bcm::estimation)

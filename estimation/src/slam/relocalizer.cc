@@ -1,0 +1,444 @@
+#include "bcm/estimation/slam/relocalizer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <queue>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include "bcm/core/error.h"
+#include "bcm/core/format.h"
+#include "bcm/core/option_check.h"
+
+#include "slam/correlative_search.h"
+#include "slam/scan_refinement.h"
+
+namespace bcm::estimation {
+namespace {
+
+// Level k of the branch-and-bound stack: the value stored for cell (x, y)
+// is the maximum of the search field over [x, x + 2^k) x [y, y + 2^k), for
+// x in [-pad, W) and y in [-pad, H), pad = 2^k - 1 (blocks that start
+// before the field but reach into it); 0 for blocks wholly outside.
+struct Level {
+  int pad = 0, width = 0, height = 0;  // width = W + pad, height = H + pad
+  std::vector<float> values;
+  float At(int x, int y) const {
+    x += pad;
+    y += pad;
+    if (x < 0 || y < 0 || x >= width || y >= height) return 0.0f;
+    return values[static_cast<std::size_t>(y) * width + x];
+  }
+};
+
+// Level 0 is the field itself; level k the maximum of four blocks of level
+// k - 1, 2^(k-1) apart.
+std::vector<Level> BuildStack(const internal::LikelihoodGrid& field, int depth) {
+  std::vector<Level> levels(depth + 1);
+  levels[0].width = field.width;
+  levels[0].height = field.height;
+  levels[0].values.assign(field.values.begin(), field.values.end());
+  for (int k = 1; k <= depth; ++k) {
+    const Level& below = levels[k - 1];
+    Level& level = levels[k];
+    const int half = 1 << (k - 1);
+    level.pad = (1 << k) - 1;
+    level.width = field.width + level.pad;
+    level.height = field.height + level.pad;
+    level.values.resize(static_cast<std::size_t>(level.width) * level.height);
+    for (int sy = 0; sy < level.height; ++sy) {
+      const int y = sy - level.pad;
+      for (int sx = 0; sx < level.width; ++sx) {
+        const int x = sx - level.pad;
+        level.values[static_cast<std::size_t>(sy) * level.width + sx] =
+            std::max(std::max(below.At(x, y), below.At(x + half, y)),
+                     std::max(below.At(x, y + half), below.At(x + half, y + half)));
+      }
+    }
+  }
+  return levels;
+}
+
+// A block of 2^depth x 2^depth translations (origin cells x .. x + 2^depth - 1)
+// at one angle, with the upper bound of the mean field over its poses.
+struct Node {
+  float bound = 0.0f;
+  int angle = 0, x = 0, y = 0, depth = 0;
+  bool operator<(const Node& o) const { return bound < o.bound; }
+};
+
+struct SearchResult {
+  // The grid optimum, then the best pose away from every earlier peak, and
+  // so on (at most Options::peaks), in decreasing search score.
+  std::vector<Node> peaks;
+  double stop_bound = 0.0;  // every pose not among the peaks scores below this
+  std::size_t scored = 0;
+};
+
+// The best-first branch and bound over every angle and every translation
+// of the search field, and then on for the best pose away from the optimum.
+class GlobalSearch {
+ public:
+  GlobalSearch(const std::vector<Level>& levels,
+               const internal::LikelihoodGrid& field,
+               const std::vector<Eigen::Vector2d>& points,
+               const Relocalizer::Options& options)
+      : levels_(levels), field_(field), options_(options) {
+    double max_range = 0.0;
+    for (const auto& p : points) max_range = std::max(max_range, p.norm());
+    // The step at which the farthest point moves by one cell (Cartographer's).
+    if (options.angular_step_range_m > 0.0) {
+      max_range = std::min(max_range, options.angular_step_range_m);
+    }
+    const double r = field.resolution, d = std::max(max_range, r);
+    const double step = std::acos(std::clamp(1.0 - r * r / (2.0 * d * d), -1.0, 1.0));
+    num_angles_ = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI / step)));
+    angular_step_ = 2.0 * M_PI / num_angles_;
+    cells_.resize(num_angles_);
+    for (int j = 0; j < num_angles_; ++j) {
+      const Pose2 R(0.0, 0.0, j * angular_step_);
+      cells_[j].reserve(points.size());
+      for (const auto& p : points) {
+        const Eigen::Vector2d q = R * p;
+        cells_[j].emplace_back(static_cast<int>(std::lround(q.x() / r)),
+                               static_cast<int>(std::lround(q.y() / r)));
+      }
+    }
+  }
+
+  // Nodes whose bound is below `cut_` are dropped: no pose in them can be
+  // the optimum (Options::min_search_score) or, once it is known, a peak of
+  // interest (second_peak_floor_ratio times the optimum).
+  SearchResult Run() {
+    const int depth = static_cast<int>(levels_.size()) - 1;
+    const int top = 1 << depth;
+    cut_ = static_cast<float>(options_.min_search_score);
+    for (int j = 0; j < num_angles_; ++j) {
+      for (int y = 0; y < field_.height; y += top) {
+        for (int x = 0; x < field_.width; x += top) Push({0.0f, j, x, y, depth});
+      }
+    }
+    SearchResult result;
+    const auto near_a_peak = [&](const Node& node) {
+      for (const Node& peak : result.peaks) {
+        if (WhollyNear(node, peak)) return true;
+      }
+      return false;
+    };
+    while (!queue_.empty()) {
+      const Node node = queue_.top();
+      queue_.pop();
+      if (node.bound < cut_ || near_a_peak(node)) continue;
+      if (node.depth > 0) {
+        Split(node);
+        continue;
+      }
+      result.peaks.push_back(node);
+      if (result.peaks.size() == 1) {
+        cut_ = std::max(cut_, static_cast<float>(options_.second_peak_floor_ratio * node.bound));
+      }
+      if (result.peaks.size() >= static_cast<std::size_t>(options_.peaks)) break;
+    }
+    result.stop_bound = queue_.empty() ? cut_ : std::max(cut_, queue_.top().bound);
+    result.scored = scored_;
+    return result;
+  }
+
+  Pose2 PoseOf(const Node& n) const {
+    return Pose2(field_.origin_x + n.x * field_.resolution,
+                 field_.origin_y + n.y * field_.resolution,
+                 n.angle * angular_step_);
+  }
+
+ private:
+  // Scores the node and queues it unless its bound is below the cut.
+  void Push(Node n) {
+    const Level& level = levels_[n.depth];
+    double sum = 0.0;
+    for (const auto& [cx, cy] : cells_[n.angle]) sum += level.At(cx + n.x, cy + n.y);
+    ++scored_;
+    n.bound = static_cast<float>(sum / cells_[n.angle].size());
+    if (n.bound >= cut_) queue_.push(n);
+  }
+
+  void Split(const Node& n) {
+    const int half = 1 << (n.depth - 1);
+    for (int b : {0, half}) {
+      if (n.y + b >= field_.height) break;
+      for (int a : {0, half}) {
+        if (n.x + a >= field_.width) break;
+        Push({0.0f, n.angle, n.x + a, n.y + b, n.depth - 1});
+      }
+    }
+  }
+
+  // Whether every pose of the block is within min_separation_m and
+  // min_separation_rad of `best` (a leaf).
+  bool WhollyNear(const Node& n, const Node& best) const {
+    const int turn = std::abs(n.angle - best.angle) % num_angles_;
+    const double dtheta = std::min(turn, num_angles_ - turn) * angular_step_;
+    if (dtheta > options_.min_separation_rad) return false;
+    const int size = (1 << n.depth) - 1;
+    const double limit = options_.min_separation_m / field_.resolution;
+    for (int dx : {n.x - best.x, n.x + size - best.x}) {
+      for (int dy : {n.y - best.y, n.y + size - best.y}) {
+        if (std::hypot(dx, dy) >= limit) return false;
+      }
+    }
+    return true;
+  }
+
+  const std::vector<Level>& levels_;
+  const internal::LikelihoodGrid& field_;
+  const Relocalizer::Options& options_;
+  int num_angles_ = 0;
+  double angular_step_ = 0.0;
+  std::vector<std::vector<std::pair<int, int>>> cells_;  // per angle, per point
+  std::priority_queue<Node> queue_;
+  float cut_ = 0.0f;
+  std::size_t scored_ = 0;
+};
+
+std::string PoseText(const Pose2& T) {
+  return "(" + FormatNumber(T.x()) + ", " + FormatNumber(T.y()) + ", " + FormatNumber(T.theta()) +
+         ")";
+}
+
+}  // namespace
+
+std::string RelocalizationResult::BriefReport() const {
+  const std::string scores = "score " + FormatNumber(score) + " vs second " +
+                             FormatNumber(second_score) + " (search " + FormatNumber(search_score) +
+                             " vs " + FormatNumber(second_search_score) + "), confidence " +
+                             FormatNumber(confidence) + ", " + std::to_string(points) +
+                             " points, " + std::to_string(candidates_scored) + " candidates";
+  if (!ok) return "refused: " + reason + " (" + scores + ")";
+  return "T_world_scan " + PoseText(T_world_scan) + ", " + scores;
+}
+
+std::string LocalizationResult::BriefReport() const {
+  const std::string scores = "score " + FormatNumber(score) + ", " + std::to_string(points) +
+                             " points, " + std::to_string(candidates_scored) + " candidates";
+  if (!ok) return "refused: " + reason + " (" + scores + ")";
+  return "T_world_scan " + PoseText(T_world_scan) + ", " + scores;
+}
+
+std::string Relocalizer::Summary::BriefReport() const {
+  std::ostringstream out;
+  out << keyframes << " keyframes, " << map_points << " map points, search field " << search_width
+      << " x " << search_height << " cells (" << levels << " levels), fine field " << fine_width
+      << " x " << fine_height << " cells";
+  return out.str();
+}
+
+bool Relocalizer::Options::IsValid(std::string* why) const {
+  OptionCheck check(why);
+  check.Nested(filter, "filter.");
+  check.Positive("search_resolution_m", search_resolution_m);
+  check.Positive("search_sigma_m", search_sigma_m);
+  check.NonNegative("search_voxel_m", search_voxel_m);
+  check.InRange("branch_and_bound_depth", branch_and_bound_depth, 1, 12, "[1, 12]");
+  check.NonNegative("angular_step_range_m", angular_step_range_m);
+  check.Positive("resolution_m", resolution_m);
+  check.Positive("sigma_m", sigma_m);
+  check.NonNegative("refine_window_m", refine_window_m);
+  check.InRange("refine_window_rad", refine_window_rad, 0.0, M_PI, "[0, pi]");
+  check.Positive("fine_angular_step_rad", fine_angular_step_rad);
+  check.NonNegative("track_window_m", track_window_m);
+  check.InRange("track_window_rad", track_window_rad, 0.0, M_PI, "[0, pi]");
+  check.AtLeast("min_points", min_points, 3);
+  check.InRange("min_search_score", min_search_score, 0.0, 1.0, "[0, 1]");
+  check.InRange("min_score", min_score, 0.0, 1.0, "[0, 1]");
+  check.InRange("track_min_score", track_min_score, 0.0, 1.0, "[0, 1]");
+  check.Positive("min_separation_m", min_separation_m);
+  check.InLeftOpenRange("min_separation_rad", min_separation_rad, 0.0, M_PI, "(0, pi]");
+  check.InLeftOpenRange("ambiguity_ratio", ambiguity_ratio, 0.0, 1.0, "(0, 1]");
+  check.AtLeast("peaks", peaks, 2);
+  check.Rule(second_peak_floor_ratio >= 0.0 && second_peak_floor_ratio < ambiguity_ratio,
+             "second_peak_floor_ratio",
+             second_peak_floor_ratio,
+             "must be in [0, ambiguity_ratio " + FormatNumber(ambiguity_ratio) + ")");
+  return check.ok();
+}
+
+struct Relocalizer::Impl {
+  Options options;
+  SlamMap geometry;  // the map's sensor only, for CheckScanFitsMap
+  internal::LikelihoodGrid search_field;
+  std::vector<Level> levels;
+  internal::LikelihoodGrid fine_field;
+  Summary summary;
+
+  // The fine correlative search in a window around `guess`, then the Ceres
+  // refinement: (pose, score, poses scored).
+  internal::RefinedMatch Fine(const std::vector<Eigen::Vector2d>& points,
+                              const Pose2& guess,
+                              double window_m,
+                              double window_rad,
+                              std::size_t* scored) const {
+    ScanMatcher::Options m;
+    m.resolution_m = options.resolution_m;
+    m.sigma_m = options.sigma_m;
+    m.search_window_m = window_m;
+    m.search_window_rad = window_rad;
+    m.angular_step_rad = options.fine_angular_step_rad;
+    const internal::CorrelativeMatch c = internal::CorrelativeSearch(fine_field, points, guess, m);
+    *scored += c.candidates_scored;
+    internal::ScanRefinement refinement(fine_field, points);
+    return refinement.Refine(c.T_ref_scan, m);
+  }
+
+  // The preprocessed points of `scan`, or a reason to refuse it.
+  std::string Points(const LaserScan& scan,
+                     const char* where,
+                     std::vector<Eigen::Vector2d>* points) const {
+    try {
+      CheckScanFitsMap(geometry, scan, where);
+      *points = PreprocessScan(scan, options.filter).points;
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    if (points->size() < static_cast<std::size_t>(options.min_points)) {
+      return std::to_string(points->size()) + " points after preprocessing, need at least " +
+             std::to_string(options.min_points) + " (min_points)";
+    }
+    return "";
+  }
+};
+
+Relocalizer::Relocalizer(const SlamMap& map) : Relocalizer(map, Options()) {}
+
+Relocalizer::Relocalizer(const SlamMap& map, Options options) : impl_(std::make_unique<Impl>()) {
+  ThrowIfInvalid<std::invalid_argument>(options, "Relocalizer::Options: ");
+  ValidateSlamMap(map, "Relocalizer");
+  Impl& m = *impl_;
+  m.options = std::move(options);
+  m.geometry.sensor = map.sensor;
+  std::vector<Eigen::Vector2d> points;
+  for (const SlamMapKeyframe& k : map.keyframes) {
+    for (const auto& p : PreprocessScan(k.scan, m.options.filter).points) {
+      points.push_back(k.T_world_scan * p);
+    }
+  }
+  if (points.empty()) {
+    throw InputError("Relocalizer: the map's " + std::to_string(map.keyframes.size()) +
+                     " keyframe scans hold no point after preprocessing (every beam a no-return "
+                     "or out of the filter's range): nothing to localise against");
+  }
+  m.search_field = internal::BuildLikelihoodGrid(
+      points, m.options.search_resolution_m, m.options.search_sigma_m);
+  m.levels = BuildStack(m.search_field, m.options.branch_and_bound_depth);
+  m.fine_field = internal::BuildLikelihoodGrid(points, m.options.resolution_m, m.options.sigma_m);
+  m.summary.keyframes = map.keyframes.size();
+  m.summary.map_points = points.size();
+  m.summary.search_width = m.search_field.width;
+  m.summary.search_height = m.search_field.height;
+  m.summary.fine_width = m.fine_field.width;
+  m.summary.fine_height = m.fine_field.height;
+  m.summary.levels = static_cast<int>(m.levels.size());
+}
+
+Relocalizer::~Relocalizer() = default;
+Relocalizer::Relocalizer(Relocalizer&&) noexcept = default;
+Relocalizer& Relocalizer::operator=(Relocalizer&&) noexcept = default;
+
+const Relocalizer::Options& Relocalizer::options() const { return impl_->options; }
+const Relocalizer::Summary& Relocalizer::summary() const { return impl_->summary; }
+
+RelocalizationResult Relocalizer::Relocalize(const LaserScan& scan) const {
+  const Impl& m = *impl_;
+  const Options& o = m.options;
+  RelocalizationResult r;
+  std::vector<Eigen::Vector2d> points, search_points;
+  r.reason = m.Points(scan, "Relocalizer::Relocalize", &points);
+  r.points = points.size();
+  if (!r.reason.empty()) return r;
+  if (o.search_voxel_m > o.filter.voxel_size_m) {
+    ScanFilterOptions coarse = o.filter;
+    coarse.voxel_size_m = o.search_voxel_m;
+    search_points = PreprocessScan(scan, coarse).points;
+  } else {
+    search_points = points;
+  }
+  GlobalSearch search(m.levels, m.search_field, search_points, o);
+  const SearchResult found = search.Run();
+  r.candidates_scored = found.scored;
+  if (found.peaks.empty()) {
+    r.reason = "no pose scores min_search_score " + FormatNumber(o.min_search_score) +
+               " in the search field: the scan fits no place of the map";
+    return r;
+  }
+  // Every peak refined on the fine field; the best refined is the answer,
+  // the next its rival (the search field ranks near-equal peaks loosely).
+  std::vector<std::pair<internal::RefinedMatch, float>> refined;
+  for (const Node& peak : found.peaks) {
+    refined.emplace_back(m.Fine(points,
+                                search.PoseOf(peak),
+                                o.refine_window_m,
+                                o.refine_window_rad,
+                                &r.candidates_scored),
+                         peak.bound);
+  }
+  std::stable_sort(refined.begin(), refined.end(), [](const auto& a, const auto& b) {
+    return a.first.score > b.first.score;
+  });
+  const internal::RefinedMatch& fine = refined[0].first;
+  r.score = fine.score;
+  r.search_score = refined[0].second;
+  r.second_search_score = refined.size() > 1 ? refined[1].second : found.stop_bound;
+  double ratio = o.second_peak_floor_ratio;
+  if (refined.size() > 1) {
+    r.second_score = refined[1].first.score;
+    ratio = r.score > 0.0 ? r.second_score / r.score : 1.0;
+    if (ratio >= o.ambiguity_ratio) {
+      r.reason = "ambiguous: a second peak at " + PoseText(refined[1].first.T_ref_scan) +
+                 " scores " + FormatNumber(r.second_score) + ", at least ambiguity_ratio " +
+                 FormatNumber(o.ambiguity_ratio) + " times the best " + FormatNumber(r.score) +
+                 " at " + PoseText(fine.T_ref_scan);
+      return r;
+    }
+  }
+  if (r.score < o.min_score) {
+    r.reason = "best score " + FormatNumber(r.score) + " is below min_score " +
+               FormatNumber(o.min_score) + ": the scan fits no place of the map well enough";
+    return r;
+  }
+  r.ok = true;
+  r.T_world_scan = fine.T_ref_scan;
+  r.confidence = std::clamp((1.0 - ratio) / (1.0 - o.second_peak_floor_ratio), 0.0, 1.0);
+  r.reason = "localised";
+  return r;
+}
+
+LocalizationResult Relocalizer::Track(const LaserScan& scan,
+                                      const Pose2& T_world_scan_guess) const {
+  if (!T_world_scan_guess.IsFinite()) {
+    throw InputError("Relocalizer::Track: the guess T_world_scan is not finite");
+  }
+  const Impl& m = *impl_;
+  LocalizationResult r;
+  std::vector<Eigen::Vector2d> points;
+  r.reason = m.Points(scan, "Relocalizer::Track", &points);
+  r.points = points.size();
+  if (!r.reason.empty()) return r;
+  const internal::RefinedMatch fine = m.Fine(points,
+                                             T_world_scan_guess,
+                                             m.options.track_window_m,
+                                             m.options.track_window_rad,
+                                             &r.candidates_scored);
+  r.score = fine.score;
+  if (r.score < m.options.track_min_score) {
+    r.reason = "score " + FormatNumber(r.score) + " is below track_min_score " +
+               FormatNumber(m.options.track_min_score) + " within the window around the guess";
+    return r;
+  }
+  r.ok = true;
+  r.T_world_scan = fine.T_ref_scan;
+  r.reason = "tracked";
+  return r;
+}
+
+}  // namespace bcm::estimation
