@@ -7,6 +7,7 @@ bcm_add_executable(bcm_tool
     pose_command.cc
     body_command.cc
     mot_command.cc
+    relocalization_command.cc
     smooth_command.cc
     map_command.cc
   DEPS bcm::bcm CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -37,6 +37,10 @@ void AddSlamCommand(CLI::App& app, CommandAction* action);
 // subcommand made by AddSlamCommand, so it must be called after it.
 void AddMotCommand(CLI::App& app, CommandAction* action);
 
+// `bcm eval relocalization` (tools/relocalization_command.cc): adds to the
+// `eval` subcommand made by AddSlamCommand, so it must be called after it.
+void AddRelocalizationCommand(CLI::App& app, CommandAction* action);
+
 // `bcm smooth` (tools/smooth_command.cc).
 void AddSmoothCommand(CLI::App& app, CommandAction* action);
 

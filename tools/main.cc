@@ -15,7 +15,8 @@ int main(int argc, char** argv) {
   bcm::tools::AddPoseCommand(app, &action);
   bcm::tools::AddBodyCommand(app, &action);
   bcm::tools::AddSlamCommand(app, &action);
-  bcm::tools::AddMotCommand(app, &action);  // after AddSlamCommand: adds to `eval`
+  bcm::tools::AddMotCommand(app, &action);             // after AddSlamCommand: adds to `eval`
+  bcm::tools::AddRelocalizationCommand(app, &action);  // the same
   bcm::tools::AddSmoothCommand(app, &action);
   bcm::tools::AddMapCommand(app, &action);
   try {
