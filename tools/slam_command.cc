@@ -8,6 +8,7 @@
 #include <ctime>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "bcm/estimation/log/log.h"
 #include "bcm/estimation/slam/laser_slam.h"
 #include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/estimation/slam/relocalizer.h"
 #include "bcm/estimation/slam/ros_map.h"
 #include "bcm/evaluation/datasets/carmen_reader.h"
 #include "bcm/evaluation/datasets/relations_reader.h"
@@ -169,7 +171,8 @@ struct SlamArgs {
   double keyframe_distance_m = est::LaserSlam::Options().keyframe_min_distance_m;
   double keyframe_angle_rad = est::LaserSlam::Options().keyframe_min_angle_rad;
   double revisit_radius_m = est::LaserSlam::Options().revisit_radius_m;
-  std::string timing;  // per-scan CSV, or empty
+  std::string timing;              // per-scan CSV, or empty
+  std::string save_map, load_map;  // SlamMap files, or empty
   bool json = false;
 };
 
@@ -194,13 +197,16 @@ struct SlamRun {
   double finish_s = 0.0;
   double cpu_s = 0.0;
   double log_s = 0.0;  // the log's time span
+  est::SlamMap map;    // ExportMap, when asked for
 };
 
 // `timing`, if not null, gets one CSV row per scan: its update time, what
 // it became, the graph's size and the process's resident memory.
+// `map_source` not empty: the map is exported into SlamRun::map.
 SlamRun RunOnline(const SlamInput& in,
                   const est::LaserSlam::Options& options,
-                  std::string* timing) {
+                  std::string* timing,
+                  const std::string& map_source) {
   SlamRun run;
   est::OnlineLaserSlam slam(options);
   run.log_s = in.scans.back().scan.t - in.scans.front().scan.t;
@@ -233,6 +239,7 @@ SlamRun RunOnline(const SlamInput& in,
   const auto t_finish = Clock::now();
   run.result = slam.Finish();
   run.finish_s = Seconds(t_finish, Clock::now());
+  if (!map_source.empty()) run.map = slam.ExportMap(map_source);
   run.cpu_s = CpuSeconds() - cpu0;
   return run;
 }
@@ -352,6 +359,113 @@ est::LaserSlam::Options SlamOptions(const SlamArgs& args) {
   return o;
 }
 
+// Localisation in a saved map (--load-map): each scan tracked from the
+// last pose and the odometry step, relocalised globally when there is no
+// pose yet or tracking fails; the map is not changed. The trajectory has
+// the localised scans; the maps are the loaded map's.
+int RunLocalization(const SlamArgs& args, const SlamInput& in, Clock::time_point t0) {
+  const est::SlamMap map = est::LoadSlamMap(args.load_map);
+  est::CheckScanFitsMap(map, in.scans.front().scan, "'" + args.log + "' scan 0");
+  const est::Relocalizer relocalizer(map);
+  const auto t_read = Clock::now();
+  std::size_t tracked = 0, relocalized = 0, refused = 0;
+  std::vector<std::string> reasons;  // the first refusals
+  std::vector<double> t_s, update_s;
+  std::vector<est::Pose2> T_world_base;
+  const est::Pose2 T_laser_base = in.T_base_laser.inverse();
+  std::optional<est::Pose2> last;
+  const double cpu0 = CpuSeconds();
+  ProgressLine progress_line;
+  for (std::size_t i = 0; i < in.scans.size(); ++i) {
+    const est::SlamScan& s = in.scans[i];
+    const auto before = Clock::now();
+    std::optional<est::Pose2> pose;
+    if (last) {
+      const bool step = i > 0 && s.has_odometry && in.scans[i - 1].has_odometry;
+      const est::Pose2 guess =
+          step ? *last * in.scans[i - 1].T_odom_base.between(s.T_odom_base) : *last;
+      const est::LocalizationResult r = relocalizer.Track(s.scan, guess);
+      if (r.ok) {
+        pose = r.T_world_scan;
+        ++tracked;
+      }
+    }
+    if (!pose) {
+      const est::RelocalizationResult r = relocalizer.Relocalize(s.scan);
+      if (r.ok) {
+        pose = r.T_world_scan;
+        ++relocalized;
+      } else {
+        ++refused;
+        if (reasons.size() < 3) reasons.push_back("scan " + std::to_string(i) + ": " + r.reason);
+      }
+    }
+    update_s.push_back(Seconds(before, Clock::now()));
+    last = pose;
+    if (pose) {
+      t_s.push_back(s.scan.t);
+      T_world_base.push_back(*pose * T_laser_base);
+    }
+    progress_line(i + 1, in.scans.size(), s.scan.t - in.scans.front().scan.t);
+  }
+  const double cpu_s = CpuSeconds() - cpu0;
+  const std::string dir = args.out + "/";
+  if (!t_s.empty()) evaluation::WriteTumTrajectory(dir + "trajectory.tum", t_s, T_world_base);
+  std::vector<est::LaserScan> scans;
+  std::vector<est::Pose2> poses;
+  for (const est::SlamMapKeyframe& k : map.keyframes) {
+    scans.push_back(k.scan);
+    poses.push_back(k.T_world_scan);
+  }
+  est::OccupancyGrid::Options grid_options;
+  grid_options.resolution_m = args.resolution_m;
+  est::OccupancyGrid grid(grid_options);
+  const est::OccupancyGridSummary grid_summary = grid.Build(scans, poses);
+  est::WriteRosMap(grid, dir + "map.pgm", dir + "map.yaml");
+  WritePng(est::RenderMap(grid), dir + "map.png");
+  const double log_s = in.scans.back().scan.t - in.scans.front().scan.t;
+  const double rtf = cpu_s > 0.0 ? log_s / cpu_s : 0.0;
+  if (args.json) {
+    nlohmann::json j;
+    j["log"] = args.log;
+    j["map"] = args.load_map;
+    j["mode"] = "localization";
+    j["scans"] = in.scans.size();
+    j["tracked"] = tracked;
+    j["relocalized"] = relocalized;
+    j["refused"] = refused;
+    j["refusals"] = reasons;
+    j["update_ms_median"] = 1e3 * Percentile(update_s, 0.5);
+    j["update_ms_p99"] = 1e3 * Percentile(update_s, 0.99);
+    j["slam_cpu_s"] = cpu_s;
+    j["real_time_factor"] = rtf;
+    j["wall_s"] = Seconds(t0, Clock::now());
+    j["read_s"] = Seconds(t0, t_read);
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("log: %s (%s): %s\n", args.log.c_str(), in.format.c_str(), in.read_report.c_str());
+    std::printf(
+        "localisation in %s (%zu keyframes, not changed): %zu scans, %zu tracked, %zu "
+        "relocalised, %zu refused\n",
+        args.load_map.c_str(),
+        map.keyframes.size(),
+        in.scans.size(),
+        tracked,
+        relocalized,
+        refused);
+    for (const std::string& r : reasons) std::printf("  refused %s\n", r.c_str());
+    std::printf("update per scan: median %.2f ms, 99th percentile %.1f ms\n",
+                1e3 * Percentile(update_s, 0.5),
+                1e3 * Percentile(update_s, 0.99));
+    std::printf("speed: %.1f s of log in %.2f s of CPU: %.1fx real time\n", log_s, cpu_s, rtf);
+    std::printf("map: %s\n", grid_summary.BriefReport().c_str());
+    std::printf("wrote %s%smap.pgm, map.yaml, map.png\n",
+                dir.c_str(),
+                t_s.empty() ? "" : "trajectory.tum, ");
+  }
+  return 0;
+}
+
 int RunSlam(const SlamArgs& args) {
   const auto t0 = Clock::now();
   RequireRegularFile(args.log, "SLAM log");
@@ -373,9 +487,12 @@ int RunSlam(const SlamArgs& args) {
     for (est::SlamScan& s : in.scans) s.has_odometry = false;
   }
   const auto t_read = Clock::now();
+  if (!args.load_map.empty()) return RunLocalization(args, in, t0);
   std::string timing;
-  const SlamRun run = RunOnline(in, options, args.timing.empty() ? nullptr : &timing);
+  const SlamRun run = RunOnline(
+      in, options, args.timing.empty() ? nullptr : &timing, args.save_map.empty() ? "" : args.log);
   if (!args.timing.empty()) WriteFileAtomically(args.timing, timing);
+  if (!args.save_map.empty()) est::SaveSlamMap(run.map, args.save_map);
   const auto t_slam = Clock::now();
 
   std::vector<double> t_s;
@@ -558,6 +675,13 @@ void AddSlamCommand(CLI::App& app, CommandAction* action) {
   slam->add_option("--revisit-radius",
                    args->revisit_radius_m,
                    "reuse an older keyframe this near instead of adding one (m; 0 = off)");
+  auto* save = slam->add_option(
+      "--save-map", args->save_map, "save the map (keyframes, graph) to this file (docs/slam.md)");
+  auto* load = slam->add_option("--load-map",
+                                args->load_map,
+                                "localise in this saved map instead of mapping (the map is not "
+                                "changed; relocalised globally where tracking is lost)");
+  save->excludes(load);
   slam->add_option("--timing",
                    args->timing,
                    "write a CSV with each scan's update time, keyframes and resident memory");

@@ -805,6 +805,28 @@ OccupancyGridSummary OnlineLaserSlam::BuildMap(OccupancyGrid* grid) const {
   return grid->Build(scans, impl_->T_world_kf);
 }
 
+SlamMap OnlineLaserSlam::ExportMap(const std::string& source) const {
+  const Impl& s = *impl_;
+  if (s.keyframes.empty()) throw InputError("OnlineLaserSlam::ExportMap: no scan was added");
+  SlamMap map;
+  map.sensor = SensorOf(s.keyframes.front().scan);
+  map.source = source;
+  const int per_submap = s.options.submap_scans;
+  for (std::size_t k = 0; k < s.keyframes.size(); ++k) {
+    map.keyframes.push_back(
+        {s.T_world_kf[k], s.keyframes[k].scan, static_cast<int>(k) / per_submap});
+  }
+  for (const Constraint& c : s.constraints) {
+    map.constraints.push_back({static_cast<std::int64_t>(c.from),
+                               static_cast<std::int64_t>(c.to),
+                               c.T_from_to,
+                               c.information,
+                               c.kind});
+  }
+  ValidateSlamMap(map, "OnlineLaserSlam::ExportMap");
+  return map;
+}
+
 LaserSlamResult LaserSlam::Run(const std::vector<SlamScan>& scans, const Progress& progress) const {
   if (scans.empty()) throw InputError("LaserSlam::Run: no scans");
   for (std::size_t i = 0; i < scans.size(); ++i) {

@@ -62,6 +62,7 @@
 #include "bcm/estimation/slam/occupancy_grid.h"
 #include "bcm/estimation/slam/pose_graph.h"
 #include "bcm/estimation/slam/scan_matcher.h"
+#include "bcm/estimation/slam/slam_map.h"
 
 namespace bcm::estimation {
 
@@ -357,6 +358,12 @@ class OnlineLaserSlam {
   // Builds `grid` from the keyframe scans at their current poses
   // (OccupancyGrid::Build). Throws InputError if no scan was added.
   OccupancyGridSummary BuildMap(OccupancyGrid* grid) const;
+  // The map as it stands, to save (SaveSlamMap) and localise in later
+  // (Relocalizer): every keyframe's scan at its current pose, its submap
+  // (keyframe index / submap_scans), every between constraint of the graph
+  // as added, and `source`. Throws InputError if no scan was added, or if
+  // the keyframe scans do not share one geometry (ValidateSlamMap).
+  SlamMap ExportMap(const std::string& source) const;
 
   const LaserSlam::Options& options() const;
 
