@@ -261,6 +261,7 @@ int RunEvalRelocalization(const RelocalizationArgs& args) {
   if (args.samples < 1) {
     throw InputError("--samples " + std::to_string(args.samples) + " must be >= 1");
   }
+  ThrowIfInvalid(args.options, "bcm eval relocalization: ");  // before the SLAM run
   const evaluation::CarmenLog log = ReadCarmen(args.map_log);
   for (const std::string& other : args.other_logs) RequireRegularFile(other, "CARMEN log");
   std::vector<est::SlamScan> input;
@@ -277,7 +278,6 @@ int RunEvalRelocalization(const RelocalizationArgs& args) {
 
   std::mt19937 rng(args.seed);
   const est::Relocalizer::Options& options = args.options;
-  ThrowIfInvalid(options, "bcm eval relocalization: ");
   const OwnScans own = RelocaliseOwnScans(
       map, Sample(scans.size(), static_cast<std::size_t>(args.samples), rng), options);
   const est::Relocalizer whole(map, options);
