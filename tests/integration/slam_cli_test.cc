@@ -2,8 +2,11 @@
 // Intel log: the outputs (a pose for every scan, stamped with its own time to
 // the microsecond; the ROS map files; the PNG), the JSON summaries, and exit
 // code 2 with a clear message for bad input.
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -182,6 +185,89 @@ TEST(SlamCli, ScoresASimulatedLogAgainstItsTruthWithAndWithoutOdometry) {
     // Measured 0.005-0.012 m on 60-600 s logs (docs/slam.md).
     EXPECT_LT(a.at("ate_rmse_m").get<double>(), 0.03) << odometry;
   }
+}
+
+// A map saved by one run, loaded by the next: localisation in it (the map
+// not changed), and a map that is truncated, or from another laser,
+// refused with exit 2 before anything is written.
+TEST(SlamCli, SavesAMapAndLocalisesInItLater) {
+  const std::string log = IntelHead(150);
+  const std::string dir = testing::TempDir() + "/slam_map";
+  const std::string map = dir + "/intel.bcmmap";
+  ToolRun r = RunTool("slam --log '" + log + "' --out '" + dir + "' --save-map '" + map + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string loc = dir + "/loc";
+  r = RunTool("slam --log '" + log + "' --out '" + loc + "' --load-map '" + map + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("mode"), "localization");
+  EXPECT_EQ(j.at("scans"), 150);
+  // Tracked scan after scan once placed; scan 0 may be refused (Intel's
+  // first room has a twin a few metres away: ambiguous).
+  EXPECT_GE(j.at("tracked").get<int>() + j.at("relocalized").get<int>(), 145) << r.out;
+  EXPECT_GE(j.at("relocalized").get<int>(), 1);
+  const std::vector<std::string> traj = Lines(loc + "/trajectory.tum");
+  EXPECT_EQ(traj.size(),
+            1u + j.at("tracked").get<std::size_t>() + j.at("relocalized").get<std::size_t>());
+  // The localised poses are where the mapping run put the same scans: the
+  // map's frame is that run's.
+  std::map<std::string, std::pair<double, double>> mapped;
+  for (const std::string& line : Lines(dir + "/trajectory.tum")) {
+    std::istringstream f(line);
+    std::string t;
+    double x = 0, y = 0;
+    if (line[0] != '#' && (f >> t >> x >> y)) mapped[t] = {x, y};
+  }
+  std::size_t near = 0, compared = 0;
+  for (const std::string& line : traj) {
+    std::istringstream f(line);
+    std::string t;
+    double x = 0, y = 0;
+    if (line[0] == '#' || !(f >> t >> x >> y)) continue;
+    ASSERT_EQ(mapped.count(t), 1u) << t;
+    ++compared;
+    near += std::hypot(x - mapped[t].first, y - mapped[t].second) < 0.05 ? 1 : 0;
+  }
+  EXPECT_GE(near, compared - compared / 20) << near << " of " << compared;
+
+  // Truncated: refused naming the file, nothing written.
+  std::string bytes;
+  {
+    std::ifstream in(map, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::string cut = testing::WriteTempFile("cut.bcmmap", bytes.substr(0, bytes.size() / 2));
+  const std::string none = dir + "/none";
+  r = RunTool("slam --log '" + log + "' --out '" + none + "' --load-map '" + cut + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("cut.bcmmap"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(none + "/trajectory.tum").good());
+  // Another laser (179 beams): refused naming both beam counts.
+  std::string other;
+  {
+    std::ifstream in(IntelHead(5));
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream f(line);
+      std::vector<std::string> tok;
+      std::string t;
+      while (f >> t) tok.push_back(t);
+      tok[1] = "179";
+      tok.erase(tok.begin() + 2);  // one range fewer
+      std::string out;
+      for (const std::string& x : tok) out += x + " ";
+      other += out + "\n";
+    }
+  }
+  const std::string other_log = testing::WriteTempFile("other_laser.log", other);
+  r = RunTool("slam --log '" + other_log + "' --out '" + none + "' --load-map '" + map + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("179"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("180"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::ifstream(none + "/trajectory.tum").good());
+  r = RunTool("slam --log '" + log + "' --out '" + none + "' --load-map '" + map +
+              "' --save-map x.bcmmap");
+  EXPECT_EQ(r.exit_code, 2);
 }
 
 }  // namespace

@@ -654,17 +654,16 @@ struct OnlineLaserSlam::Impl {
 
   // A scan between keyframes against the prepared submap; false if the
   // match fails (the scan is then made a keyframe).
-  bool Track(const std::vector<Eigen::Vector2d>& points,
-             const Pose2& guess,
-             bool odometry,
-             KeyframeUpdate* u) {
+  bool Track(const std::vector<Eigen::Vector2d>& points, const Pose2& guess, KeyframeUpdate* u) {
     const LaserSlam::Options& o = options;
     if (!reference_valid) {
       reference = tracking_matcher.Prepare(Submap(current, SubmapMembers()));
       reference_valid = true;
     }
-    const ScanMatcher& m_matcher = odometry ? tracking_matcher : no_odometry_matcher;
-    const ScanMatchSummary m = m_matcher.Match(reference, points, guess);
+    // With or without odometry: a scan 0.1 s after the last is near the
+    // guess; where it is not, the match fails and the scan becomes a
+    // keyframe, matched in the wide window.
+    const ScanMatchSummary m = tracking_matcher.Match(reference, points, guess);
     if (!m.ok || m.score < o.min_match_score) return false;
     u->matched = true;
     u->match_score = m.score;
@@ -731,7 +730,7 @@ KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
   const Pose2 guess = s.Predict(scan);
   const bool odometry = scan.has_odometry && s.last_has_odometry;
   bool keyframe = s.KeyframeDue(guess, scan.scan.t);
-  if (!keyframe && !s.Track(pre.points, guess, odometry, &u)) {
+  if (!keyframe && !s.Track(pre.points, guess, &u)) {
     ++s.summary.tracking_failed;
     keyframe = true;
   }

@@ -163,9 +163,9 @@ class LaserSlam {
     double revisit_max_correction_rad = 0.03;
     // No odometry (SlamScan::has_odometry false): the window of a keyframe's
     // match around the constant-velocity guess (with the matcher's prior
-    // toward it). Wide, for sparse logs (the Radish ones step 0.7-1 m and
-    // up to 60 degrees between scans: +-0.5 m / 0.5 rad lost seattle, 1.66
-    // m against 0.051 m at these values). >= 0, angle in [0, pi].
+    // toward it; tracked scans keep the tracking window). Wide, for sparse logs (the Radish ones
+    // step 0.7-1 m and up to 60 degrees between scans: +-0.5 m / 0.5 rad lost seattle, 1.66 m
+    // against 0.051 m at these values). >= 0, angle in [0, pi].
     double no_odometry_window_m = 1.5;
     double no_odometry_window_rad = M_PI;
     // A keyframe with neither odometry nor an accepted match is tied to the
