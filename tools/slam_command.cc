@@ -359,6 +359,62 @@ est::LaserSlam::Options SlamOptions(const SlamArgs& args) {
   return o;
 }
 
+struct LocalizationCounts {
+  std::size_t tracked = 0, relocalized = 0, refused = 0;
+  std::vector<std::string> reasons;  // the first refusals
+  std::vector<double> update_s;
+  double cpu_s = 0.0, log_s = 0.0, wall_s = 0.0, read_s = 0.0;
+};
+
+void PrintLocalizationSummary(const SlamArgs& args,
+                              const SlamInput& in,
+                              const est::SlamMap& map,
+                              const LocalizationCounts& c,
+                              const est::OccupancyGridSummary& grid,
+                              bool wrote_trajectory) {
+  const std::string dir = args.out + "/";
+  const double log_s = c.log_s;
+  const double rtf = c.cpu_s > 0.0 ? log_s / c.cpu_s : 0.0;
+  if (args.json) {
+    nlohmann::json j;
+    j["log"] = args.log;
+    j["map"] = args.load_map;
+    j["mode"] = "localization";
+    j["scans"] = in.scans.size();
+    j["tracked"] = c.tracked;
+    j["relocalized"] = c.relocalized;
+    j["refused"] = c.refused;
+    j["refusals"] = c.reasons;
+    j["update_ms_median"] = 1e3 * Percentile(c.update_s, 0.5);
+    j["update_ms_p99"] = 1e3 * Percentile(c.update_s, 0.99);
+    j["slam_c.cpu_s"] = c.cpu_s;
+    j["real_time_factor"] = rtf;
+    j["wall_s"] = c.wall_s;
+    j["read_s"] = c.read_s;
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("log: %s (%s): %s\n", args.log.c_str(), in.format.c_str(), in.read_report.c_str());
+    std::printf(
+        "localisation in %s (%zu keyframes, not changed): %zu scans, %zu tracked, %zu "
+        "relocalised, %zu refused\n",
+        args.load_map.c_str(),
+        map.keyframes.size(),
+        in.scans.size(),
+        c.tracked,
+        c.relocalized,
+        c.refused);
+    for (const std::string& r : c.reasons) std::printf("  refused %s\n", r.c_str());
+    std::printf("update per scan: median %.2f ms, 99th percentile %.1f ms\n",
+                1e3 * Percentile(c.update_s, 0.5),
+                1e3 * Percentile(c.update_s, 0.99));
+    std::printf("speed: %.1f s of log in %.2f s of CPU: %.1fx real time\n", log_s, c.cpu_s, rtf);
+    std::printf("map: %s\n", grid.BriefReport().c_str());
+    std::printf("wrote %s%smap.pgm, map.yaml, map.png\n",
+                dir.c_str(),
+                wrote_trajectory ? "trajectory.tum, " : "");
+  }
+}
+
 // Localisation in a saved map (--load-map): each scan tracked from the
 // last pose and the odometry step, relocalised globally when there is no
 // pose yet or tracking fails; the map is not changed. The trajectory has
@@ -423,46 +479,11 @@ int RunLocalization(const SlamArgs& args, const SlamInput& in, Clock::time_point
   const est::OccupancyGridSummary grid_summary = grid.Build(scans, poses);
   est::WriteRosMap(grid, dir + "map.pgm", dir + "map.yaml");
   WritePng(est::RenderMap(grid), dir + "map.png");
-  const double log_s = in.scans.back().scan.t - in.scans.front().scan.t;
-  const double rtf = cpu_s > 0.0 ? log_s / cpu_s : 0.0;
-  if (args.json) {
-    nlohmann::json j;
-    j["log"] = args.log;
-    j["map"] = args.load_map;
-    j["mode"] = "localization";
-    j["scans"] = in.scans.size();
-    j["tracked"] = tracked;
-    j["relocalized"] = relocalized;
-    j["refused"] = refused;
-    j["refusals"] = reasons;
-    j["update_ms_median"] = 1e3 * Percentile(update_s, 0.5);
-    j["update_ms_p99"] = 1e3 * Percentile(update_s, 0.99);
-    j["slam_cpu_s"] = cpu_s;
-    j["real_time_factor"] = rtf;
-    j["wall_s"] = Seconds(t0, Clock::now());
-    j["read_s"] = Seconds(t0, t_read);
-    std::cout << j.dump() << "\n";
-  } else {
-    std::printf("log: %s (%s): %s\n", args.log.c_str(), in.format.c_str(), in.read_report.c_str());
-    std::printf(
-        "localisation in %s (%zu keyframes, not changed): %zu scans, %zu tracked, %zu "
-        "relocalised, %zu refused\n",
-        args.load_map.c_str(),
-        map.keyframes.size(),
-        in.scans.size(),
-        tracked,
-        relocalized,
-        refused);
-    for (const std::string& r : reasons) std::printf("  refused %s\n", r.c_str());
-    std::printf("update per scan: median %.2f ms, 99th percentile %.1f ms\n",
-                1e3 * Percentile(update_s, 0.5),
-                1e3 * Percentile(update_s, 0.99));
-    std::printf("speed: %.1f s of log in %.2f s of CPU: %.1fx real time\n", log_s, cpu_s, rtf);
-    std::printf("map: %s\n", grid_summary.BriefReport().c_str());
-    std::printf("wrote %s%smap.pgm, map.yaml, map.png\n",
-                dir.c_str(),
-                t_s.empty() ? "" : "trajectory.tum, ");
-  }
+  LocalizationCounts counts{tracked, relocalized, refused, reasons, update_s, cpu_s};
+  counts.log_s = in.scans.back().scan.t - in.scans.front().scan.t;
+  counts.wall_s = Seconds(t0, Clock::now());
+  counts.read_s = Seconds(t0, t_read);
+  PrintLocalizationSummary(args, in, map, counts, grid_summary, !t_s.empty());
   return 0;
 }
 
