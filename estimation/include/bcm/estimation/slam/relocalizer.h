@@ -42,9 +42,9 @@
 //
 // Measured (docs/slam.md, "Saved maps and relocalisation"): Intel map, 100
 // scans each against the map without it and its 5 neighbours on each side:
-// 89 % within 0.1 m / 2 deg of the SLAM pose, 8 % refused as ambiguous, 3 %
-// accepted wrong; 99 % of ACES and 94 % of Infinite Corridor scans refused;
-// 0.6 s per relocalisation on the 2-core machine. On the sparser ACES map
+// 88 % within 0.1 m / 2 deg of the SLAM pose, 7 % refused as ambiguous, 5 %
+// accepted wrong (4 of them within 0.16 m); 98 % of ACES and of Infinite
+// Corridor scans refused; 0.4 s per relocalisation on the 2-core machine. On the sparser ACES map
 // only 37 % are localised (most refusals: repeated corridors, unmapped
 // surroundings), its other buildings still refused (98 %, 96 %).
 #ifndef BCM_ESTIMATION_SLAM_RELOCALIZER_H_
