@@ -21,29 +21,35 @@
 //   }
 //   LaserSlamResult r = slam.Finish();  // the final full solve
 //
-// Keyframes are the nodes (Options::keyframe_*: the Radish logs are already
-// sparse keyframe logs, where every scan is one); scans between them are
-// tracked against the current submap. Constraints: odometry between consecutive keyframes
-// (Options::odometry_*: a base sigma, plus a part growing with the motion, zero by default); the
-// scan match of scan i against a submap of the previous submap_scans scans,
-// when it scores at least min_match_score, with the information the matcher
-// measured (its Laplace covariance, scaled and floored, Options::match_*;
-// the fixed match_sigma_* when that Hessian is not positive definite); and
-// loop closures: scan i against a submap around an older scan j within
-// loop_search_radius_m of the current estimate, accepted if the match scores
-// at least min_loop_score, under the robust loss of PoseGraph::Options. A
-// consecutive match scoring below recovery_below_score is searched again in
-// a wide window (odometry that slipped); a step so recovered gets no
-// odometry factor. Local anchors (Options::anchor_*): scan i also matched
-// against the submaps ending anchor_gap, 2 anchor_gap, ... scans back,
-// added like loop closures.
+// Keyframes are the nodes (Options::keyframe_*: a scan after 0.2 m or 0.2
+// rad of travel; the sparse Radish logs have nearly every scan one); the
+// scans between are tracked against the current submap, and a keyframe due
+// where an older one is (Options::revisit_*) takes that one up again
+// instead of adding a node, so a robot in a mapped room adds none.
+// Constraints: odometry between consecutive keyframes (Options::odometry_*:
+// a base sigma, plus a part growing with the motion, zero by default); the
+// match of a keyframe against the submap of the last submap_scans keyframes
+// the robot was at, when it scores at least min_match_score, with the
+// information the matcher measured (its Laplace covariance, scaled and
+// floored, Options::match_*; the fixed match_sigma_* when that Hessian is
+// not positive definite); and loop closures: a keyframe against a submap
+// around an older one within loop_search_radius_m of the current estimate,
+// accepted if the match scores at least min_loop_score and the scan is not
+// degenerate (Options::min_loop_normal_spread), under the robust loss of
+// PoseGraph::Options; at most max_loop_matches_per_scan matched per scan,
+// the rest deferred. A consecutive match scoring below recovery_below_score
+// is searched again in a wide window (odometry that slipped); a step so
+// recovered gets no odometry factor. Local anchors (Options::anchor_*): a
+// keyframe also matched against the submaps ending anchor_gap, 2
+// anchor_gap, ... keyframes back, added like loop closures. Without
+// odometry (SlamScan::has_odometry) the guess is the constant velocity.
 //
-// Measured with the defaults on ../shared/data/slam/intel/
-// intel_910_flaser_abs_time.log scored with intel.relations (97 relations):
-// 0.0233 +- 0.0220 m, 0.438 +- 0.766 deg (GMapping reference 0.0360 m /
-// 0.558 deg, raw odometry 3.25 m / 17.1 deg); 324 of 576 loop candidates
-// and 247 of 902 local anchors accepted; 4.6 s user CPU on the 2-core
-// machine (docs/slam.md).
+// Measured with the defaults (docs/results/2026-12-25-one-map.md): Intel
+// (intel_910_flaser_abs_time.log, 97 relations) 0.0224 m / 0.425 deg
+// (GMapping reference 0.0360 m / 0.558 deg, raw odometry 3.25 m / 17.1
+// deg), 871 keyframes of 910 scans, 4.3 s of CPU; a simulated 600 s, 10 Hz
+// exhibition log 0.0077 m ATE at 76x real time (74 keyframes of 6001
+// scans), on the 2-core machine.
 #ifndef BCM_ESTIMATION_SLAM_LASER_SLAM_H_
 #define BCM_ESTIMATION_SLAM_LASER_SLAM_H_
 
