@@ -132,11 +132,11 @@ void CheckScan(const SlamScan& scan, const std::string& where) {
 
 }  // namespace
 
-// The scan and odometry of one keyframe (graph node).
+// One keyframe (graph node): its scan, the scan's preprocessed points and
+// their normal spread.
 struct Keyframe {
   LaserScan scan;
   std::vector<Eigen::Vector2d> points;
-  std::size_t scan_index = 0;
   double normal_spread = 0.0;  // NormalSpread(points)
 };
 
@@ -472,7 +472,7 @@ struct OnlineLaserSlam::Impl {
       ++summary.matches_rejected;
     }
     const double spread = NormalSpread(points);
-    keyframes.push_back({scan.scan, std::move(points), T_world_scan.size(), spread});
+    keyframes.push_back({scan.scan, std::move(points), spread});
     keyframe_scans.push_back(T_world_scan.size());
     ++summary.keyframes;
     u->keyframe = true;
@@ -715,7 +715,7 @@ KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
   ++s.summary.scans;
   if (i == 0) {
     const double spread = NormalSpread(pre.points);
-    s.keyframes.push_back({scan.scan, std::move(pre.points), 0, spread});
+    s.keyframes.push_back({scan.scan, std::move(pre.points), spread});
     s.keyframe_scans.push_back(0);
     ++s.summary.keyframes;
     s.T_world_kf.push_back(Pose2());
