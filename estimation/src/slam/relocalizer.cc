@@ -14,7 +14,6 @@
 #include "bcm/core/option_check.h"
 
 #include "slam/correlative_search.h"
-#include "slam/scan_refinement.h"
 
 namespace bcm::estimation {
 namespace {
@@ -269,26 +268,27 @@ struct Relocalizer::Impl {
   SlamMap geometry;  // the map's sensor only, for CheckScanFitsMap
   internal::LikelihoodGrid search_field;
   std::vector<Level> levels;
-  internal::LikelihoodGrid fine_field;
+  ScanReference fine_field;  // prepared once, for Fine
   Summary summary;
 
-  // The fine correlative search in a window around `guess`, then the Ceres
-  // refinement: (pose, score, poses scored).
-  internal::RefinedMatch Fine(const std::vector<Eigen::Vector2d>& points,
-                              const Pose2& guess,
-                              double window_m,
-                              double window_rad,
-                              std::size_t* scored) const {
+  // The scan matcher on the prepared fine field, in a window around
+  // `guess`: its correlative search, then the Ceres refinement; the poses it
+  // scored are added to `scored`.
+  ScanMatchSummary Fine(const std::vector<Eigen::Vector2d>& points,
+                        const Pose2& guess,
+                        double window_m,
+                        double window_rad,
+                        std::size_t* scored) const {
     ScanMatcher::Options m;
     m.resolution_m = options.resolution_m;
     m.sigma_m = options.sigma_m;
     m.search_window_m = window_m;
     m.search_window_rad = window_rad;
     m.angular_step_rad = options.fine_angular_step_rad;
-    const internal::CorrelativeMatch c = internal::CorrelativeSearch(fine_field, points, guess, m);
-    *scored += c.candidates_scored;
-    internal::ScanRefinement refinement(fine_field, points);
-    return refinement.Refine(c.T_ref_scan, m);
+    m.min_points = options.min_points;
+    const ScanMatchSummary match = ScanMatcher(m).Match(fine_field, points, guess);
+    *scored += match.candidates_scored;
+    return match;
   }
 
   // The preprocessed points of `scan`, or a reason to refuse it.
@@ -331,13 +331,19 @@ Relocalizer::Relocalizer(const SlamMap& map, Options options) : impl_(std::make_
   m.search_field = internal::BuildLikelihoodGrid(
       points, m.options.search_resolution_m, m.options.search_sigma_m);
   m.levels = BuildStack(m.search_field, m.options.branch_and_bound_depth);
-  m.fine_field = internal::BuildLikelihoodGrid(points, m.options.resolution_m, m.options.sigma_m);
+  {
+    ScanMatcher::Options fine;
+    fine.resolution_m = m.options.resolution_m;
+    fine.sigma_m = m.options.sigma_m;
+    fine.min_points = m.options.min_points;
+    m.fine_field = ScanMatcher(fine).Prepare(points);
+  }
   m.summary.keyframes = map.keyframes.size();
   m.summary.map_points = points.size();
   m.summary.search_width = m.search_field.width;
   m.summary.search_height = m.search_field.height;
-  m.summary.fine_width = m.fine_field.width;
-  m.summary.fine_height = m.fine_field.height;
+  m.summary.fine_width = m.fine_field.field_width();
+  m.summary.fine_height = m.fine_field.field_height();
   m.summary.levels = static_cast<int>(m.levels.size());
 }
 
@@ -373,7 +379,7 @@ RelocalizationResult Relocalizer::Relocalize(const LaserScan& scan) const {
   }
   // Every peak refined on the fine field; the best refined is the answer,
   // the next its rival (the search field ranks near-equal peaks loosely).
-  std::vector<std::pair<internal::RefinedMatch, float>> refined;
+  std::vector<std::pair<ScanMatchSummary, float>> refined;
   for (const Node& peak : found.peaks) {
     refined.emplace_back(m.Fine(points,
                                 search.PoseOf(peak),
@@ -385,7 +391,7 @@ RelocalizationResult Relocalizer::Relocalize(const LaserScan& scan) const {
   std::stable_sort(refined.begin(), refined.end(), [](const auto& a, const auto& b) {
     return a.first.score > b.first.score;
   });
-  const internal::RefinedMatch& fine = refined[0].first;
+  const ScanMatchSummary& fine = refined[0].first;
   r.score = fine.score;
   r.search_score = refined[0].second;
   r.second_search_score = refined.size() > 1 ? refined[1].second : found.stop_bound;
@@ -424,11 +430,11 @@ LocalizationResult Relocalizer::Track(const LaserScan& scan,
   r.reason = m.Points(scan, "Relocalizer::Track", &points);
   r.points = points.size();
   if (!r.reason.empty()) return r;
-  const internal::RefinedMatch fine = m.Fine(points,
-                                             T_world_scan_guess,
-                                             m.options.track_window_m,
-                                             m.options.track_window_rad,
-                                             &r.candidates_scored);
+  const ScanMatchSummary fine = m.Fine(points,
+                                       T_world_scan_guess,
+                                       m.options.track_window_m,
+                                       m.options.track_window_rad,
+                                       &r.candidates_scored);
   r.score = fine.score;
   if (r.score < m.options.track_min_score) {
     r.reason = "score " + FormatNumber(r.score) + " is below track_min_score " +

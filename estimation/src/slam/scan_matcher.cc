@@ -147,6 +147,8 @@ struct ScanReference::Data {
 ScanReference::ScanReference() = default;
 bool ScanReference::empty() const { return data_ == nullptr; }
 std::size_t ScanReference::num_points() const { return data_ ? data_->points.size() : 0; }
+int ScanReference::field_width() const { return data_ ? data_->field.width : 0; }
+int ScanReference::field_height() const { return data_ ? data_->field.height : 0; }
 
 ScanReference ScanMatcher::Prepare(const std::vector<Eigen::Vector2d>& reference_points) const {
   CheckMatchInput(reference_points, {}, Pose2());

@@ -140,6 +140,9 @@ class ScanReference {
   ScanReference();
   bool empty() const;
   std::size_t num_points() const;
+  // The field's size in cells (0 x 0 when empty or below min_points).
+  int field_width() const;
+  int field_height() const;
 
  private:
   friend class ScanMatcher;
