@@ -30,6 +30,7 @@
 #include "bcm/evaluation/datasets/carmen_reader.h"
 
 #include "command.h"
+#include "percentile.h"
 
 namespace bcm::tools {
 namespace {
@@ -73,14 +74,6 @@ std::vector<std::size_t> Sample(std::size_t n, std::size_t count, std::mt19937& 
   std::shuffle(all.begin(), all.end(), rng);
   all.resize(std::min(n, count));
   return all;
-}
-
-// The nearest-rank percentile p (in [0, 100]) of `v`; 0 when empty.
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto rank = static_cast<std::size_t>(std::ceil(p / 100.0 * v.size()));
-  return v[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
 }
 
 struct OwnScans {
@@ -191,12 +184,12 @@ nlohmann::json Json(const OwnScans& own, const std::vector<OtherScans>& others, 
   j["found_fraction"] = own.samples ? double(own.found) / own.samples : 0.0;
   for (double p : {50.0, 90.0, 95.0, 100.0}) {
     const std::string key = "p" + std::to_string(static_cast<int>(p));
-    j["error_m"][key] = Percentile(own.error_m, p);
-    j["error_deg"][key] = Percentile(own.error_deg, p);
+    j["error_m"][key] = Percentile(own.error_m, p / 100.0);
+    j["error_deg"][key] = Percentile(own.error_deg, p / 100.0);
   }
   j["build_s_mean"] = Mean(own.build_s);
   j["relocalize_s_mean"] = Mean(own.relocalize_s);
-  j["relocalize_s_p95"] = Percentile(own.relocalize_s, 95);
+  j["relocalize_s_p95"] = Percentile(own.relocalize_s, 0.95);
   j["scans"] = own.rows;
   for (const OtherScans& o : others) {
     j["other"].push_back({{"log", o.log},
@@ -230,18 +223,18 @@ void PrintText(const RelocalizationArgs& args,
               own.refused,
               own.wrong);
   std::printf("  error of the accepted (m):   p50 %.4f  p90 %.4f  p95 %.4f  max %.4f\n",
-              Percentile(own.error_m, 50),
-              Percentile(own.error_m, 90),
-              Percentile(own.error_m, 95),
-              Percentile(own.error_m, 100));
+              Percentile(own.error_m, 0.5),
+              Percentile(own.error_m, 0.9),
+              Percentile(own.error_m, 0.95),
+              Percentile(own.error_m, 1.0));
   std::printf("  error of the accepted (deg): p50 %.3f  p90 %.3f  p95 %.3f  max %.3f\n",
-              Percentile(own.error_deg, 50),
-              Percentile(own.error_deg, 90),
-              Percentile(own.error_deg, 95),
-              Percentile(own.error_deg, 100));
+              Percentile(own.error_deg, 0.5),
+              Percentile(own.error_deg, 0.9),
+              Percentile(own.error_deg, 0.95),
+              Percentile(own.error_deg, 1.0));
   std::printf("  time per relocalisation: mean %.3f s, p95 %.3f s (map build mean %.3f s)\n",
               Mean(own.relocalize_s),
-              Percentile(own.relocalize_s, 95),
+              Percentile(own.relocalize_s, 0.95),
               Mean(own.build_s));
   for (const std::string& line : own.misses) std::printf("    %s\n", line.c_str());
   for (const OtherScans& o : others) {

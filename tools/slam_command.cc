@@ -29,6 +29,7 @@
 #include "bcm/evaluation/slam/trajectory_io.h"
 
 #include "command.h"
+#include "percentile.h"
 
 namespace bcm::tools {
 namespace {
@@ -244,13 +245,6 @@ SlamRun RunOnline(const SlamInput& in,
   return run;
 }
 
-double Percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto k = static_cast<std::size_t>(std::ceil(q * v.size())) - 1;
-  return v[std::min(k, v.size() - 1)];
-}
-
 void PrintSlamSummary(const SlamArgs& args,
                       const SlamInput& in,
                       const SlamRun& run,
@@ -357,6 +351,21 @@ est::LaserSlam::Options SlamOptions(const SlamArgs& args) {
   std::string why;
   if (!o.IsValid(&why)) throw InputError("bcm slam: " + why);
   return o;
+}
+
+// The occupancy map of `scans` at `poses`, written to the output folder as
+// map.pgm + map.yaml (ROS map_server) and map.png.
+est::OccupancyGridSummary WriteMaps(const std::vector<est::LaserScan>& scans,
+                                    const std::vector<est::Pose2>& poses,
+                                    const SlamArgs& args) {
+  est::OccupancyGrid::Options grid_options;
+  grid_options.resolution_m = args.resolution_m;
+  est::OccupancyGrid grid(grid_options);
+  const est::OccupancyGridSummary summary = grid.Build(scans, poses);
+  const std::string dir = args.out + "/";
+  est::WriteRosMap(grid, dir + "map.pgm", dir + "map.yaml");
+  WritePng(est::RenderMap(grid), dir + "map.png");
+  return summary;
 }
 
 struct LocalizationCounts {
@@ -473,12 +482,7 @@ int RunLocalization(const SlamArgs& args, const SlamInput& in, Clock::time_point
     scans.push_back(k.scan);
     poses.push_back(k.T_world_scan);
   }
-  est::OccupancyGrid::Options grid_options;
-  grid_options.resolution_m = args.resolution_m;
-  est::OccupancyGrid grid(grid_options);
-  const est::OccupancyGridSummary grid_summary = grid.Build(scans, poses);
-  est::WriteRosMap(grid, dir + "map.pgm", dir + "map.yaml");
-  WritePng(est::RenderMap(grid), dir + "map.png");
+  const est::OccupancyGridSummary grid_summary = WriteMaps(scans, poses, args);
   LocalizationCounts counts{tracked, relocalized, refused, reasons, update_s, cpu_s};
   counts.log_s = in.scans.back().scan.t - in.scans.front().scan.t;
   counts.wall_s = Seconds(t0, Clock::now());
@@ -527,12 +531,7 @@ int RunSlam(const SlamArgs& args) {
   }
   const std::string dir = args.out + "/";
   evaluation::WriteTumTrajectory(dir + "trajectory.tum", t_s, T_world_base);
-  est::OccupancyGrid::Options grid_options;
-  grid_options.resolution_m = args.resolution_m;
-  est::OccupancyGrid grid(grid_options);
-  const est::OccupancyGridSummary map = grid.Build(scans, run.result.T_world_scan);
-  est::WriteRosMap(grid, dir + "map.pgm", dir + "map.yaml");
-  WritePng(est::RenderMap(grid), dir + "map.png");
+  const est::OccupancyGridSummary map = WriteMaps(scans, run.result.T_world_scan, args);
   const auto t_end = Clock::now();
   PrintSlamSummary(
       args, in, run, map, {Seconds(t0, t_read), Seconds(t_read, t_slam), Seconds(t_slam, t_end)});
