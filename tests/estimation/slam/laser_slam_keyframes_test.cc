@@ -261,5 +261,33 @@ TEST(LaserSlamKeyframes, DegenerateLoopClosuresInACorridorAreRejectedAndCounted)
   EXPECT_LT(off.summary.keyframes, input.size() / 4);
 }
 
+// The map a run leaves, as a saved map: every keyframe at its pose, every
+// constraint, through the file format and back; nothing to export before a
+// scan, and exporting changes nothing.
+TEST(LaserSlamKeyframes, ExportMapHoldsTheKeyframesAndTheGraph) {
+  OnlineLaserSlam slam;
+  EXPECT_THROW((void)slam.ExportMap("none"), InputError);
+  const Drive d = DriveLaps(1.2);
+  for (const SlamScan& s : d.input) (void)slam.AddScan(s);
+  const std::vector<Pose2> before = slam.poses();
+  const SlamMap map = slam.ExportMap("drive");
+  EXPECT_EQ(slam.poses(), before);
+  ASSERT_EQ(map.keyframes.size(), slam.num_keyframes());
+  EXPECT_EQ(map.source, "drive");
+  EXPECT_EQ(map.sensor, SensorOf(d.input[0].scan));
+  for (std::size_t k = 0; k < map.keyframes.size(); ++k) {
+    EXPECT_EQ(map.keyframes[k].T_world_scan, before[slam.keyframe_scans()[k]]) << k;
+    EXPECT_EQ(map.keyframes[k].scan, d.input[slam.keyframe_scans()[k]].scan) << k;
+  }
+  // Odometry and a scan match per keyframe step at least, loops and revisits.
+  EXPECT_GE(map.constraints.size(), 2 * (map.keyframes.size() - 1));
+  bool loops = false;
+  for (const SlamMapConstraint& c : map.constraints) {
+    loops = loops || c.kind == ConstraintKind::kLoopClosure;
+  }
+  EXPECT_TRUE(loops);
+  EXPECT_EQ(DeserializeSlamMap(SerializeSlamMap(map), "memory"), map);
+}
+
 }  // namespace
 }  // namespace bcm::estimation

@@ -320,6 +320,21 @@ TEST(LaserSlamOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
       {[](O* o) { o->online_solve_budget_s = 0.0; }, "online_solve_budget_s"},
       {[](O* o) { o->online_max_iterations = 0; }, "online_max_iterations"},
       {[](O* o) { o->online_function_tolerance = -1.0; }, "online_function_tolerance"},
+      {[](O* o) { o->keyframe_min_distance_m = -0.1; }, "keyframe_min_distance_m"},
+      {[](O* o) { o->keyframe_min_angle_rad = NAN; }, "keyframe_min_angle_rad"},
+      {[](O* o) { o->keyframe_max_interval_s = -1.0; }, "keyframe_max_interval_s"},
+      {[](O* o) { o->tracking_window_m = -1.0; }, "tracking_window_m"},
+      {[](O* o) { o->tracking_window_rad = 4.0; }, "tracking_window_rad"},
+      {[](O* o) { o->revisit_radius_m = -1.0; }, "revisit_radius_m"},
+      {[](O* o) { o->revisit_angle_rad = 4.0; }, "revisit_angle_rad"},
+      {[](O* o) { o->revisit_max_correction_m = -1.0; }, "revisit_max_correction_m"},
+      {[](O* o) { o->revisit_max_correction_rad = -1.0; }, "revisit_max_correction_rad"},
+      {[](O* o) { o->no_odometry_window_m = -1.0; }, "no_odometry_window_m"},
+      {[](O* o) { o->no_odometry_window_rad = 4.0; }, "no_odometry_window_rad"},
+      {[](O* o) { o->no_odometry_sigma_m = 0.0; }, "no_odometry_sigma"},
+      {[](O* o) { o->min_loop_normal_spread = 0.6; }, "min_loop_normal_spread"},
+      {[](O* o) { o->max_loop_matches_per_scan = 0; }, "max_loop_matches_per_scan"},
+      {[](O* o) { o->loop_time_budget_s = -1.0; }, "loop_time_budget_s"},
   };
   for (const auto& [change, field] : cases) {
     O o;
