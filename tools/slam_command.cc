@@ -97,6 +97,9 @@ est::Pose2 OdometryAt(const std::vector<est::OdometryRecord>& odom,
       odom.begin(), odom.end(), t, [](const est::OdometryRecord& r, double v) { return r.t < v; });
   if (it == odom.begin()) return odom.front().T_odom_base;
   if (it == odom.end()) return odom.back().T_odom_base;
+  // A record at the scan's time is the odometry (as SLAMMOT takes it, so
+  // that `bcm smooth` sees the same input).
+  if (it->t == t) return it->T_odom_base;
   const est::OdometryRecord& b = *it;
   const est::OdometryRecord& a = *(it - 1);
   const double u = b.t > a.t ? (t - a.t) / (b.t - a.t) : 1.0;

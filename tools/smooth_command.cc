@@ -29,6 +29,7 @@
 #include "bcm/estimation/log/log.h"
 #include "bcm/estimation/slam/occupancy_grid.h"
 #include "bcm/estimation/slam/ros_map.h"
+#include "bcm/estimation/slam/slam_map.h"
 #include "bcm/estimation/slammot/slammot.h"
 #include "bcm/evaluation/mot/track_csv.h"
 #include "bcm/evaluation/slam/trajectory_io.h"
@@ -51,6 +52,8 @@ struct SmoothArgs {
   est::TrackManager::Options tracking;          // --confirm-hits, --confirmed-max-coast, ...
   std::string assignment = "gate-cost";         // tracking.assignment
   std::string map_covariance = "cost-hessian";  // mapper.matcher.covariance
+  std::string static_map = "pose-graph";        // static_map
+  std::string save_map;                         // --save-map: SlamMap file ("" = none)
 };
 
 // One scan step of the profile.
@@ -186,6 +189,16 @@ int RunSmooth(const SmoothArgs& a) {
   }
   options.smoother.window_s = a.window_s;
   options.track_people = !a.no_people;
+  using StaticMap = est::Slammot::Options::StaticMap;
+  options.static_map = Choice("--static-map",
+                              a.static_map,
+                              "pose-graph",
+                              StaticMap::kPoseGraph,
+                              "voxel",
+                              StaticMap::kVoxelMap);
+  if (!a.save_map.empty() && options.static_map != StaticMap::kPoseGraph) {
+    throw InputError("--save-map needs --static-map pose-graph (the voxel map is not saved)");
+  }
   options.tracking = a.tracking;
   options.mapper.matcher.covariance = Choice("--map-covariance",
                                              a.map_covariance,
@@ -274,6 +287,7 @@ int RunSmooth(const SmoothArgs& a) {
     WriteFileAtomically(a.profile, csv.str());
   }
 
+  if (!a.save_map.empty()) est::SaveSlamMap(slammot.ExportMap(a.log), a.save_map);
   const std::string dir = a.out + "/";
   const auto& times = slammot.robot_times();
   const auto& poses = slammot.robot_poses();
@@ -323,6 +337,14 @@ int RunSmooth(const SmoothArgs& a) {
   j["window_s"] = a.window_s;
   j["solver"] = a.solver;
   j["map_frame"] = anchor;
+  j["static_map"] = a.static_map;
+  if (s.pose_graph) {
+    j["keyframes"] = s.slam.keyframes;
+    j["revisits"] = s.slam.revisits;
+    j["loops_accepted"] = s.slam.loops_accepted;
+    j["loops_degenerate"] = s.slam.loops_degenerate;
+    j["solves"] = s.slam.solves;
+  }
   j["scans"] = s.scans;
   j["tracks"] = people;
   j["track_rows"] = s.track_rows;
@@ -370,6 +392,7 @@ int RunSmooth(const SmoothArgs& a) {
                   dir + "map.png",
                   dir + "summary.json"};
   if (profiling) j["outputs"].push_back(a.profile);
+  if (!a.save_map.empty()) j["outputs"].push_back(a.save_map);
   WriteFileAtomically(dir + "summary.json", j.dump(2) + "\n");
   if (a.json) {
     std::cout << j.dump() << "\n";
@@ -408,6 +431,16 @@ void AddSmoothCommand(CLI::App& app, CommandAction* action) {
                   "or ceres (ceres::Solve, the reference)")
       ->capture_default_str();
   cmd->add_flag("--no-people", args->no_people, "SLAM only: no people in the graph");
+  cmd->add_option("--static-map",
+                  args->static_map,
+                  "the map frame: pose-graph (the laser SLAM's keyframed pose graph, loop "
+                  "closures; bcm slam's trajectory on a log without people) or voxel (the "
+                  "tracking frame's voxel map alone, no loop closure)")
+      ->capture_default_str();
+  cmd->add_option("--save-map",
+                  args->save_map,
+                  "save the pose graph's map (keyframes, graph; map frame of the outputs) to this "
+                  "file, for bcm slam --load-map (docs/slam.md)");
   // The track manager's life-cycle options most often tuned
   // (docs/tracking.md, TrackManager::Options); both trackers use them.
   est::TrackManager::Options& t = args->tracking;

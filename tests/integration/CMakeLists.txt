@@ -7,6 +7,8 @@ bcm_add_test(integration slam_intel SOURCES slam_intel_test.cc DEPS bcm::evaluat
 bcm_add_test(integration people_detector_leg_tracker SOURCES people_detector_leg_tracker_test.cc DEPS bcm::evaluation bcm::estimation)
 # SLAMMOT end to end on the simulated exhibition (slammot.h, docs/slammot.md).
 bcm_add_test(integration slammot SOURCES slammot_test.cc DEPS bcm::evaluation bcm::estimation bcm::simulation)
+# SLAMMOT on the laser SLAM's pose graph: bcm slam's robot without people, rows placed by the graph.
+bcm_add_test(integration slammot_pose_graph SOURCES slammot_pose_graph_test.cc DEPS bcm::evaluation bcm::estimation bcm::simulation)
 if(TARGET bcm_tool)
   # `bcm slam` / `bcm eval slam` on the head of the Intel log.
   bcm_add_test(integration slam_cli SOURCES slam_cli_test.cc DEPS nlohmann_json::nlohmann_json)
@@ -30,7 +32,7 @@ if(TARGET bcm_tool)
   target_compile_definitions(integration_mot_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
   add_dependencies(integration_mot_cli_test bcm_tool)
   # `bcm smooth` on a short simulated log, and bad input (docs/slammot.md).
-  bcm_add_test(integration smooth_cli SOURCES smooth_cli_test.cc DEPS bcm::core nlohmann_json::nlohmann_json)
+  bcm_add_test(integration smooth_cli SOURCES smooth_cli_test.cc DEPS bcm::core bcm::evaluation nlohmann_json::nlohmann_json)
   target_compile_definitions(integration_smooth_cli_test PRIVATE BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
   add_dependencies(integration_smooth_cli_test bcm_tool)
   # `bcm map eval | query | render`: the exhibition experiment (30 simulated

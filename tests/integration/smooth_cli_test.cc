@@ -1,5 +1,7 @@
 // `bcm smooth` on a short simulated exhibition log: the outputs and the
 // summary, then bad input (docs/slammot.md).
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -8,6 +10,9 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+
+#include "bcm/estimation/pose2.h"
+#include "bcm/evaluation/slam/trajectory_io.h"
 
 #include "testing/run_tool.h"
 #include "testing/test_data.h"
@@ -42,7 +47,8 @@ TEST(SmoothCli, WritesTrajectoryTracksMapAndSummary) {
 
 TEST(SmoothCli, MapCovarianceFlagReachesTheMapper) {
   // The point-to-line covariance of the map matches (docs/slam.md, "The
-  // matcher's covariance") gives a different, still accurate, trajectory.
+  // matcher's covariance") gives a different, still accurate, trajectory
+  // of the tracking frame (the voxel map's robot).
   const std::string dir = testing::TempDir() + "/smooth_cli_cov";
   const auto sim = testing::RunTool(
       kTool, "simulate --builtin exhibition --seed 2 --duration 20 --out '" + dir + "/sim'");
@@ -53,7 +59,9 @@ TEST(SmoothCli, MapCovarianceFlagReachesTheMapper) {
     const std::string out = dir + "/out-" + choice[k];
     const auto run = testing::RunTool(kTool,
                                       "smooth --log '" + dir + "/sim/log.jsonl' --out '" + out +
-                                          "' --no-people --json --map-covariance " + choice[k]);
+                                          "' --no-people --json --static-map voxel "
+                                          "--map-covariance " +
+                                          choice[k]);
     ASSERT_EQ(run.exit_code, 0) << run.err;
     EXPECT_LT(nlohmann::json::parse(run.out)["robot_ate_m"].get<double>(), 0.1) << choice[k];
     std::ifstream in(out + "/trajectory.tum");
@@ -63,6 +71,84 @@ TEST(SmoothCli, MapCovarianceFlagReachesTheMapper) {
   }
   ASSERT_FALSE(trajectory[0].empty());
   EXPECT_NE(trajectory[0], trajectory[1]);
+}
+
+// Relative to the first pose (the two tools anchor the map frame apart:
+// bcm slam at its first scan, bcm smooth at the first ground-truth pose).
+std::vector<estimation::Pose2> FromFirst(const std::string& path) {
+  const evaluation::TumTrajectory t = evaluation::ReadTumTrajectory(path);
+  std::vector<estimation::Pose2> out;
+  for (const estimation::Pose2& T : t.T_world_base) {
+    out.push_back(t.T_world_base.front().between(T));
+  }
+  return out;
+}
+
+double LargestGap(const std::vector<estimation::Pose2>& a,
+                  const std::vector<estimation::Pose2>& b) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+    const estimation::Pose2 d = a[i].between(b[i]);
+    worst = std::max({worst, d.translation().norm(), std::abs(d.theta())});
+  }
+  return worst;
+}
+
+TEST(SmoothCli, WithoutPeopleTheTrajectoryIsBcmSlams) {
+  const std::string dir = testing::TempDir() + "/smooth_cli_slam";
+  const std::string log = dir + "/sim/log.jsonl";
+  const auto sim = testing::RunTool(
+      kTool, "simulate --builtin exhibition --seed 2 --duration 30 --out '" + dir + "/sim'");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  auto run = testing::RunTool(kTool, "slam --log '" + log + "' --out '" + dir + "/slam'");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto slam = FromFirst(dir + "/slam/trajectory.tum");
+  for (const char* map : {"pose-graph", "voxel"}) {
+    run = testing::RunTool(kTool,
+                           "smooth --log '" + log + "' --out '" + dir + "/" + map +
+                               "' --no-people --mode batch --static-map " + map + " --json");
+    ASSERT_EQ(run.exit_code, 0) << run.err;
+    EXPECT_EQ(nlohmann::json::parse(run.out)["static_map"], map);
+  }
+  const auto graph = FromFirst(dir + "/pose-graph/trajectory.tum");
+  ASSERT_EQ(graph.size(), slam.size());
+  EXPECT_LT(LargestGap(graph, slam), 1e-3);
+  // The voxel map's robot is another estimate.
+  EXPECT_GT(LargestGap(FromFirst(dir + "/voxel/trajectory.tum"), slam), 1e-3);
+}
+
+TEST(SmoothCli, SaveMapWritesAMapBcmSlamLocalisesIn) {
+  const std::string dir = testing::TempDir() + "/smooth_cli_map";
+  const std::string log = dir + "/sim/log.jsonl";
+  const auto sim = testing::RunTool(
+      kTool, "simulate --builtin exhibition --seed 2 --duration 20 --out '" + dir + "/sim'");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  const std::string map = dir + "/exhibition.bcmmap";
+  auto run = testing::RunTool(
+      kTool, "smooth --log '" + log + "' --out '" + dir + "/out' --save-map '" + map + "' --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json j = nlohmann::json::parse(run.out);
+  EXPECT_GT(j["keyframes"].get<int>(), 5);
+  EXPECT_EQ(j["outputs"].back(), map);
+  ASSERT_TRUE(std::filesystem::is_regular_file(map));
+  run = testing::RunTool(
+      kTool, "slam --log '" + log + "' --out '" + dir + "/loc' --load-map '" + map + "' --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const nlohmann::json loc = nlohmann::json::parse(run.out);
+  EXPECT_EQ(loc["mode"], "localization");
+  EXPECT_GE(loc["tracked"].get<int>(), 195) << run.out;  // of 201 scans
+
+  run = testing::RunTool(kTool,
+                         "smooth --log '" + log + "' --out '" + dir +
+                             "/voxel' --static-map voxel --save-map '" + dir + "/v.bcmmap'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--save-map needs --static-map pose-graph"), std::string::npos) << run.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/v.bcmmap"));
+  run = testing::RunTool(kTool,
+                         "smooth --log '" + log + "' --out '" + dir + "/bad' --static-map octree");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("--static-map 'octree': must be pose-graph or voxel"), std::string::npos)
+      << run.err;
 }
 
 TEST(SmoothCli, BadInputExitsWithUsageErrors) {

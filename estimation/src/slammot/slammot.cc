@@ -158,12 +158,22 @@ bool InOpenView(const LaserScan& scan, const Eigen::Vector2d& q, const DynamicPe
   return true;
 }
 
+// A row estimated in the tracking frame, moved into the map frame by the
+// correction T_map_tracking of its step.
+void MoveToMapFrame(const Pose2& T_map_tracking, TrackState* row) {
+  const Eigen::Matrix2d R = T_map_tracking.rotation();
+  row->p_map = T_map_tracking * row->p_map;
+  row->v_map = R * row->v_map;
+  row->covariance_map = R * row->covariance_map * R.transpose();
+}
+
 }  // namespace
 
 bool Slammot::Options::IsValid(std::string* why) const {
   OptionCheck check(why);
   check.Nested(mapper, "mapper: ").Nested(detector, "detector: ").Nested(dynamic, "dynamic: ");
   check.Nested(camera, "camera: ").Nested(tracking, "tracking: ").Nested(smoother, "smoother: ");
+  check.Nested(slam, "slam: ");
   check.Require(FiniteNonNegative(odometry_sigma_m_per_m) &&
                     FiniteNonNegative(odometry_sigma_rad_per_rad) &&
                     FiniteNonNegative(odometry_sigma_rad_per_m),
@@ -214,6 +224,7 @@ std::string Slammot::Summary::BriefReport() const {
   }
   out << "; " << wall_s << " s wall\n  " << mapper.BriefReport() << "\n  " << tracking.BriefReport()
       << "\n  " << smoother.BriefReport();
+  if (pose_graph) out << "\n  pose graph: " << slam.BriefReport();
   return out.str();
 }
 
@@ -278,6 +289,10 @@ struct Slammot::Impl {
   std::optional<KalmanPeopleTracker> kalman;
   SlammotSmoother smoother;
   OnlineMapper mapper;
+  // The map frame's pose graph (Options::static_map kPoseGraph), and where
+  // its world (the first scan's laser frame) lies in the map frame.
+  std::optional<OnlineLaserSlam> slam;
+  Pose2 T_map_world;
   BodyClassifier body_classifier;
   Slammot::StepObserver step_observer;
   Slammot::Summary summary;
@@ -309,7 +324,8 @@ struct Slammot::Impl {
 
   std::vector<TrackState> rows;
   std::vector<double> robot_t;
-  std::vector<Pose2> robot_T;
+  std::vector<Pose2> robot_T;     // map frame
+  std::vector<Pose2> tracking_T;  // the same steps in the tracking frame
   std::vector<LaserScan> static_scans;
 
   Impl(const LogHeader& h, const Slammot::Options& o)
@@ -320,6 +336,7 @@ struct Slammot::Impl {
         smoother(o.smoother),
         mapper(o.mapper) {
     laser = *header.laser;
+    if (o.static_map == Slammot::Options::StaticMap::kPoseGraph) slam.emplace(o.slam);
     if (o.tracker == Slammot::Options::Tracker::kKalman) {
       KalmanPeopleTracker::Options k = o.kalman;
       k.manager = o.tracking;
@@ -381,6 +398,7 @@ struct Slammot::Impl {
   void Step(const LaserScan& scan) {
     const auto start = std::chrono::steady_clock::now();
     const double t = scan.t;
+    const std::size_t first_row = rows.size();
     JournalStep step;
     step.t = t;
     const Pose2 predicted = PredictRobot(t, &step);
@@ -426,15 +444,16 @@ struct Slammot::Impl {
         ReportRows(scan, observed, &step);
       }
     }
-    const Pose2 T_map_base = kalman ? T_map_base_now : smoother.RobotPose();
-    last_robot = T_map_base;
-    robot_t.push_back(t);
-    robot_T.push_back(T_map_base);
+    const Pose2 T_tracking_base = kalman ? T_map_base_now : smoother.RobotPose();
+    last_robot = T_tracking_base;
 
-    // The static map, without the beams on people.
+    // The static maps, without the beams on people.
     const std::vector<Eigen::Vector2d> people_now = PeopleOffTheMap(detections, observed);
     ForgetDeadTracks();
-    InsertIntoMap(scan, T_map_base, people_now);
+    InsertIntoMap(scan, T_tracking_base, people_now);
+    robot_t.push_back(t);
+    tracking_T.push_back(T_tracking_base);
+    robot_T.push_back(slam ? AddToPoseGraph(first_row) : T_tracking_base);
     last_scan = scan;
     last_scan_t = t;
     // The journal is kept for the batch solve only (online memory stays flat).
@@ -515,8 +534,9 @@ struct Slammot::Impl {
   }
 
   // The batch solve: the journal replayed into one smoother without a
-  // window, solved once.
-  void Batch() {
+  // window, solved once. `graph`: the pose graph's final robot poses (map
+  // frame), one per step, that the rows are moved to; null: the tracking frame's.
+  void Batch(const std::vector<Pose2>* graph) {
     SlammotSmoother::Options o = options.smoother;
     o.window_s = std::numeric_limits<double>::infinity();
     SlammotSmoother batch(o);
@@ -555,8 +575,11 @@ struct Slammot::Impl {
                            " estimated steps for " + std::to_string(journal.size()) + " scans");
     }
     robot_T.clear();
+    tracking_T.clear();
     for (std::size_t k = 0; k < steps.size(); ++k) {
-      robot_T.push_back(steps[k].T_map_base);
+      tracking_T.push_back(steps[k].T_map_base);
+      robot_T.push_back(graph ? (*graph)[k] : steps[k].T_map_base);
+      const Pose2 T_map_tracking = robot_T.back() * tracking_T.back().inverse();
       std::map<int, perception::BodyProbabilities> body;
       for (const auto& [id, q] : steps[k].body) body[id] = q;
       for (const PersonEstimate& p : steps[k].people) {
@@ -569,6 +592,7 @@ struct Slammot::Impl {
         row.covariance_map = p.has_covariance ? p.covariance_map : Eigen::Matrix2d::Zero();
         const auto b = body.find(p.id);
         if (b != body.end()) row.body_probabilities = b->second;
+        if (graph) MoveToMapFrame(T_map_tracking, &row);
         rows.push_back(row);
       }
     }
@@ -576,6 +600,25 @@ struct Slammot::Impl {
   }
 
  private:
+  // The step's scan, people beams removed (static_scans.back()), with the
+  // odometry at it into the pose graph; returns the step's robot pose in
+  // the map frame and moves the rows reported at the step (from
+  // first_row) into it. The map frame is anchored at the first scan: its
+  // robot pose there is the initial pose, as the tracking frame's.
+  Pose2 AddToPoseGraph(std::size_t first_row) {
+    const Pose2& T_base_laser = laser.T_base_laser;
+    const KeyframeUpdate u =
+        slam->AddScan({static_scans.back(), *odometry_at_last_step * T_base_laser, true});
+    if (slam->num_scans() == 1) {
+      const Pose2 T0 = options.initial_pose ? *options.initial_pose : Pose2();
+      T_map_world = T0 * T_base_laser * u.T_world_scan.inverse();
+    }
+    const Pose2 T_map_base = T_map_world * u.T_world_scan * T_base_laser.inverse();
+    const Pose2 T_map_tracking = T_map_base * tracking_T.back().inverse();
+    for (std::size_t i = first_row; i < rows.size(); ++i) MoveToMapFrame(T_map_tracking, &rows[i]);
+    return T_map_base;
+  }
+
   // The robot pose at scan time t before the map match: the initial pose
   // at the first scan, else the last pose moved by the odometry since.
   // Fills the journal step's odometry (or prior) and sets robot_cov_step.
@@ -1005,8 +1048,17 @@ void Slammot::Finish() {
   if (m.finished) return;
   const auto start = std::chrono::steady_clock::now();
   m.finished = true;
+  // The pose graph's final solve; batch, its poses are the output's.
+  std::vector<Pose2> graph;
+  if (m.slam && m.slam->num_scans() > 0) {
+    const LaserSlamResult result = m.slam->Finish();
+    const Pose2 T_laser_base = m.laser.T_base_laser.inverse();
+    for (const Pose2& T : result.T_world_scan) graph.push_back(m.T_map_world * T * T_laser_base);
+    m.summary.pose_graph = true;
+    m.summary.slam = result.summary;
+  }
   if (m.options.mode == Slammot::Options::Mode::kBatch && !m.kalman && !m.journal.empty()) {
-    m.Batch();
+    m.Batch(m.slam ? &graph : nullptr);
   } else {
     m.summary.smoother = m.smoother.summary();
   }
@@ -1025,6 +1077,20 @@ const std::vector<double>& Slammot::robot_times() const { return impl_->robot_t;
 const std::vector<Pose2>& Slammot::robot_poses() const { return impl_->robot_T; }
 const std::vector<LaserScan>& Slammot::static_scans() const { return impl_->static_scans; }
 const OnlineMapper& Slammot::mapper() const { return impl_->mapper; }
+SlamMap Slammot::ExportMap(const std::string& source) const {
+  const Impl& m = *impl_;
+  if (!m.slam) {
+    throw InputError(
+        "Slammot::ExportMap: the static map is the voxel map (Options::static_map "
+        "kVoxelMap); only the pose graph's map can be exported");
+  }
+  if (m.slam->num_scans() == 0) {
+    throw InputError("Slammot::ExportMap: no scan step yet (the pose graph is empty)");
+  }
+  SlamMap map = m.slam->ExportMap(source);
+  for (SlamMapKeyframe& k : map.keyframes) k.T_world_scan = m.T_map_world * k.T_world_scan;
+  return map;
+}
 const Slammot::Summary& Slammot::summary() const { return impl_->summary; }
 
 std::vector<TrackState> Slammot::CurrentPeople() const {
@@ -1040,21 +1106,26 @@ std::vector<TrackState> Slammot::CurrentPeople() const {
       row.covariance_map = s.P.topLeftCorner<2, 2>();
       out.push_back(row);
     }
-    return out;
+  } else {
+    for (const TrackInfo& info : m.manager.LiveTracks()) {
+      if (!info.ever_confirmed) continue;
+      const auto est = m.smoother.Person(info.id, /*with_covariance=*/true);
+      if (!est) continue;
+      TrackState row;
+      row.t = est->t;
+      row.id = info.id;
+      row.p_map = est->p_map;
+      row.v_map = est->v_map;
+      row.covariance_map = est->covariance_map;
+      const auto n = m.notes.find(info.id);
+      if (n != m.notes.end() && n->second.last_body) row.body_probabilities = *n->second.last_body;
+      out.push_back(row);
+    }
   }
-  for (const TrackInfo& info : m.manager.LiveTracks()) {
-    if (!info.ever_confirmed) continue;
-    const auto est = m.smoother.Person(info.id, /*with_covariance=*/true);
-    if (!est) continue;
-    TrackState row;
-    row.t = est->t;
-    row.id = info.id;
-    row.p_map = est->p_map;
-    row.v_map = est->v_map;
-    row.covariance_map = est->covariance_map;
-    const auto n = m.notes.find(info.id);
-    if (n != m.notes.end() && n->second.last_body) row.body_probabilities = *n->second.last_body;
-    out.push_back(row);
+  // Tracked in the tracking frame; placed by the latest step's correction.
+  if (m.slam && !m.robot_T.empty()) {
+    const Pose2 T_map_tracking = m.robot_T.back() * m.tracking_T.back().inverse();
+    for (TrackState& row : out) MoveToMapFrame(T_map_tracking, &row);
   }
   return out;
 }

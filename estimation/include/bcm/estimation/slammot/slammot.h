@@ -11,6 +11,24 @@
 //     fixed-lag solve with marginalisation
 //   OnlineMapper::Insert at the smoothed pose, beams on tracked people excluded,
 //     so people never enter the static map
+//   OnlineLaserSlam::AddScan (Options::static_map kPoseGraph, the default):
+//     the same scan, people beams removed, into the keyframed pose graph of
+//     the laser SLAM (laser_slam.h); the robot pose of the step is the pose
+//     graph's, and the step's people are placed by it
+//
+// Two frames. People are tracked in the tracking frame: the voxel map of
+// OnlineMapper and the fixed-lag smoother, continuous from scan to scan
+// (like the odometry frame of a ROS robot) but without loop closure. The
+// map frame is the pose graph's (kPoseGraph): loop closures correct it, and
+// every output (robot_poses, tracks, CurrentPeople, CurrentRobotPose) is in
+// it: a person's row at a step is the tracking frame's estimate moved by
+// that step's map <- tracking correction, T_map_base(graph) *
+// T_tracking_base^-1, so that its offset from the robot is the tracker's
+// and its place follows the corrected robot. Online, the correction is the
+// graph's at the step; batch, the graph's after its final solve. On a log
+// without people the robot trajectory is the laser SLAM's (`bcm slam`'s)
+// on the same scans and odometry. With kVoxelMap the two frames are one
+// (the robot of the smoother; no loop closure).
 //
 // Camera frames: each skeleton becomes a bearing (DetectFromSkeleton),
 // associated with the nearest track in bearing; the body-behavior
@@ -48,6 +66,7 @@
 #include "bcm/estimation/people/track.h"
 #include "bcm/estimation/people/track_manager.h"
 #include "bcm/estimation/pose2.h"
+#include "bcm/estimation/slam/laser_slam.h"
 #include "bcm/estimation/slam/online_mapper.h"
 #include "bcm/estimation/slammot/slammot_smoother.h"
 
@@ -60,6 +79,17 @@ class Slammot {
     enum class Tracker { kFactorGraph, kKalman };
     Mode mode = Mode::kOnline;
     Tracker tracker = Tracker::kFactorGraph;
+    // The map frame of the outputs (see the top of this file): the pose
+    // graph of the laser SLAM (loop closures, a map to save and
+    // relocalise in), or the tracking frame's voxel map alone.
+    enum class StaticMap { kPoseGraph, kVoxelMap };
+    StaticMap static_map = StaticMap::kPoseGraph;
+    // The pose graph (kPoseGraph): `bcm slam`'s options. Its input is each
+    // scan with the beams on tracked people removed and the odometry at the
+    // scan, in the laser frame.
+    LaserSlam::Options slam;
+    // The tracking frame's static map: scan-to-map localisation and the
+    // static / dynamic split of the returns that finds people.
     OnlineMapper::Options mapper;
     // The leg detector, for scans that are not localised against the static
     // map or see too much unmapped structure, if leg_detector_fallback. Off by
@@ -168,6 +198,8 @@ class Slammot {
     double wall_s = 0.0;          // time spent in Add / Finish
     std::vector<double> step_ms;  // wall time of each scan step (online part)
     OnlineMapper::Summary mapper;
+    bool pose_graph = false;  // Options::static_map kPoseGraph: `slam` holds its summary
+    LaserSlamSummary slam;
     TrackManager::Summary tracking;
     SlammotSmoother::Summary smoother;
     std::string BriefReport() const;
@@ -179,7 +211,9 @@ class Slammot {
   // association's decisions and the live tracks after the step.
   struct StepReport {
     double t = 0.0;
-    Pose2 T_map_base;  // the pose the detections were mapped with
+    // The pose the detections were mapped with; the detections, predictions
+    // and live tracks are in the tracking frame.
+    Pose2 T_map_base;
     std::vector<MapDetection> detections;
     std::vector<TrackPrediction> predictions;  // of the live tracks before the step
     AssociationResult association;
@@ -222,7 +256,14 @@ class Slammot {
   // The scans and their final poses, for the occupancy map (people beams
   // already removed: set to no return).
   const std::vector<LaserScan>& static_scans() const;
+  // The tracking frame's voxel map.
   const OnlineMapper& mapper() const;
+  // The pose graph's map (Options::static_map kPoseGraph), to save
+  // (SaveSlamMap) and relocalise in (Relocalizer): OnlineLaserSlam::ExportMap
+  // with the keyframe poses in the map frame of the outputs. After Finish,
+  // as the final solve left it. Throws InputError with kVoxelMap or before
+  // the first scan step.
+  SlamMap ExportMap(const std::string& source) const;
   const Summary& summary() const;
   // Live people now (online use: the tour guide), map frame.
   std::vector<TrackState> CurrentPeople() const;
