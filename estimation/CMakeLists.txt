@@ -11,6 +11,7 @@ bcm_add_module(NAME estimation
     src/people/people_detector.cc
     src/people/person_detection.cc
     src/people/track_manager.cc
+    src/slam/branch_and_bound.cc
     src/slam/correlative_search.cc
     src/slam/laser_slam.cc
     src/slam/likelihood_field.cc

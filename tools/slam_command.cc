@@ -245,6 +245,33 @@ SlamRun RunOnline(const SlamInput& in,
   return run;
 }
 
+// The laser-only global search's counts (LaserSlamSummary::global_*).
+void GlobalSearchJson(const est::LaserSlamSummary& s, nlohmann::json* out) {
+  nlohmann::json& j = *out;
+  j["global_searches"] = s.global_searches;
+  j["global_kept_local"] = s.global_kept_local;
+  j["global_placed"] = s.global_placed;
+  j["global_widened"] = s.global_widened;
+  j["global_ambiguous"] = s.global_ambiguous;
+  j["global_no_peak"] = s.global_no_peak;
+}
+
+void PrintGlobalSearch(const est::LaserSlamSummary& s) {
+  if (s.global_searches > 0) {
+    std::printf(
+        "laser-only global search: %zu keyframes, %zu kept the match near the guess, %zu placed "
+        "by a peak of the search, %zu searched again on the wider submap, %zu still ambiguous "
+        "(the peak nearest the guess taken), %zu without a peak (the match near the guess "
+        "kept)\n",
+        s.global_searches,
+        s.global_kept_local,
+        s.global_placed,
+        s.global_widened,
+        s.global_ambiguous,
+        s.global_no_peak);
+  }
+}
+
 void PrintSlamSummary(const SlamArgs& args,
                       const SlamInput& in,
                       const SlamRun& run,
@@ -271,6 +298,7 @@ void PrintSlamSummary(const SlamArgs& args,
     j["matches_accepted"] = s.matches_accepted;
     j["matches_rejected"] = s.matches_rejected;
     j["matches_recovered"] = s.matches_recovered;
+    GlobalSearchJson(s, &j);
     j["anchors_accepted"] = s.anchors_accepted;
     j["anchors_rejected"] = s.anchors_rejected;
     j["loop_candidates"] = s.loop_candidates;
@@ -314,6 +342,7 @@ void PrintSlamSummary(const SlamArgs& args,
               s.matches_accepted,
               s.matches_recovered,
               s.matches_rejected);
+  PrintGlobalSearch(s);
   std::printf(
       "local anchors: %zu accepted, %zu rejected\n", s.anchors_accepted, s.anchors_rejected);
   std::printf(

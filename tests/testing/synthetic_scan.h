@@ -59,8 +59,8 @@ inline double RayHit(const Eigen::Vector2d& o,
   return best;
 }
 
-// A scan of `beams` beams evenly over 180 degrees (-pi/2 .. pi/2) from
-// T_world_laser at time t; a beam that hits nothing within range_max_m
+// A scan of `beams` beams evenly over fov_rad (180 degrees: -pi/2 .. pi/2)
+// from T_world_laser at time t; a beam that hits nothing within range_max_m
 // reads range_max_m.
 inline estimation::LaserScan CastScan(const std::vector<Wall>& walls,
                                       const estimation::Pose2& T_world_laser,
@@ -68,11 +68,12 @@ inline estimation::LaserScan CastScan(const std::vector<Wall>& walls,
                                       double range_min_m,
                                       double range_max_m,
                                       double t = 0.0,
-                                      const std::vector<Disc>& discs = {}) {
+                                      const std::vector<Disc>& discs = {},
+                                      double fov_rad = M_PI) {
   estimation::LaserScan scan;
   scan.t = t;
-  scan.angle_min_rad = -M_PI / 2;
-  scan.angle_increment_rad = M_PI / (beams - 1);
+  scan.angle_min_rad = -fov_rad / 2;
+  scan.angle_increment_rad = fov_rad / (beams - 1);
   scan.range_min_m = range_min_m;
   scan.range_max_m = range_max_m;
   for (int i = 0; i < beams; ++i) {

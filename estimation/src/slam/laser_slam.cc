@@ -15,6 +15,9 @@
 #include "bcm/core/error.h"
 #include "bcm/core/option_check.h"
 
+#include "slam/branch_and_bound.h"
+#include "slam/correlative_search.h"
+
 namespace bcm::estimation {
 
 std::string LaserSlamSummary::BriefReport() const {
@@ -23,8 +26,11 @@ std::string LaserSlamSummary::BriefReport() const {
       << revisit_constraints << " constraints, " << tracked << " tracked, " << tracking_failed
       << " tracking failures, " << scans_without_odometry << " without odometry); keyframe matches "
       << matches_accepted << " accepted (" << matches_recovered << " by the recovery search), "
-      << matches_rejected << " rejected; loop closures " << loops_accepted << " accepted, "
-      << loops_rejected << " rejected (" << loops_degenerate << " degenerate) of "
+      << matches_rejected << " rejected; global search " << global_searches << " ("
+      << global_kept_local << " kept the match near the guess, " << global_placed
+      << " placed by a peak, " << global_widened << " widened, " << global_ambiguous
+      << " ambiguous, " << global_no_peak << " without a peak); loop closures " << loops_accepted
+      << " accepted, " << loops_rejected << " rejected (" << loops_degenerate << " degenerate) of "
       << loop_candidates << " candidates, " << loops_deferred << " deferrals, " << loops_pending
       << " pending; local anchors " << anchors_accepted << " accepted, " << anchors_rejected
       << " rejected; " << solves << " solves; final " << final_solve.BriefReport();
@@ -73,6 +79,24 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
                 no_odometry_sigma_rad);
   check.InRange("no_odometry_window_rad", no_odometry_window_rad, 0.0, M_PI, "[0, pi]");
   check.AtLeast("submap_scans", submap_scans, 1);
+  check.NonNegative("global_search_window_m", global_search_window_m);
+  check.InRange("global_search_window_rad", global_search_window_rad, 0.0, M_PI, "[0, pi]");
+  check.Rule(no_odometry_max_time_scale >= 1.0 && std::isfinite(no_odometry_max_time_scale),
+             "no_odometry_max_time_scale",
+             no_odometry_max_time_scale,
+             "must be finite and >= 1");
+  check.Positive("global_search_resolution_m", global_search_resolution_m);
+  check.AtLeast("global_search_peaks", global_search_peaks, 2);
+  check.Positive("global_search_min_separation_m", global_search_min_separation_m);
+  check.InLeftOpenRange(
+      "global_search_min_separation_rad", global_search_min_separation_rad, 0.0, M_PI, "(0, pi]");
+  check.InLeftOpenRange(
+      "global_search_ambiguity_ratio", global_search_ambiguity_ratio, 0.0, 1.0, "(0, 1]");
+  check.NonNegative("global_search_refine_window_m", global_search_refine_window_m);
+  check.InRange(
+      "global_search_refine_window_rad", global_search_refine_window_rad, 0.0, M_PI, "[0, pi]");
+  check.AtLeast("global_search_submap_scans", global_search_submap_scans, 0);
+  check.AtLeast("global_search_wide_submap_scans", global_search_wide_submap_scans, 0);
   positive_pair(
       check, "odometry_sigma_m", odometry_sigma_m, "odometry_sigma_rad", odometry_sigma_rad);
   check.NonNegative("odometry_sigma_m_per_m", odometry_sigma_m_per_m);
@@ -197,6 +221,7 @@ struct OnlineLaserSlam::Impl {
   ScanMatcher anchor_matcher;
   ScanMatcher tracking_matcher;
   ScanMatcher no_odometry_matcher;
+  ScanMatcher global_refine_matcher;
   PoseGraph graph;
   std::vector<Keyframe> keyframes;
   std::vector<Pose2> T_world_kf;  // per keyframe
@@ -263,6 +288,9 @@ struct OnlineLaserSlam::Impl {
             Windowed(options.matcher, options.tracking_window_m, options.tracking_window_rad)),
         no_odometry_matcher(Windowed(
             options.matcher, options.no_odometry_window_m, options.no_odometry_window_rad)),
+        global_refine_matcher(Widened(options.matcher,
+                                      options.global_search_refine_window_m,
+                                      options.global_search_refine_window_rad)),
         graph(options.graph) {}
 
   // A between constraint into the graph, and into the record a saved map
@@ -369,7 +397,7 @@ struct OnlineLaserSlam::Impl {
     }
     const double dt = scan.scan.t - last_t;
     if (last_step_dt > 0.0 && dt > 0.0) {
-      const double u = dt / last_step_dt;
+      const double u = std::min(dt / last_step_dt, options.no_odometry_max_time_scale);
       return T_kf_last * Pose2(u * last_step.x(), u * last_step.y(), u * last_step.theta());
     }
     return T_kf_last * last_step;
@@ -413,11 +441,13 @@ struct OnlineLaserSlam::Impl {
 
   // A new keyframe's match against the submap, from the guess; the
   // recovery search when that match is weak.
-  ScanMatchSummary MatchKeyframe(const std::vector<Eigen::Vector2d>& points,
+  ScanMatchSummary MatchKeyframe(const SlamScan& scan,
+                                 const std::vector<Eigen::Vector2d>& points,
                                  const Pose2& guess,
                                  bool odometry,
-                                 KeyframeUpdate* u) const {
+                                 KeyframeUpdate* u) {
     const LaserSlam::Options& o = options;
+    if (!odometry && o.global_search_window_m > 0.0) return GlobalMatch(scan, points, guess);
     const std::vector<Eigen::Vector2d> submap = Submap(current, SubmapMembers());
     ScanMatchSummary m = (odometry ? matcher : no_odometry_matcher).Match(submap, points, guess);
     if (o.recovery_below_score > 0.0 && (!m.ok || m.score < o.recovery_below_score)) {
@@ -428,6 +458,140 @@ struct OnlineLaserSlam::Impl {
       }
     }
     return m;
+  }
+
+  // The peaks of the global search (Options::global_search_*) of the scan
+  // (`search_points` thinned, `points` to refine) around the guess in the
+  // submap points (in the current keyframe's frame): refined, best
+  // first, each at least the minimum separation from every better one.
+  std::vector<ScanMatchSummary> SearchPeaks(const std::vector<Eigen::Vector2d>& submap,
+                                            const std::vector<Eigen::Vector2d>& search_points,
+                                            const std::vector<Eigen::Vector2d>& points,
+                                            const Pose2& guess) const {
+    const LaserSlam::Options& o = options;
+    if (submap.empty() || search_points.empty()) return {};
+    const double r = o.global_search_resolution_m;
+    const internal::LikelihoodGrid field = internal::BuildLikelihoodGrid(submap, r, r);
+    // Top blocks about as wide as the window.
+    const int cells = static_cast<int>(std::ceil(2.0 * o.global_search_window_m / r));
+    int depth = 0;
+    while (depth < 8 && (1 << depth) < cells) ++depth;
+    const std::vector<internal::MaxPyramidLevel> levels = internal::BuildMaxPyramid(field, depth);
+    internal::BranchAndBoundOptions b;
+    b.min_score = o.min_match_score;
+    // Below this fraction of the optimum no peak can be a rival.
+    b.second_peak_floor_ratio = 0.8 * o.global_search_ambiguity_ratio;
+    b.peaks = o.global_search_peaks;
+    b.min_separation_m = o.global_search_min_separation_m;
+    b.min_separation_rad = o.global_search_min_separation_rad;
+    internal::BranchAndBoundSearch search(levels, field, search_points, b);
+    internal::CellWindow window =
+        internal::WindowAround(field, guess.translation(), o.global_search_window_m);
+    window.center_rad = guess.theta();
+    window.half_width_rad = o.global_search_window_rad;
+    const internal::BranchAndBoundResult found = search.Run(window);
+    std::vector<ScanMatchSummary> refined;
+    for (const internal::BranchAndBoundNode& peak : found.peaks) {
+      const ScanMatchSummary m = global_refine_matcher.Match(submap, points, search.PoseOf(peak));
+      if (m.ok) refined.push_back(m);
+    }
+    std::stable_sort(refined.begin(), refined.end(), [](const auto& a, const auto& c) {
+      return a.score > c.score;
+    });
+    std::vector<ScanMatchSummary> peaks;
+    for (const ScanMatchSummary& m : refined) {
+      const bool apart = std::all_of(peaks.begin(), peaks.end(), [&](const ScanMatchSummary& p) {
+        const Pose2 d = p.T_ref_scan.between(m.T_ref_scan);
+        return d.translation().norm() >= o.global_search_min_separation_m ||
+               std::abs(d.theta()) >= o.global_search_min_separation_rad;
+      });
+      if (apart) peaks.push_back(m);
+    }
+    return peaks;
+  }
+
+  bool Ambiguous(const std::vector<ScanMatchSummary>& peaks) const {
+    return peaks.size() > 1 &&
+           peaks[1].score >= options.global_search_ambiguity_ratio * peaks[0].score;
+  }
+
+  // The submap's keyframes and the last `count` ones added (by index: one
+  // chain of consecutive matches).
+  std::deque<std::size_t> WithLatest(int count) const {
+    std::deque<std::size_t> members = recent;
+    const auto c = static_cast<std::size_t>(count);
+    const std::size_t n = keyframes.size();
+    for (std::size_t k = n > c ? n - c : 0; k < n; ++k) {
+      if (std::find(members.begin(), members.end(), k) == members.end()) members.push_back(k);
+    }
+    return members;
+  }
+
+  // A keyframe without odometry placed by the global search around the
+  // constant-velocity guess; the wider submap, then the peak nearest the
+  // guess, when the best has a rival. ok false when no pose scores enough.
+  ScanMatchSummary GlobalMatch(const SlamScan& scan,
+                               const std::vector<Eigen::Vector2d>& points,
+                               const Pose2& guess) {
+    const LaserSlam::Options& o = options;
+    ++summary.global_searches;
+    ScanFilterOptions coarse = o.filter;
+    coarse.voxel_size_m = std::max(coarse.voxel_size_m, o.global_search_resolution_m);
+    const std::vector<Eigen::Vector2d> search_points = PreprocessScan(scan.scan, coarse).points;
+    // The search's centre: the guess's translation at the last scan's
+    // heading (the sparse logs' turns between scans are no steady rate).
+    const Pose2 center(guess.x(), guess.y(), T_kf_scan.back().theta());
+    const std::vector<Eigen::Vector2d> submap =
+        Submap(current, WithLatest(o.global_search_submap_scans));
+    // The match near the guess (the consecutive matcher's window and prior)
+    // stands unless the search finds a place scoring clearly better.
+    const ScanMatchSummary local = matcher.Match(submap, points, guess);
+    std::vector<ScanMatchSummary> peaks = SearchPeaks(submap, search_points, points, center);
+    if (local.ok &&
+        (peaks.empty() || local.score >= o.global_search_ambiguity_ratio * peaks[0].score)) {
+      ++summary.global_kept_local;
+      return local;
+    }
+    ScanMatchSummary chosen;
+    if (Ambiguous(peaks)) {
+      ++summary.global_widened;
+      peaks = SearchPeaks(Submap(current, WithLatest(o.global_search_wide_submap_scans)),
+                          search_points,
+                          points,
+                          center);
+    }
+    if (peaks.empty()) {
+      ++summary.global_no_peak;
+      return local;
+    }
+    if (Ambiguous(peaks)) {
+      ++summary.global_ambiguous;
+      chosen = NearestGuess(peaks, center);
+    } else {
+      chosen = peaks.front();
+    }
+    ++summary.global_placed;
+    return chosen;
+  }
+
+  // Of the peaks within the ambiguity ratio of the best, the one nearest the
+  // guess, in units of no_odometry_sigma_*.
+  ScanMatchSummary NearestGuess(const std::vector<ScanMatchSummary>& peaks,
+                                const Pose2& guess) const {
+    const LaserSlam::Options& o = options;
+    const auto distance = [&](const ScanMatchSummary& m) {
+      const Pose2 d = guess.between(m.T_ref_scan);
+      return std::pow(d.translation().norm() / o.no_odometry_sigma_m, 2) +
+             std::pow(d.theta() / o.no_odometry_sigma_rad, 2);
+    };
+    std::size_t best = 0;
+    for (std::size_t k = 1; k < peaks.size(); ++k) {
+      if (peaks[k].score >= o.global_search_ambiguity_ratio * peaks[0].score &&
+          distance(peaks[k]) < distance(peaks[best])) {
+        best = k;
+      }
+    }
+    return peaks[best];
   }
 
   // The scan as a new keyframe n, placed by its match (or the guess), with
@@ -735,7 +899,7 @@ KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
     keyframe = true;
   }
   if (keyframe) {
-    const ScanMatchSummary m = s.MatchKeyframe(pre.points, guess, odometry, &u);
+    const ScanMatchSummary m = s.MatchKeyframe(scan, pre.points, guess, odometry, &u);
     if (!s.Revisit(scan, pre.points, m, &u)) {
       s.AddKeyframe(scan, std::move(pre.points), guess, m, &u);
     }

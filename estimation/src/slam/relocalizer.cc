@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <queue>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -13,193 +11,23 @@
 #include "bcm/core/format.h"
 #include "bcm/core/option_check.h"
 
+#include "slam/branch_and_bound.h"
 #include "slam/correlative_search.h"
 
 namespace bcm::estimation {
 namespace {
 
-// Level k of the branch-and-bound stack: the value stored for cell (x, y)
-// is the maximum of the search field over [x, x + 2^k) x [y, y + 2^k), for
-// x in [-pad, W) and y in [-pad, H), pad = 2^k - 1 (blocks that start
-// before the field but reach into it); 0 for blocks wholly outside.
-struct Level {
-  int pad = 0, width = 0, height = 0;  // width = W + pad, height = H + pad
-  std::vector<float> values;
-  float At(int x, int y) const {
-    x += pad;
-    y += pad;
-    if (x < 0 || y < 0 || x >= width || y >= height) return 0.0f;
-    return values[static_cast<std::size_t>(y) * width + x];
-  }
-};
+using internal::BranchAndBoundNode;
 
-// Level 0 is the field itself; level k the maximum of four blocks of level
-// k - 1, 2^(k-1) apart.
-std::vector<Level> BuildStack(const internal::LikelihoodGrid& field, int depth) {
-  std::vector<Level> levels(depth + 1);
-  levels[0].width = field.width;
-  levels[0].height = field.height;
-  levels[0].values.assign(field.values.begin(), field.values.end());
-  for (int k = 1; k <= depth; ++k) {
-    const Level& below = levels[k - 1];
-    Level& level = levels[k];
-    const int half = 1 << (k - 1);
-    level.pad = (1 << k) - 1;
-    level.width = field.width + level.pad;
-    level.height = field.height + level.pad;
-    level.values.resize(static_cast<std::size_t>(level.width) * level.height);
-    for (int sy = 0; sy < level.height; ++sy) {
-      const int y = sy - level.pad;
-      for (int sx = 0; sx < level.width; ++sx) {
-        const int x = sx - level.pad;
-        level.values[static_cast<std::size_t>(sy) * level.width + sx] =
-            std::max(std::max(below.At(x, y), below.At(x + half, y)),
-                     std::max(below.At(x, y + half), below.At(x + half, y + half)));
-      }
-    }
-  }
-  return levels;
+// The branch-and-bound options of Relocalizer::Options.
+internal::BranchAndBoundOptions SearchOptions(const Relocalizer::Options& o) {
+  return {o.min_search_score,
+          o.second_peak_floor_ratio,
+          o.peaks,
+          o.min_separation_m,
+          o.min_separation_rad,
+          o.angular_step_range_m};
 }
-
-// A block of 2^depth x 2^depth translations (origin cells x .. x + 2^depth - 1)
-// at one angle, with the upper bound of the mean field over its poses.
-struct Node {
-  float bound = 0.0f;
-  int angle = 0, x = 0, y = 0, depth = 0;
-  bool operator<(const Node& o) const { return bound < o.bound; }
-};
-
-struct SearchResult {
-  // The grid optimum, then the best pose away from every earlier peak, and
-  // so on (at most Options::peaks), in decreasing search score.
-  std::vector<Node> peaks;
-  double stop_bound = 0.0;  // every pose not among the peaks scores below this
-  std::size_t scored = 0;
-};
-
-// The best-first branch and bound over every angle and every translation
-// of the search field, and then on for the best pose away from the optimum.
-class GlobalSearch {
- public:
-  GlobalSearch(const std::vector<Level>& levels,
-               const internal::LikelihoodGrid& field,
-               const std::vector<Eigen::Vector2d>& points,
-               const Relocalizer::Options& options)
-      : levels_(levels), field_(field), options_(options) {
-    double max_range = 0.0;
-    for (const auto& p : points) max_range = std::max(max_range, p.norm());
-    // The step at which the farthest point moves by one cell (Cartographer's).
-    if (options.angular_step_range_m > 0.0) {
-      max_range = std::min(max_range, options.angular_step_range_m);
-    }
-    const double r = field.resolution, d = std::max(max_range, r);
-    const double step = std::acos(std::clamp(1.0 - r * r / (2.0 * d * d), -1.0, 1.0));
-    num_angles_ = std::max(8, static_cast<int>(std::ceil(2.0 * M_PI / step)));
-    angular_step_ = 2.0 * M_PI / num_angles_;
-    cells_.resize(num_angles_);
-    for (int j = 0; j < num_angles_; ++j) {
-      const Pose2 R(0.0, 0.0, j * angular_step_);
-      cells_[j].reserve(points.size());
-      for (const auto& p : points) {
-        const Eigen::Vector2d q = R * p;
-        cells_[j].emplace_back(static_cast<int>(std::lround(q.x() / r)),
-                               static_cast<int>(std::lround(q.y() / r)));
-      }
-    }
-  }
-
-  // Nodes whose bound is below `cut_` are dropped: no pose in them can be
-  // the optimum (Options::min_search_score) or, once it is known, a peak of
-  // interest (second_peak_floor_ratio times the optimum).
-  SearchResult Run() {
-    const int depth = static_cast<int>(levels_.size()) - 1;
-    const int top = 1 << depth;
-    cut_ = static_cast<float>(options_.min_search_score);
-    for (int j = 0; j < num_angles_; ++j) {
-      for (int y = 0; y < field_.height; y += top) {
-        for (int x = 0; x < field_.width; x += top) Push({0.0f, j, x, y, depth});
-      }
-    }
-    SearchResult result;
-    const auto near_a_peak = [&](const Node& node) {
-      for (const Node& peak : result.peaks) {
-        if (WhollyNear(node, peak)) return true;
-      }
-      return false;
-    };
-    while (!queue_.empty()) {
-      const Node node = queue_.top();
-      queue_.pop();
-      if (node.bound < cut_ || near_a_peak(node)) continue;
-      if (node.depth > 0) {
-        Split(node);
-        continue;
-      }
-      result.peaks.push_back(node);
-      if (result.peaks.size() == 1) {
-        cut_ = std::max(cut_, static_cast<float>(options_.second_peak_floor_ratio * node.bound));
-      }
-      if (result.peaks.size() >= static_cast<std::size_t>(options_.peaks)) break;
-    }
-    result.stop_bound = queue_.empty() ? cut_ : std::max(cut_, queue_.top().bound);
-    result.scored = scored_;
-    return result;
-  }
-
-  Pose2 PoseOf(const Node& n) const {
-    return Pose2(field_.origin_x + n.x * field_.resolution,
-                 field_.origin_y + n.y * field_.resolution,
-                 n.angle * angular_step_);
-  }
-
- private:
-  // Scores the node and queues it unless its bound is below the cut.
-  void Push(Node n) {
-    const Level& level = levels_[n.depth];
-    double sum = 0.0;
-    for (const auto& [cx, cy] : cells_[n.angle]) sum += level.At(cx + n.x, cy + n.y);
-    ++scored_;
-    n.bound = static_cast<float>(sum / cells_[n.angle].size());
-    if (n.bound >= cut_) queue_.push(n);
-  }
-
-  void Split(const Node& n) {
-    const int half = 1 << (n.depth - 1);
-    for (int b : {0, half}) {
-      if (n.y + b >= field_.height) break;
-      for (int a : {0, half}) {
-        if (n.x + a >= field_.width) break;
-        Push({0.0f, n.angle, n.x + a, n.y + b, n.depth - 1});
-      }
-    }
-  }
-
-  // Whether every pose of the block is within min_separation_m and
-  // min_separation_rad of `best` (a leaf).
-  bool WhollyNear(const Node& n, const Node& best) const {
-    const int turn = std::abs(n.angle - best.angle) % num_angles_;
-    const double dtheta = std::min(turn, num_angles_ - turn) * angular_step_;
-    if (dtheta > options_.min_separation_rad) return false;
-    const int size = (1 << n.depth) - 1;
-    const double limit = options_.min_separation_m / field_.resolution;
-    for (int dx : {n.x - best.x, n.x + size - best.x}) {
-      for (int dy : {n.y - best.y, n.y + size - best.y}) {
-        if (std::hypot(dx, dy) >= limit) return false;
-      }
-    }
-    return true;
-  }
-
-  const std::vector<Level>& levels_;
-  const internal::LikelihoodGrid& field_;
-  const Relocalizer::Options& options_;
-  int num_angles_ = 0;
-  double angular_step_ = 0.0;
-  std::vector<std::vector<std::pair<int, int>>> cells_;  // per angle, per point
-  std::priority_queue<Node> queue_;
-  float cut_ = 0.0f;
-  std::size_t scored_ = 0;
-};
 
 std::string PoseText(const Pose2& T) {
   return "(" + FormatNumber(T.x()) + ", " + FormatNumber(T.y()) + ", " + FormatNumber(T.theta()) +
@@ -267,7 +95,7 @@ struct Relocalizer::Impl {
   Options options;
   SlamMap geometry;  // the map's sensor only, for CheckScanFitsMap
   internal::LikelihoodGrid search_field;
-  std::vector<Level> levels;
+  std::vector<internal::MaxPyramidLevel> levels;
   ScanReference fine_field;  // prepared once, for Fine
   Summary summary;
 
@@ -330,7 +158,7 @@ Relocalizer::Relocalizer(const SlamMap& map, Options options) : impl_(std::make_
   }
   m.search_field = internal::BuildLikelihoodGrid(
       points, m.options.search_resolution_m, m.options.search_sigma_m);
-  m.levels = BuildStack(m.search_field, m.options.branch_and_bound_depth);
+  m.levels = internal::BuildMaxPyramid(m.search_field, m.options.branch_and_bound_depth);
   {
     ScanMatcher::Options fine;
     fine.resolution_m = m.options.resolution_m;
@@ -369,8 +197,9 @@ RelocalizationResult Relocalizer::Relocalize(const LaserScan& scan) const {
   } else {
     search_points = points;
   }
-  GlobalSearch search(m.levels, m.search_field, search_points, o);
-  const SearchResult found = search.Run();
+  const internal::BranchAndBoundOptions search_options = SearchOptions(o);
+  internal::BranchAndBoundSearch search(m.levels, m.search_field, search_points, search_options);
+  const internal::BranchAndBoundResult found = search.Run(internal::WholeField(m.search_field));
   r.candidates_scored = found.scored;
   if (found.peaks.empty()) {
     r.reason = "no pose scores min_search_score " + FormatNumber(o.min_search_score) +
@@ -380,7 +209,7 @@ RelocalizationResult Relocalizer::Relocalize(const LaserScan& scan) const {
   // Every peak refined on the fine field; the best refined is the answer,
   // the next its rival (the search field ranks near-equal peaks loosely).
   std::vector<std::pair<ScanMatchSummary, float>> refined;
-  for (const Node& peak : found.peaks) {
+  for (const BranchAndBoundNode& peak : found.peaks) {
     refined.emplace_back(m.Fine(points,
                                 search.PoseOf(peak),
                                 o.refine_window_m,

@@ -179,6 +179,80 @@ TEST(LaserSlamKeyframes, LaserOnlyFollowsTheRobotWithoutOdometry) {
   EXPECT_EQ(slam.num_scans(), 3u);
 }
 
+// A scan of a laser that sees the whole turn (719 beams over 359 degrees).
+SlamScan FullTurnScan(const std::vector<Wall>& room, const Pose2& T_world_laser, double t) {
+  const double fov = 2.0 * M_PI * 718.0 / 719.0;
+  return {testing::CastScan(room, T_world_laser, 719, 0.02, 8.0, t, {}, fov), Pose2(), false};
+}
+
+// Laser only, a keyframe far from the constant-velocity guess (the sparse
+// logs step up to 1 m and 60 degrees): the global search over the window
+// around the guess finds it, 1.5 m and 1 rad away, with no rival peak.
+TEST(LaserSlamKeyframes, TheGlobalSearchPlacesAKeyframeFarFromTheGuess) {
+  const std::vector<Wall> room = Room();
+  const Pose2 start(-1.0, 0.5, 0.2);
+  const Pose2 step(1.2, -0.9, 1.0);  // 1.5 m and 1 rad: the guess (no motion yet) is start
+  const SlamScan a = FullTurnScan(room, start, 0.0);
+  const SlamScan b = FullTurnScan(room, start * step, 0.1);
+  OnlineLaserSlam slam;
+  (void)slam.AddScan(a);
+  const KeyframeUpdate u = slam.AddScan(b);
+  std::cout << u.BriefReport() << "\n" << slam.summary().BriefReport() << "\n";
+  EXPECT_TRUE(u.keyframe);
+  EXPECT_TRUE(u.matched);
+  const Pose2 e = step.between(u.T_world_scan);
+  EXPECT_LT(e.translation().norm(), 0.03);
+  EXPECT_LT(std::abs(e.theta()), 0.01);
+  EXPECT_EQ(slam.summary().global_searches, 1u);
+  EXPECT_EQ(slam.summary().global_placed, 1u);
+  EXPECT_EQ(slam.summary().global_ambiguous, 0u);
+
+  // Off: the wide correlative window instead, no global search counted.
+  LaserSlam::Options off;
+  off.global_search_window_m = 0.0;
+  OnlineLaserSlam old(off);
+  (void)old.AddScan(a);
+  (void)old.AddScan(b);
+  EXPECT_EQ(old.summary().global_searches, 0u);
+}
+
+// A room that looks the same turned by pi (an empty rectangle, the scan from
+// its centre): the two peaks score alike, the wider submap cannot tell them
+// apart (it is the same one scan), and the peak nearest the guess is taken,
+// as documented (Options::global_search_*), whichever is the truth. Every
+// heading is searched, so that both peaks are in the window.
+TEST(LaserSlamKeyframes, AnAmbiguousGlobalSearchTakesThePeakNearestTheGuess) {
+  const std::vector<Wall> room = testing::Box(-4.0, -2.5, 4.0, 2.5);
+  LaserSlam::Options o;
+  o.global_search_window_rad = M_PI;
+  const SlamScan a = FullTurnScan(room, Pose2(), 0.0);
+  for (const double theta : {0.6, 2.6}) {
+    const Pose2 truth(0.0, 0.0, theta);
+    const SlamScan b = FullTurnScan(room, truth, 0.1);
+    OnlineLaserSlam slam(o);
+    (void)slam.AddScan(a);
+    const KeyframeUpdate u = slam.AddScan(b);
+    std::cout << u.BriefReport() << "\n" << slam.summary().BriefReport() << "\n";
+    EXPECT_EQ(slam.summary().global_searches, 1u);
+    EXPECT_EQ(slam.summary().global_widened, 1u);
+    EXPECT_EQ(slam.summary().global_ambiguous, 1u);
+    EXPECT_TRUE(u.matched);
+    // The guess is heading 0: 0.6 is nearer than 0.6 - pi, and 2.6 - pi
+    // (the twin) nearer than 2.6.
+    const double expected = theta < M_PI / 2 ? theta : theta - M_PI;
+    EXPECT_LT(std::abs(std::remainder(u.T_world_scan.theta() - expected, 2 * M_PI)), 0.02) << theta;
+    EXPECT_LT(u.T_world_scan.translation().norm(), 0.05) << theta;
+  }
+  // The default heading window (+-1.6 rad about the last heading) holds
+  // only the twin at 0.6, not the one at 0.6 - pi: no rival.
+  OnlineLaserSlam slam;
+  (void)slam.AddScan(a);
+  const KeyframeUpdate u = slam.AddScan(FullTurnScan(room, Pose2(0.0, 0.0, 0.6), 0.1));
+  EXPECT_EQ(slam.summary().global_ambiguous, 0u);
+  EXPECT_EQ(slam.summary().global_widened, 0u);
+  EXPECT_LT(std::abs(u.T_world_scan.theta() - 0.6), 0.02);
+}
+
 // The map -> odom correction composes with the odometry to the estimate.
 TEST(LaserSlamKeyframes, MapToOdomComposesWithTheOdometryToTheEstimate) {
   const Drive d = DriveLaps(0.5);

@@ -103,7 +103,17 @@ struct LaserSlamSummary {
   std::size_t matches_accepted = 0;   // consecutive scan-to-submap matches used
   std::size_t matches_rejected = 0;   // ... below min_match_score (odometry only)
   std::size_t matches_recovered = 0;  // ... accepted from the wide recovery search
-  std::size_t loop_candidates = 0;    // candidates matched
+  // Laser only (Options::global_search_*): keyframes searched, and of
+  // them those where the match near the guess stood (no peak scored clearly
+  // better) and those placed by a peak of the search (with no rival, or the
+  // nearest of ambiguous ones);
+  std::size_t global_searches = 0, global_kept_local = 0, global_placed = 0;
+  // those searched again on the wider submap (the first search's best had a
+  // rival) and those still ambiguous there (the peak nearest the search's
+  // centre taken); those where no pose reached min_match_score in the
+  // search field (the match near the guess taken).
+  std::size_t global_widened = 0, global_ambiguous = 0, global_no_peak = 0;
+  std::size_t loop_candidates = 0;  // candidates matched
   std::size_t loops_accepted = 0;
   std::size_t loops_rejected = 0;  // matched but below min_loop_score
   // ... of them scoring enough but degenerate (Options::min_loop_normal_spread).
@@ -174,6 +184,49 @@ class LaserSlam {
     // against 0.051 m at these values). >= 0, angle in [0, pi].
     double no_odometry_window_m = 1.5;
     double no_odometry_window_rad = M_PI;
+    // The constant-velocity guess scales the last step to the time since
+    // the last scan by at most this factor (>= 1): the Radish logs have gaps
+    // of several scan periods that are no faster motion (at 1.5 every one of
+    // the 9007 steps of the seven shared logs' references is within 2 m of
+    // the guess in x and y; unbounded, 37 are not).
+    double no_odometry_max_time_scale = 1.5;
+    // Laser only, the global search per keyframe (on when
+    // global_search_window_m > 0; it replaces the wide window above). The
+    // keyframe is matched near the constant-velocity guess (the consecutive
+    // matcher: its window and prior) and searched by branch and bound (the
+    // relocaliser's, Cartographer's fast correlative matcher, on a
+    // max-pyramid of the submap's likelihood field of cell and sigma
+    // global_search_resolution_m) over the translations within
+    // global_search_window_m of the guess and the headings within
+    // global_search_window_rad of the last scan's (no turn: the turns of the
+    // sparse logs between scans are no steady rate: none of the 9007 steps of
+    // the seven shared logs' references turns more than 1.6 rad, 34 turn
+    // more than 1.2 rad off the constant rate), for the global_search_peaks best poses at
+    // least global_search_min_separation_m or _rad apart, each refined by the
+    // matcher (window global_search_refine_window_*, no prior). The match
+    // near the guess stands unless the best peak scores more than 1 /
+    // global_search_ambiguity_ratio times it. The best peak is taken unless a
+    // rival scores at least the ratio times it; then the search runs again on
+    // the wider submap (global_search_wide_submap_scans: more of the place to
+    // tell the peaks apart), and if still ambiguous, of the peaks within the
+    // ratio, the one nearest the search's centre (in no_odometry_sigma_*
+    // units) is taken. The submaps: the local one (submap_scans) and the last
+    // global_search_submap_scans (first search) or
+    // global_search_wide_submap_scans (the wider) keyframes added. Counted in
+    // LaserSlamSummary::global_*. Window >= 0 (0 = off) and in [0, pi];
+    // resolution > 0; peaks >= 2; separation > 0 and in (0, pi]; ratio in
+    // (0, 1]; refine window >= 0 and in [0, pi]; submaps >= 0.
+    double global_search_window_m = 2.0;
+    double global_search_window_rad = 1.6;
+    double global_search_resolution_m = 0.1;
+    int global_search_peaks = 4;
+    double global_search_min_separation_m = 0.5;
+    double global_search_min_separation_rad = 0.35;
+    double global_search_ambiguity_ratio = 0.9;
+    double global_search_refine_window_m = 0.2;
+    double global_search_refine_window_rad = 0.1;
+    int global_search_submap_scans = 0;
+    int global_search_wide_submap_scans = 90;
     // A keyframe with neither odometry nor an accepted match is tied to the
     // previous one by the guess with these standard deviations (m, rad), so
     // that the graph stays one piece. > 0.
