@@ -27,6 +27,8 @@
 //     scan matcher (scan_matcher.h, stages 1 and 2). The best refined peak
 //     is the answer; it is refused if the next scores within
 //     ambiguity_ratio of it (ambiguous) or it scores below min_score.
+//     (The branch and bound is shared with the laser-only keyframe search
+//     of OnlineLaserSlam: estimation/src/slam/branch_and_bound.h.)
 //  3. Track: the same fine correlative search and refinement in a window
 //     around a guess (the scan matcher against the map, which stays as it is).
 //
