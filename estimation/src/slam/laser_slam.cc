@@ -440,7 +440,8 @@ struct OnlineLaserSlam::Impl {
   const std::deque<std::size_t>& SubmapMembers() const { return recent; }
 
   // A new keyframe's match against the submap, from the guess; the
-  // recovery search when that match is weak.
+  // recovery search when that match is weak. Without odometry, the global
+  // search instead (GlobalMatch) when it is on.
   ScanMatchSummary MatchKeyframe(const SlamScan& scan,
                                  const std::vector<Eigen::Vector2d>& points,
                                  const Pose2& guess,
@@ -527,9 +528,12 @@ struct OnlineLaserSlam::Impl {
     return members;
   }
 
-  // A keyframe without odometry placed by the global search around the
-  // constant-velocity guess; the wider submap, then the peak nearest the
-  // guess, when the best has a rival. ok false when no pose scores enough.
+  // A keyframe without odometry (Options::global_search_*): the match near
+  // the constant-velocity guess, unless a peak of the search around it
+  // scores clearly better; then the best peak, or, when it has a rival, the
+  // best of the search on the wider submap, or the peak nearest the search's
+  // centre when that one is ambiguous too. The match near the guess when the
+  // search finds no peak.
   ScanMatchSummary GlobalMatch(const SlamScan& scan,
                                const std::vector<Eigen::Vector2d>& points,
                                const Pose2& guess) {
@@ -552,7 +556,6 @@ struct OnlineLaserSlam::Impl {
       ++summary.global_kept_local;
       return local;
     }
-    ScanMatchSummary chosen;
     if (Ambiguous(peaks)) {
       ++summary.global_widened;
       peaks = SearchPeaks(Submap(current, WithLatest(o.global_search_wide_submap_scans)),
@@ -564,18 +567,14 @@ struct OnlineLaserSlam::Impl {
       ++summary.global_no_peak;
       return local;
     }
-    if (Ambiguous(peaks)) {
-      ++summary.global_ambiguous;
-      chosen = NearestGuess(peaks, center);
-    } else {
-      chosen = peaks.front();
-    }
     ++summary.global_placed;
-    return chosen;
+    if (!Ambiguous(peaks)) return peaks.front();
+    ++summary.global_ambiguous;
+    return NearestGuess(peaks, center);
   }
 
   // Of the peaks within the ambiguity ratio of the best, the one nearest the
-  // guess, in units of no_odometry_sigma_*.
+  // guess (the search's centre), in units of no_odometry_sigma_*.
   ScanMatchSummary NearestGuess(const std::vector<ScanMatchSummary>& peaks,
                                 const Pose2& guess) const {
     const LaserSlam::Options& o = options;
