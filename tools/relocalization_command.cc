@@ -85,7 +85,17 @@ struct OwnScans {
 };
 
 nlohmann::json Row(std::size_t i, const est::RelocalizationResult& r) {
+  nlohmann::json peaks = nlohmann::json::array();
+  for (const est::RelocalizationPeak& p : r.peaks) {
+    peaks.push_back({{"pose", {p.T_world_scan.x(), p.T_world_scan.y(), p.T_world_scan.theta()}},
+                     {"search_score", p.search_score},
+                     {"score", p.score},
+                     {"see_through", p.see_through},
+                     {"unexpected", p.unexpected},
+                     {"verified", p.verified}});
+  }
   return {{"scan", i},
+          {"peaks", peaks},
           {"ok", r.ok},
           {"score", r.score},
           {"search_score", r.search_score},
@@ -305,25 +315,25 @@ void AddRelocalizationCommand(CLI::App& app, CommandAction* action) {
   reloc->add_option("--save-map", args->save_map, "also save the SLAM map to this file");
   // The relocaliser's options that decide its figures (relocalizer.h).
   est::Relocalizer::Options& o = args->options;
-  reloc->add_option("--min-score", o.min_score, "Relocalizer::Options::min_score")
-      ->capture_default_str();
-  reloc->add_option("--min-search-score", o.min_search_score, "Options::min_search_score")
-      ->capture_default_str();
-  reloc->add_option("--peaks", o.peaks, "Options::peaks")->capture_default_str();
-  reloc->add_option("--ambiguity-ratio", o.ambiguity_ratio, "Options::ambiguity_ratio")
-      ->capture_default_str();
-  reloc->add_option("--floor-ratio", o.second_peak_floor_ratio, "Options::second_peak_floor_ratio")
-      ->capture_default_str();
-  reloc->add_option("--search-resolution", o.search_resolution_m, "Options::search_resolution_m")
-      ->capture_default_str();
-  reloc->add_option("--search-sigma", o.search_sigma_m, "Options::search_sigma_m")
-      ->capture_default_str();
-  reloc->add_option("--search-voxel", o.search_voxel_m, "Options::search_voxel_m")
-      ->capture_default_str();
-  reloc->add_option("--step-range", o.angular_step_range_m, "Options::angular_step_range_m")
-      ->capture_default_str();
-  reloc->add_option("--depth", o.branch_and_bound_depth, "Options::branch_and_bound_depth")
-      ->capture_default_str();
+  const auto option = [reloc](const char* flag, auto& value, const char* field) {
+    reloc->add_option(flag, value, std::string("Relocalizer::Options::") + field)
+        ->capture_default_str();
+  };
+  option("--min-score", o.min_score, "min_score");
+  option("--min-search-score", o.min_search_score, "min_search_score");
+  option("--peaks", o.peaks, "peaks");
+  option("--ambiguity-ratio", o.ambiguity_ratio, "ambiguity_ratio");
+  option("--floor-ratio", o.second_peak_floor_ratio, "second_peak_floor_ratio");
+  option("--search-resolution", o.search_resolution_m, "search_resolution_m");
+  option("--search-sigma", o.search_sigma_m, "search_sigma_m");
+  option("--search-voxel", o.search_voxel_m, "search_voxel_m");
+  option("--step-range", o.angular_step_range_m, "angular_step_range_m");
+  option("--depth", o.branch_and_bound_depth, "branch_and_bound_depth");
+  option("--sigma", o.sigma_m, "sigma_m");
+  option("--free-space-resolution", o.free_space_resolution_m, "free_space_resolution_m");
+  option("--free-space-margin", o.free_space_margin_m, "free_space_margin_m");
+  option("--see-through-weight", o.see_through_weight, "see_through_weight");
+  option("--unexpected-weight", o.unexpected_weight, "unexpected_weight");
   reloc->add_flag("--json", args->json, "print the figures as JSON");
   reloc->callback([args, action] { *action = [args] { return RunEvalRelocalization(*args); }; });
 }

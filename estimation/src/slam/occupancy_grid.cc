@@ -9,34 +9,14 @@
 #include "bcm/core/error.h"
 #include "bcm/core/option_check.h"
 
+#include "slam/trace_line.h"
+
 namespace bcm::estimation {
 namespace {
 
 constexpr int kMaxCells = 20000;
 
 double ToProbability(double log_odds) { return 1.0 - 1.0 / (1.0 + std::exp(log_odds)); }
-
-// Calls visit(ix, iy) for the cells on the line from (x0, y0) to (x1, y1),
-// both ends included (Bresenham).
-template <typename Visit>
-void TraceLine(int x0, int y0, int x1, int y1, Visit visit) {
-  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0);
-  const int sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
-  int err = dx + dy;
-  while (true) {
-    visit(x0, y0);
-    if (x0 == x1 && y0 == y1) break;
-    const int e2 = 2 * err;
-    if (e2 >= dy) {
-      err += dy;
-      x0 += sx;
-    }
-    if (e2 <= dx) {
-      err += dx;
-      y0 += sy;
-    }
-  }
-}
 
 }  // namespace
 
@@ -162,7 +142,7 @@ OccupancyGridSummary OccupancyGrid::Build(const std::vector<LaserScan>& scans,
       const Eigen::Vector2d p = T_world_scan[i] * Eigen::Vector2d(r * std::cos(a), r * std::sin(a));
       int ex = 0, ey = 0;
       CellOf(p, &ex, &ey);
-      TraceLine(sx, sy, ex, ey, [&](int x, int y) {
+      internal::TraceLine(sx, sy, ex, ey, [&](int x, int y) {
         if (is_hit && x == ex && y == ey) return;
         float& c = log_odds_[static_cast<std::size_t>(y) * width_ + x];
         c = std::max(lo_clamp, c + miss);

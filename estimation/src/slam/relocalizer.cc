@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <numeric>
 #include <queue>
 #include <sstream>
 #include <stdexcept>
@@ -12,8 +13,10 @@
 #include "bcm/core/error.h"
 #include "bcm/core/format.h"
 #include "bcm/core/option_check.h"
+#include "bcm/estimation/slam/occupancy_grid.h"
 
 #include "slam/correlative_search.h"
+#include "slam/trace_line.h"
 
 namespace bcm::estimation {
 namespace {
@@ -201,6 +204,49 @@ class GlobalSearch {
   std::size_t scored_ = 0;
 };
 
+// The cell holding p, also outside the grid.
+std::pair<int, int> CellIndex(const OccupancyGrid& grid, const Eigen::Vector2d& p) {
+  return {static_cast<int>(std::floor((p.x() - grid.origin_m().x()) / grid.resolution_m())),
+          static_cast<int>(std::floor((p.y() - grid.origin_m().y()) / grid.resolution_m()))};
+}
+
+struct FreeSpace {
+  double see_through = 0.0, unexpected = 0.0;  // RelocalizationPeak's fractions
+};
+
+// The scan's points at T_world_scan against the map's occupancy grid: the
+// beams that cross an occupied cell before `margin_m` of their end, and the
+// points whose cell and its 8 neighbours the map saw free.
+FreeSpace CheckFreeSpace(const OccupancyGrid& grid,
+                         const std::vector<Eigen::Vector2d>& points,
+                         const Pose2& T_world_scan,
+                         double margin_m) {
+  const auto state = [&grid](int x, int y) {
+    return grid.Contains(x, y) ? grid.State(x, y) : CellState::kUnknown;
+  };
+  const auto [ox, oy] = CellIndex(grid, T_world_scan.translation());
+  std::size_t through = 0, unexpected = 0;
+  for (const Eigen::Vector2d& p : points) {
+    const double range = p.norm();
+    if (range > margin_m) {
+      const auto [ex, ey] = CellIndex(grid, T_world_scan * (p * ((range - margin_m) / range)));
+      bool crossed = false;
+      internal::TraceLine(ox, oy, ex, ey, [&](int x, int y) {
+        crossed = crossed || state(x, y) == CellState::kOccupied;
+      });
+      through += crossed ? 1 : 0;
+    }
+    const auto [qx, qy] = CellIndex(grid, T_world_scan * p);
+    bool free = true;
+    for (int dy = -1; dy <= 1 && free; ++dy) {
+      for (int dx = -1; dx <= 1 && free; ++dx) free = state(qx + dx, qy + dy) == CellState::kFree;
+    }
+    unexpected += free ? 1 : 0;
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(points.size(), 1));
+  return {through / n, unexpected / n};
+}
+
 std::string PoseText(const Pose2& T) {
   return "(" + FormatNumber(T.x()) + ", " + FormatNumber(T.y()) + ", " + FormatNumber(T.theta()) +
          ")";
@@ -256,6 +302,10 @@ bool Relocalizer::Options::IsValid(std::string* why) const {
   check.InLeftOpenRange("min_separation_rad", min_separation_rad, 0.0, M_PI, "(0, pi]");
   check.InLeftOpenRange("ambiguity_ratio", ambiguity_ratio, 0.0, 1.0, "(0, 1]");
   check.AtLeast("peaks", peaks, 2);
+  check.Positive("free_space_resolution_m", free_space_resolution_m);
+  check.NonNegative("free_space_margin_m", free_space_margin_m);
+  check.NonNegative("see_through_weight", see_through_weight);
+  check.NonNegative("unexpected_weight", unexpected_weight);
   check.Rule(second_peak_floor_ratio >= 0.0 && second_peak_floor_ratio < ambiguity_ratio,
              "second_peak_floor_ratio",
              second_peak_floor_ratio,
@@ -269,6 +319,7 @@ struct Relocalizer::Impl {
   internal::LikelihoodGrid search_field;
   std::vector<Level> levels;
   ScanReference fine_field;  // prepared once, for Fine
+  OccupancyGrid free_space;  // every keyframe scan at its pose, for CheckFreeSpace
   Summary summary;
 
   // The scan matcher on the prepared fine field, in a window around
@@ -338,6 +389,19 @@ Relocalizer::Relocalizer(const SlamMap& map, Options options) : impl_(std::make_
     fine.min_points = m.options.min_points;
     m.fine_field = ScanMatcher(fine).Prepare(points);
   }
+  {
+    OccupancyGrid::Options grid;
+    grid.resolution_m = m.options.free_space_resolution_m;
+    grid.max_range_m = m.options.filter.max_range_m;
+    std::vector<LaserScan> scans;
+    std::vector<Pose2> poses;
+    for (const SlamMapKeyframe& k : map.keyframes) {
+      scans.push_back(k.scan);
+      poses.push_back(k.T_world_scan);
+    }
+    m.free_space = OccupancyGrid(grid);
+    m.free_space.Build(scans, poses);
+  }
   m.summary.keyframes = map.keyframes.size();
   m.summary.map_points = points.size();
   m.summary.search_width = m.search_field.width;
@@ -377,43 +441,54 @@ RelocalizationResult Relocalizer::Relocalize(const LaserScan& scan) const {
                " in the search field: the scan fits no place of the map";
     return r;
   }
-  // Every peak refined on the fine field; the best refined is the answer,
-  // the next its rival (the search field ranks near-equal peaks loosely).
-  std::vector<std::pair<ScanMatchSummary, float>> refined;
-  for (const Node& peak : found.peaks) {
-    refined.emplace_back(m.Fine(points,
-                                search.PoseOf(peak),
-                                o.refine_window_m,
-                                o.refine_window_rad,
-                                &r.candidates_scored),
-                         peak.bound);
+  // Every peak refined on the fine field and checked against the map's
+  // free space; the best verified is the answer, the next its rival (the
+  // search field ranks near-equal peaks loosely).
+  for (const Node& node : found.peaks) {
+    const ScanMatchSummary match = m.Fine(
+        points, search.PoseOf(node), o.refine_window_m, o.refine_window_rad, &r.candidates_scored);
+    RelocalizationPeak peak;
+    peak.T_world_scan = match.T_ref_scan;
+    peak.search_score = node.bound;
+    peak.score = match.score;
+    const FreeSpace free =
+        CheckFreeSpace(m.free_space, points, peak.T_world_scan, o.free_space_margin_m);
+    peak.see_through = free.see_through;
+    peak.unexpected = free.unexpected;
+    peak.verified = std::max(0.0,
+                             peak.score - o.see_through_weight * free.see_through -
+                                 o.unexpected_weight * free.unexpected);
+    r.peaks.push_back(peak);
   }
-  std::stable_sort(refined.begin(), refined.end(), [](const auto& a, const auto& b) {
-    return a.first.score > b.first.score;
+  std::vector<std::size_t> order(r.peaks.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&r](std::size_t a, std::size_t b) {
+    return r.peaks[a].verified > r.peaks[b].verified;
   });
-  const ScanMatchSummary& fine = refined[0].first;
-  r.score = fine.score;
-  r.search_score = refined[0].second;
-  r.second_search_score = refined.size() > 1 ? refined[1].second : found.stop_bound;
-  double ratio = o.second_peak_floor_ratio;
-  if (refined.size() > 1) {
-    r.second_score = refined[1].first.score;
-    ratio = r.score > 0.0 ? r.second_score / r.score : 1.0;
-    if (ratio >= o.ambiguity_ratio) {
-      r.reason = "ambiguous: a second peak at " + PoseText(refined[1].first.T_ref_scan) +
-                 " scores " + FormatNumber(r.second_score) + ", at least ambiguity_ratio " +
-                 FormatNumber(o.ambiguity_ratio) + " times the best " + FormatNumber(r.score) +
-                 " at " + PoseText(fine.T_ref_scan);
-      return r;
-    }
-  }
+  const RelocalizationPeak& best = r.peaks[order[0]];
+  r.score = best.verified;
+  r.search_score = best.search_score;
+  r.second_search_score = order.size() > 1 ? r.peaks[order[1]].search_score : found.stop_bound;
+  if (order.size() > 1) r.second_score = r.peaks[order[1]].verified;
   if (r.score < o.min_score) {
-    r.reason = "best score " + FormatNumber(r.score) + " is below min_score " +
+    r.reason = "best verified score " + FormatNumber(r.score) + " is below min_score " +
                FormatNumber(o.min_score) + ": the scan fits no place of the map well enough";
     return r;
   }
+  double ratio = o.second_peak_floor_ratio;
+  if (order.size() > 1) {
+    const RelocalizationPeak& second = r.peaks[order[1]];
+    ratio = r.score > 0.0 ? r.second_score / r.score : 1.0;
+    if (ratio >= o.ambiguity_ratio) {
+      r.reason = "ambiguous: a second peak at " + PoseText(second.T_world_scan) + " scores " +
+                 FormatNumber(r.second_score) + ", at least ambiguity_ratio " +
+                 FormatNumber(o.ambiguity_ratio) + " times the best " + FormatNumber(r.score) +
+                 " at " + PoseText(best.T_world_scan);
+      return r;
+    }
+  }
   r.ok = true;
-  r.T_world_scan = fine.T_ref_scan;
+  r.T_world_scan = best.T_world_scan;
   r.confidence = std::clamp((1.0 - ratio) / (1.0 - o.second_peak_floor_ratio), 0.0, 1.0);
   r.reason = "localised";
   return r;

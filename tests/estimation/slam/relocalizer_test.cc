@@ -34,14 +34,19 @@ std::vector<testing::Wall> Room() {
   return walls;
 }
 
+// The poses the room's map is scanned from.
+std::vector<Pose2> RoomKeyframePoses() {
+  return {Pose2(1.5, 1.5, 0.0),
+          Pose2(8.5, 2.5, M_PI),
+          Pose2(2.0, 7.5, -M_PI / 2),
+          Pose2(2.5, 3.5, M_PI / 4),
+          Pose2(5.0, 2.5, -2.5)};
+}
+
 SlamMap RoomMap() {
   std::vector<LaserScan> scans;
   std::vector<Pose2> poses;
-  for (const Pose2& T : {Pose2(1.5, 1.5, 0.0),
-                         Pose2(8.5, 2.5, M_PI),
-                         Pose2(2.0, 7.5, -M_PI / 2),
-                         Pose2(2.5, 3.5, M_PI / 4),
-                         Pose2(5.0, 2.5, -2.5)}) {
+  for (const Pose2& T : RoomKeyframePoses()) {
     poses.push_back(T);
     scans.push_back(testing::CastScan(Room(), T, 361, 0.05, 30.0));
   }
@@ -83,6 +88,10 @@ TEST(Relocalizer, DefaultOptionsAreValidAndEachBadFieldIsRejected) {
   rejects("ambiguity_ratio", [](auto& o) { o.ambiguity_ratio = 0.0; });
   rejects("peaks", [](auto& o) { o.peaks = 1; });
   rejects("second_peak_floor_ratio", [](auto& o) { o.second_peak_floor_ratio = 0.9; });
+  rejects("free_space_resolution_m", [](auto& o) { o.free_space_resolution_m = 0.0; });
+  rejects("free_space_margin_m", [](auto& o) { o.free_space_margin_m = -0.1; });
+  rejects("see_through_weight", [](auto& o) { o.see_through_weight = -1.0; });
+  rejects("unexpected_weight", [](auto& o) { o.unexpected_weight = std::nan(""); });
   rejects("filter.max_range_m", [](auto& o) { o.filter.max_range_m = 0.0; });
   Relocalizer::Options bad;
   bad.min_points = 0;
@@ -151,6 +160,87 @@ TEST(Relocalizer, RefusesScansItCannotPlace) {
   EXPECT_THROW((void)relocalizer.Track(blind, Pose2(std::nan(""), 0, 0)), InputError);
 }
 
+// Two copies of the L room, the second 20 m along x with a cabinet in its
+// lower arm that the first lacks. A scan of the first room fits the walls of
+// both as well, but at the second its beams pass through the cabinet: the
+// free-space check tells them apart where the mean field value cannot.
+TEST(Relocalizer, FreeSpaceCheckSeparatesTwinRooms) {
+  const Eigen::Vector2d shift(20.0, 0.0);
+  std::vector<testing::Wall> twin;
+  for (const testing::Wall& w : Room()) twin.push_back({w.a + shift, w.b + shift});
+  for (const auto& w : testing::Box(23.0, 2.6, 24.5, 3.2)) twin.push_back(w);
+  std::vector<testing::Wall> both = Room();
+  both.insert(both.end(), twin.begin(), twin.end());
+  std::vector<LaserScan> scans;
+  std::vector<Pose2> poses;
+  for (const Pose2& T : RoomKeyframePoses()) {
+    for (const Eigen::Vector2d& offset : {Eigen::Vector2d(0, 0), shift}) {
+      poses.emplace_back(T.x() + offset.x(), T.y() + offset.y(), T.theta());
+      scans.push_back(testing::CastScan(both, poses.back(), 361, 0.05, 30.0));
+    }
+  }
+  const SlamMap map = MakeSlamMap(scans, poses, "twin L rooms");
+  const Pose2 truth(2.0, 1.2, 0.6);
+  const LaserScan scan = testing::CastScan(both, truth, 361, 0.05, 30.0);
+
+  // The mean field value alone: the twin scores as well, refused as ambiguous.
+  Relocalizer::Options blind;
+  blind.see_through_weight = 0.0;
+  blind.unexpected_weight = 0.0;
+  const RelocalizationResult without = Relocalizer(map, blind).Relocalize(scan);
+  std::cout << without.BriefReport() << "\n";
+  EXPECT_FALSE(without.ok);
+  EXPECT_NE(without.reason.find("ambiguous"), std::string::npos) << without.reason;
+
+  const RelocalizationResult r = Relocalizer(map).Relocalize(scan);
+  std::cout << r.BriefReport() << "\n";
+  ASSERT_TRUE(r.ok) << r.reason;
+  EXPECT_LT((r.T_world_scan.translation() - truth.translation()).norm(), 0.05);
+  EXPECT_LT(AngleErrorDeg(r.T_world_scan, truth), 1.0);
+  // The peaks: at the true room hardly a beam crosses an occupied cell, at
+  // the twin the cabinet's beams do.
+  double truth_see_through = 1.0, twin_see_through = 0.0;
+  bool saw_twin = false;
+  for (const RelocalizationPeak& p : r.peaks) {
+    std::cout << "peak " << p.T_world_scan.x() << " " << p.T_world_scan.y() << " score " << p.score
+              << " see_through " << p.see_through << " unexpected " << p.unexpected << " verified "
+              << p.verified << "\n";
+    const bool at_truth = (p.T_world_scan.translation() - truth.translation()).norm() < 0.1;
+    const bool at_twin = (p.T_world_scan.translation() - truth.translation() - shift).norm() < 0.1;
+    if (at_truth) {
+      truth_see_through = p.see_through;
+      EXPECT_LT(p.see_through, 0.05);
+      EXPECT_LT(p.unexpected, 0.02);
+      EXPECT_DOUBLE_EQ(p.verified, r.score);
+    }
+    if (at_twin) {
+      saw_twin = true;
+      twin_see_through = p.see_through;
+      EXPECT_LT(p.verified, r.score * Relocalizer::Options().ambiguity_ratio);
+      EXPECT_LE(p.verified, r.second_score);
+    }
+  }
+  ASSERT_TRUE(saw_twin);
+  EXPECT_GT(twin_see_through, truth_see_through + 0.1);
+
+  // The converse: a scan of the twin sees the cabinet; at the first room its
+  // points end where that room's rays passed.
+  const Pose2 in_twin(truth.x() + shift.x(), truth.y(), truth.theta());
+  const RelocalizationResult t =
+      Relocalizer(map).Relocalize(testing::CastScan(both, in_twin, 361, 0.05, 30.0));
+  std::cout << t.BriefReport() << "\n";
+  ASSERT_TRUE(t.ok) << t.reason;
+  EXPECT_LT((t.T_world_scan.translation() - in_twin.translation()).norm(), 0.05);
+  bool saw_first = false;
+  for (const RelocalizationPeak& p : t.peaks) {
+    if ((p.T_world_scan.translation() - truth.translation()).norm() < 0.1) {
+      saw_first = true;
+      EXPECT_GT(p.unexpected, 0.05);
+    }
+  }
+  EXPECT_TRUE(saw_first);
+}
+
 TEST(Relocalizer, AMapWithNoPointThrows) {
   SlamMap map = RoomMap();
   for (SlamMapKeyframe& k : map.keyframes) {
@@ -174,12 +264,11 @@ std::vector<evaluation::CarmenScan> ReadScans(const std::string& relative) {
 
 // The Intel log mapped by LaserSlam; 10 random scans, each against the map
 // without it and its 5 neighbours on each side, must land within 0.1 m and
-// 2 degrees of their SLAM pose, but for the ones refused as ambiguous (on
-// 100 samples, `bcm eval relocalization`, 89 % land and about 8 % are
-// refused: docs/slam.md), so at least 8; at most one may be accepted off;
-// 10 random scans of the ACES building must be refused, but for two (98
-// of 100 on the samples of `bcm eval relocalization`; this draw of 10
-// holds two of the few that fit).
+// 2 degrees of their SLAM pose, but for the ones refused (on 100 samples,
+// `bcm eval relocalization`, about 9 in 10 land: docs/slam.md), so at
+// least 9 (this draw: 9, one refused as ambiguous; 8 before the free-space
+// check); none may be accepted off; 10 random scans of the ACES building
+// must be refused, but for one (this draw: all 10; 8 before the check).
 TEST(Relocalizer, RelocalisesIntelScansAndRefusesAnotherBuilding) {
   const std::vector<evaluation::CarmenScan> log =
       ReadScans("slam/intel/intel_910_flaser_abs_time.log");
@@ -211,8 +300,8 @@ TEST(Relocalizer, RelocalisesIntelScansAndRefusesAnotherBuilding) {
     localised += close ? 1 : 0;
     wrong += r.ok && !close ? 1 : 0;
   }
-  EXPECT_GE(localised, 8);
-  EXPECT_LE(wrong, 1);
+  EXPECT_GE(localised, 9);
+  EXPECT_EQ(wrong, 0);
 
   const Relocalizer intel(map);
   const std::vector<evaluation::CarmenScan> aces = ReadScans("slam/radish/aces-corrected.log.gz");
@@ -224,7 +313,7 @@ TEST(Relocalizer, RelocalisesIntelScansAndRefusesAnotherBuilding) {
     std::cout << "aces scan " << i << ": " << r.BriefReport() << "\n";
     refused += r.ok ? 0 : 1;
   }
-  EXPECT_GE(refused, 8);
+  EXPECT_GE(refused, 9);
 }
 
 }  // namespace

@@ -24,9 +24,14 @@
 //     min_separation_rad), for the best pose elsewhere, and so on
 //     (Options::peaks). Each peak is refined on the fine field: a
 //     correlative search in a narrow window and the Ceres refinement of the
-//     scan matcher (scan_matcher.h, stages 1 and 2). The best refined peak
-//     is the answer; it is refused if the next scores within
-//     ambiguity_ratio of it (ambiguous) or it scores below min_score.
+//     scan matcher (scan_matcher.h, stages 1 and 2), and checked against
+//     the map's free space (an occupancy grid of the keyframe scans): the
+//     fraction of the scan's beams that pass through a cell the map saw
+//     occupied, and of its points that end where the map's rays saw free
+//     space, are subtracted from the mean field value (the verified score,
+//     RelocalizationPeak). The best verified peak is the answer; it is
+//     refused if it scores below min_score or the next scores within
+//     ambiguity_ratio of it (ambiguous).
 //  3. Track: the same fine correlative search and refinement in a window
 //     around a guess (the scan matcher against the map, which stays as it is).
 //
@@ -53,6 +58,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "bcm/estimation/log/laser_scan.h"
 #include "bcm/estimation/pose2.h"
@@ -61,16 +67,35 @@
 
 namespace bcm::estimation {
 
+// One refined peak of Relocalize's search (RelocalizationResult::peaks).
+struct RelocalizationPeak {
+  Pose2 T_world_scan;         // after the refinement
+  double search_score = 0.0;  // mean search-field value at the grid pose
+  double score = 0.0;         // mean fine-field value at T_world_scan, in [0, 1]
+  // The free-space check at T_world_scan against the map's occupancy grid
+  // (Options::free_space_*), fractions of the scan points in [0, 1]:
+  // see_through, the beams that cross a cell the map saw occupied before
+  // free_space_margin_m of their end (the scan sees through a wall of the
+  // map); unexpected, the points ending in a cell that the map saw free, with
+  // its 8 neighbours (the scan sees an obstacle where the map's rays passed).
+  double see_through = 0.0;
+  double unexpected = 0.0;
+  // score - see_through_weight * see_through - unexpected_weight *
+  // unexpected, at least 0: what the peaks are ranked and compared by.
+  double verified = 0.0;
+};
+
 struct RelocalizationResult {
   bool ok = false;     // a pose was found; false: `reason` says why, T_world_scan is unset
   Pose2 T_world_scan;  // the scan's pose in the map (only when ok)
-  // Mean fine-field value of the scan points at T_world_scan, in [0, 1]
-  // (0 when refused before the search).
+  // The verified score of the answer (RelocalizationPeak::verified: the
+  // mean fine-field value of the scan points at T_world_scan less the
+  // free-space fractions), in [0, 1] (0 when refused before the search).
   double score = 0.0;
   // The second peak: of the search's peaks (Options::peaks: the optimum,
   // then the best pose farther than min_separation_m or turned more than
-  // min_separation_rad from every earlier peak, ...), all refined, the
-  // second best refined; its mean fine-field value, or 0 when the search
+  // min_separation_rad from every earlier peak, ...), all refined and
+  // verified, the second best; its verified score, or 0 when the search
   // found no other peak above second_peak_floor_ratio times the optimum.
   double second_score = 0.0;
   // Mean search-field value at the answer's grid pose, and at the second
@@ -87,6 +112,10 @@ struct RelocalizationResult {
   std::string reason;                 // why refused, or "localised"
   std::size_t points = 0;             // scan points used (after PreprocessScan)
   std::size_t candidates_scored = 0;  // search nodes scored, every level
+  // Every refined peak, in the search's order (the grid optimum first);
+  // empty when refused before the search or when no pose reached
+  // min_search_score.
+  std::vector<RelocalizationPeak> peaks;
   std::string BriefReport() const;
 };
 
@@ -134,22 +163,37 @@ class Relocalizer {
     int min_points = 20;
     // Relocalize refuses a scan when no pose reaches min_search_score in the
     // search field (the search drops every block whose bound is below it,
-    // as Cartographer's min_score), or when its refined score is below
-    // min_score; Track when its score is below track_min_score. In [0, 1].
+    // as Cartographer's min_score), or when its best verified score
+    // (RelocalizationPeak::verified) is below min_score; Track when its
+    // score (the mean fine-field value) is below track_min_score. In [0, 1].
     double min_search_score = 0.7;
-    double min_score = 0.7;
+    double min_score = 0.6;
     double track_min_score = 0.5;
     // Relocalize refuses when the second peak (RelocalizationResult),
     // farther than min_separation_m (> 0) or turned by more than
-    // min_separation_rad (in (0, pi]) from the optimum, scores after its
-    // refinement at least ambiguity_ratio times the refined optimum. In (0, 1].
+    // min_separation_rad (in (0, pi]) from the optimum, has a verified score
+    // at least ambiguity_ratio times the best's. In (0, 1].
     double min_separation_m = 1.0;
     double min_separation_rad = 0.35;
     double ambiguity_ratio = 0.9;
     // Peaks the search collects (the optimum, then the best pose away from
-    // every earlier one, ...), all refined; the best refined is the answer
-    // and the next the second peak. >= 2.
-    int peaks = 3;
+    // every earlier one, ...), all refined and verified; the best verified
+    // is the answer and the next the second peak. >= 2.
+    int peaks = 6;
+    // The free-space check of every refined peak (RelocalizationPeak): the
+    // map's occupancy grid (OccupancyGrid, every keyframe scan at its pose,
+    // returns up to filter.max_range_m) has cells of free_space_resolution_m
+    // (m, > 0); the last free_space_margin_m (m, >= 0) of each beam is not
+    // checked for an occupied cell (a beam that grazes a wall runs along its
+    // cells before it ends on it). The weights (>= 0; 0 and 0: the mean field
+    // value alone, as without the check) turn the two fractions into
+    // RelocalizationPeak::verified; 1 and 1: a point that contradicts the
+    // map's free space counts against the pose as much as a point on the
+    // map counts for it.
+    double free_space_resolution_m = 0.05;
+    double free_space_margin_m = 0.4;
+    double see_through_weight = 1.0;
+    double unexpected_weight = 1.0;
     // The search for the second peak stops at this fraction of the
     // optimum's score (f in RelocalizationResult::confidence): below it the
     // second peak cannot make the result ambiguous, and the nodes the search
@@ -182,7 +226,7 @@ class Relocalizer {
   // The scan's pose in the map with no initial guess (method above). Refuses
   // (ok false, reason says why) a scan that does not fit the map's laser
   // (CheckScanFitsMap) or is invalid (ValidateScan), one with fewer than
-  // min_points points, a refined score below min_score, and an ambiguous
+  // min_points points, a best verified score below min_score, and an ambiguous
   // optimum (a second peak within ambiguity_ratio).
   RelocalizationResult Relocalize(const LaserScan& scan) const;
 
