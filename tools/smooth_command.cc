@@ -166,9 +166,9 @@ E Choice(const std::string& flag,
   throw InputError(flag + " '" + value + "': must be " + a + " or " + b);
 }
 
-int RunSmooth(const SmoothArgs& a) {
-  const auto t0 = Clock::now();
-  RequireRegularFile(a.log, "log");
+// The SLAMMOT options the flags choose; InputError naming the flag for a
+// bad choice or value.
+est::Slammot::Options SmoothOptions(const SmoothArgs& a) {
   est::Slammot::Options options;
   using Mode = est::Slammot::Options::Mode;
   using Tracker = est::Slammot::Options::Tracker;
@@ -215,6 +215,13 @@ int RunSmooth(const SmoothArgs& a) {
   ThrowIfInvalid(options.tracking,
                  "track manager options (--confirm-hits, --confirmed-max-coast, "
                  "--max-gate-distance, --reacquire-gate): ");
+  return options;
+}
+
+int RunSmooth(const SmoothArgs& a) {
+  const auto t0 = Clock::now();
+  RequireRegularFile(a.log, "log");
+  est::Slammot::Options options = SmoothOptions(a);
   std::error_code ec;
   std::filesystem::create_directories(a.out, ec);
   if (!std::filesystem::is_directory(a.out)) {
