@@ -25,10 +25,11 @@
 // that step's map <- tracking correction, T_map_base(graph) *
 // T_tracking_base^-1, so that its offset from the robot is the tracker's
 // and its place follows the corrected robot. Online, the correction is the
-// graph's at the step; batch, the graph's after its final solve. On a log
-// without people the robot trajectory is the laser SLAM's (`bcm slam`'s)
-// on the same scans and odometry. With kVoxelMap the two frames are one
-// (the robot of the smoother; no loop closure).
+// graph's at the step; batch, the graph's after its final solve. The robot
+// trajectory is the laser SLAM's on static_scans() and the odometry: with
+// track_people false (`bcm smooth --no-people`) on the raw scans, so
+// `bcm slam`'s. With kVoxelMap the two frames are one (the robot of the
+// smoother; no loop closure).
 //
 // Camera frames: each skeleton becomes a bearing (DetectFromSkeleton),
 // associated with the nearest track in bearing; the body-behavior
