@@ -58,6 +58,12 @@ const SimulatedLog& Visited() {
   return log;
 }
 
+// The whole log through `slammot`, then Finish.
+void RunOver(const SimulatedLog& log, Slammot* slammot) {
+  for (const LogRecord& r : log.records) slammot->Add(r);
+  slammot->Finish();
+}
+
 struct SmoothRun {
   std::vector<double> t;
   std::vector<Pose2> robot;
@@ -68,8 +74,7 @@ struct SmoothRun {
 SmoothRun Smooth(const SimulatedLog& log, Slammot::Options options) {
   options.initial_pose = log.truth.begin()->second;
   Slammot slammot(log.header, options);
-  for (const LogRecord& r : log.records) slammot.Add(r);
-  slammot.Finish();
+  RunOver(log, &slammot);
   return {slammot.robot_times(), slammot.robot_poses(), slammot.tracks(), slammot.summary()};
 }
 
@@ -142,8 +147,7 @@ TEST(SlammotPoseGraph, WithPeopleTheRobotIsTheLaserSlamsOnThePeopleFreeScans) {
   options.mode = Slammot::Options::Mode::kBatch;
   options.initial_pose = log.truth.begin()->second;
   Slammot slammot(log.header, options);
-  for (const LogRecord& r : log.records) slammot.Add(r);
-  slammot.Finish();
+  RunOver(log, &slammot);
   std::vector<SlamScan> input = SlamInput(log);
   ASSERT_EQ(input.size(), slammot.static_scans().size());
   std::size_t removed = 0;
@@ -271,8 +275,7 @@ TEST(SlammotPoseGraph, TheExportedMapIsInTheOutputsFrame) {
   options.initial_pose = log.truth.begin()->second;
   Slammot slammot(log.header, options);
   EXPECT_THROW(slammot.ExportMap("x"), InputError);  // no step yet
-  for (const LogRecord& r : log.records) slammot.Add(r);
-  slammot.Finish();
+  RunOver(log, &slammot);
   const SlamMap map = slammot.ExportMap("test log");
   ASSERT_GT(map.keyframes.size(), 20u);
   EXPECT_EQ(map.source, "test log");
@@ -296,8 +299,7 @@ TEST(SlammotPoseGraph, TheExportedMapIsInTheOutputsFrame) {
   Slammot::Options voxel;
   voxel.static_map = Slammot::Options::StaticMap::kVoxelMap;
   Slammot other(log.header, voxel);
-  for (const LogRecord& r : log.records) other.Add(r);
-  other.Finish();
+  RunOver(log, &other);
   EXPECT_THROW(other.ExportMap("x"), InputError);
 }
 
