@@ -210,6 +210,10 @@ Policy::Policy(ObstacleMap map, std::vector<Eigen::Vector2d> tour_path_m, const 
       geometry_(std::move(map), options_.geometry),
       tour_path_m_(CheckedPath(std::move(tour_path_m))) {}
 
+void Policy::SetStaticMap(ObstacleMap map) {
+  geometry_ = PolicyGeometry(std::move(map), options_.geometry);
+}
+
 std::optional<int> Policy::target_person() const {
   if (!target_) return std::nullopt;
   return target_->person_id;

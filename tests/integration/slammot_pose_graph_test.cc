@@ -20,33 +20,16 @@
 #include "bcm/simulation/scenario.h"
 #include "bcm/simulation/simulator.h"
 
+#include "testing/simulated_log.h"
 #include "testing/test_data.h"
 
 namespace bcm::estimation {
 namespace {
 
-struct SimulatedLog {
-  LogHeader header;
-  std::vector<LogRecord> records;
-  std::map<double, Pose2> truth;
-};
+using testing::SimulatedLog;
 
 SimulatedLog Simulate(double duration_s, bool people, int seed) {
-  simulation::Scenario scenario = simulation::BuiltinExhibitionScenario();
-  scenario.duration_s = duration_s;
-  if (!people) {
-    scenario.arrivals.rate_per_min = 0.0;
-    scenario.scripted.clear();
-    scenario.replays.clear();
-  }
-  simulation::Simulator sim({}, scenario, seed);
-  SimulatedLog log;
-  log.header = sim.Header("slammot_pose_graph_test");
-  sim.Run([&](const LogRecord& r) {
-    log.records.push_back(r);
-    if (const auto* g = std::get_if<GroundTruthRecord>(&r)) log.truth[g->t] = g->T_map_base;
-  });
-  return log;
+  return testing::SimulateExhibition(duration_s, people, seed, "slammot_pose_graph_test");
 }
 
 const SimulatedLog& Empty() {

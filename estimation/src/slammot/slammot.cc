@@ -1091,6 +1091,14 @@ SlamMap Slammot::ExportMap(const std::string& source) const {
   for (SlamMapKeyframe& k : map.keyframes) k.T_world_scan = m.T_map_world * k.T_world_scan;
   return map;
 }
+const LaserSlamSummary& Slammot::PoseGraphSummary() const {
+  if (!impl_->slam) {
+    throw InputError(
+        "Slammot::PoseGraphSummary: the static map is the voxel map (Options::static_map "
+        "kVoxelMap)");
+  }
+  return impl_->slam->summary();
+}
 const Slammot::Summary& Slammot::summary() const { return impl_->summary; }
 
 std::vector<TrackState> Slammot::CurrentPeople() const {

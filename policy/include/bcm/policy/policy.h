@@ -208,6 +208,10 @@ class Policy {
   Policy(ObstacleMap map, std::vector<Eigen::Vector2d> tour_path_m);
   Policy(ObstacleMap map, std::vector<Eigen::Vector2d> tour_path_m, const Options& options);
 
+  // Replaces the static obstacles (a map that grew or was corrected): the
+  // next ticks plan on it; the state, the goal and the log are kept.
+  void SetStaticMap(ObstacleMap map);
+
   // One decision step (see the header comment). Throws InputError, state
   // unchanged, for bad input.
   [[nodiscard]] TickSummary Tick(const PolicyInput& input);

@@ -265,6 +265,10 @@ class Slammot {
   // as the final solve left it. Throws InputError with kVoxelMap or before
   // the first scan step.
   SlamMap ExportMap(const std::string& source) const;
+  // The pose graph's summary as of the last step (kPoseGraph): keyframes,
+  // solves, loops so far (summary().slam holds it only after Finish).
+  // Throws InputError with kVoxelMap.
+  const LaserSlamSummary& PoseGraphSummary() const;
   const Summary& summary() const;
   // Live people now (online use: the tour guide), map frame.
   std::vector<TrackState> CurrentPeople() const;
