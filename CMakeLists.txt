@@ -3,7 +3,7 @@ project(bcm VERSION 0.1.0 LANGUAGES CXX)
 
 # bcm: a behavior cognitive map for service robots. See README.md and
 # docs/architecture.md. Modules form a DAG enforced by the linker:
-#   core -> perception -> estimation -> cognition -> policy
+#   core -> perception -> estimation -> cognition -> policy -> pipeline
 # simulation sits on estimation and perception; evaluation (dataset readers
 # and metrics) on all of them; tools, examples and tests on top.
 
@@ -72,6 +72,7 @@ add_subdirectory(perception)
 add_subdirectory(estimation)
 add_subdirectory(cognition)
 add_subdirectory(policy)
+add_subdirectory(pipeline)
 add_subdirectory(simulation)
 add_subdirectory(evaluation)
 
@@ -79,7 +80,7 @@ add_library(bcm_all INTERFACE)
 add_library(bcm::bcm ALIAS bcm_all)
 set_target_properties(bcm_all PROPERTIES EXPORT_NAME bcm)
 target_link_libraries(bcm_all INTERFACE bcm_core bcm_perception bcm_estimation
-                                    bcm_cognition bcm_policy bcm_simulation
+                                    bcm_cognition bcm_policy bcm_pipeline bcm_simulation
                                     bcm_evaluation)
 
 if(BCM_BUILD_TOOLS)

@@ -1,17 +1,19 @@
-// The tour guide (paper Sec. 4.2-4.3, Fig. 13b and 14): the whole
-// pipeline on the simulated exhibition, closed loop.
+// The tour guide (paper Sec. 4.2-4.3, Fig. 13b and 14): the whole pipeline
+// on the simulated exhibition, closed loop.
 //
-//   simulator (laser, odometry, camera) -> SLAMMOT online (robot pose,
-//   people tracks with covariance; the GRU-DHN on each track's camera
-//   skeletons, body.h) -> cognitive map (learning phase: record; use phase:
-//   judge, response accumulators) -> policy -> robot commands (GoTo, Stop,
-//   resume the tour) fed back into the simulated robot; the policy's Say
-//   ("please step aside") asks the simulated person nearest to the track to
-//   leave (Simulator::AskToLeave). The stages after SLAMMOT: pipeline.h.
-//   With --log, the same stages on a recorded log, open loop.
+//   simulator (laser, odometry, camera) -> bcm::pipeline::Pipeline (SLAMMOT
+//   on the laser SLAM's pose graph, behavior per track, the static
+//   occupancy map, the cognitive map, the policy planning on what it
+//   estimated) -> robot commands (GoTo, Stop, resume the tour) fed back into
+//   the simulated robot; the policy's Say ("please step aside") asks the
+//   simulated person nearest to the track to leave (Simulator::AskToLeave).
+//   With --log, the same pipeline on a recorded log, open loop.
+//
+// What is here is the simulator's side: wiring it to the pipeline, driving
+// the simulated robot, and the report (which alone looks at the truth).
 //
 // Run: build/bin/tour_guide [--seed N] [--learn-minutes M] [--use-seconds S]
-//      [--body-model FILE] [--body-train-scale X] [--hand-features]
+//      [--body-model FILE] [--body-train-scale X] [--no-hand-features]
 //      [--response-threshold X] [--scenario FILE] [--log FILE] [--out DIR]
 //      [--json].
 // docs/tour-guide.md describes the stages, the figures and what is missing.
@@ -21,7 +23,6 @@
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <fstream>
@@ -36,25 +37,21 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include "bcm/cognition/cognitive_map.h"
 #include "bcm/cognition/map_render.h"
-#include "bcm/cognition/response_accumulator.h"
 #include "bcm/core/error.h"
-#include "bcm/core/image.h"
-#include "bcm/estimation/slammot/slammot.h"
+#include "bcm/perception/body/body_network.h"
+#include "bcm/pipeline/pipeline.h"
 #include "bcm/policy/geometry.h"
-#include "bcm/policy/obstacle_map.h"
-#include "bcm/policy/policy.h"
 #include "bcm/simulation/scenario.h"
 #include "bcm/simulation/simulator.h"
 
 #include "body.h"
-#include "pipeline.h"
 
 namespace {
 
 namespace cog = bcm::cognition;
 namespace est = bcm::estimation;
+namespace pip = bcm::pipeline;
 namespace pol = bcm::policy;
 namespace sim = bcm::simulation;
 using Clock = std::chrono::steady_clock;
@@ -66,7 +63,7 @@ struct Args {
   double response_threshold = 3.0;  // ResponseAccumulators::Options::threshold
   std::string scenario;
   std::string log;                // a recorded log instead of the simulator
-  bool hand_features = false;     // LMA hand features into the map
+  bool no_hand_features = false;  // keep the LMA hand features out of the map
   std::string body_model;         // empty: train one at start-up
   double body_train_scale = 0.5;  // x Table 2's window counts
   std::string out = "tour-guide-out";
@@ -172,28 +169,22 @@ struct Figures {
   int commanded_colliding = 0;
 };
 
-using bcm::tour_guide::StageNow;
-using bcm::tour_guide::StageTime;
-
-struct StageTimes {
-  StageTime simulation, slammot;
-};
-
 // The body model: loaded (--body-model) or trained at start-up on simulated
 // body data seen by `camera` on a robot with these limits.
 struct BodySetup {
   bcm::perception::BodyModel model;
   std::string description;  // for the report
-  StageTime time;           // of loading or training
+  pip::StageTime time;      // of loading or training (wall)
 };
 
 BodySetup MakeBody(const Args& a,
                    const sim::CameraSensor& camera,
                    const sim::Robot::Options& robot) {
-  const StageTime start = StageNow();
+  const auto start = Clock::now();
   BodySetup b;
   if (!a.body_model.empty()) {
     bcm::perception::LoadBodyModel(a.body_model, &b.model);
+    bcm::pipeline::CheckBodyModelClasses(b.model, "--body-model " + a.body_model);
     b.description = "loaded from " + a.body_model;
   } else {
     bcm::tour_guide::BodyTrainingReport r;
@@ -203,24 +194,88 @@ BodySetup MakeBody(const Args& a,
                     std::to_string(r.epochs) + " epochs, validation accuracy " +
                     std::to_string(r.validation_accuracy) + ")";
   }
-  b.time = StageNow() - start;
+  b.time.wall_s = Seconds(Clock::now() - start);
   return b;
 }
 
-// A track's window is 5 consecutive frames: a gap of more than 1.5 frame
-// periods restarts it; a track's probabilities are the mean over 1 s.
-bcm::tour_guide::TrackBodyClassifiers MakeClassifiers(const BodySetup& body,
-                                                      double rate_hz,
-                                                      bool hand_features) {
-  return bcm::tour_guide::TrackBodyClassifiers(body.model,
-                                               1.5 / rate_hz,
-                                               std::max(1, static_cast<int>(std::lround(rate_hz))),
-                                               hand_features);
+// The pipeline's options for this scenario: its world gives the area of the
+// cognitive map (and of the policy's raster) and the tour path; the robot
+// starts at its post, which fixes the map frame.
+pip::Pipeline::Options PipelineOptions(const Args& a,
+                                       const sim::Scenario& s,
+                                       double learn_until_s,
+                                       double camera_rate_hz) {
+  pip::Pipeline::Options o;
+  o.slammot.initial_pose = s.robot.start.value_or(s.world.robot_post);
+  // Every confirmed track's beams stay out of the static map, also those of
+  // a person first seen standing (the default 0.5 m of walking lets an
+  // obstructor the robot first sees standing still be mapped as structure
+  // within seconds, and its track is lost).
+  o.slammot.walked_min_m = 0.0;
+  // The robot starts at its post in an empty room, turning: the map
+  // bootstraps from its first scans (docs/slammot.md, step 2).
+  o.slammot.mapper.bootstrap_from_unconfirmed = true;
+  o.map.origin_x_m = s.world.extent_min.x();
+  o.map.origin_y_m = s.world.extent_min.y();
+  o.map.width_m = s.world.extent_max.x() - s.world.extent_min.x();
+  o.map.height_m = s.world.extent_max.y() - s.world.extent_min.y();
+  // As the map experiment (evaluation/map/map_experiment.h): an exhibit's
+  // cell holds someone a few per cent of the time it is seen, the default
+  // 0.05 calls the exhibits empty.
+  o.map.occupancy_threshold = 0.01;
+  o.responses.threshold = a.response_threshold;
+  o.tour_path_m = s.world.tour_path;
+  o.learn_until_s = learn_until_s;
+  // A track's window is 5 consecutive frames: a gap of more than 1.5 frame
+  // periods restarts it.
+  o.behavior.max_gap_s = 1.5 / camera_rate_hz;
+  o.behavior.hand_features = !a.no_hand_features;
+  return o;
 }
 
-// The behavior-map PNGs over the world's obstacles; their paths.
-std::vector<std::string> WriteMaps(const bcm::tour_guide::Pipeline& pipeline,
-                                   const std::string& out) {
+// The world's walls and objects rasterised at 5 cm: the truth, for the
+// report's check of commanded poses only (the pipeline plans on its own map).
+pol::ObstacleMap TrueObstacles(const sim::World& world) {
+  const double res = 0.05;
+  const Eigen::Vector2d size = world.extent_max - world.extent_min;
+  pol::ObstacleMap map(static_cast<int>(std::ceil(size.x() / res)),
+                       static_cast<int>(std::ceil(size.y() / res)),
+                       res,
+                       world.extent_min);
+  for (int iy = 0; iy < map.height(); ++iy) {
+    for (int ix = 0; ix < map.width(); ++ix) {
+      if (!world.IsFree(map.CellCenter(ix, iy), 0.5 * res)) map.SetOccupied(ix, iy, true);
+    }
+  }
+  return map;
+}
+
+// Rows: the true body behavior of the person at a track (within 0.5 m, not
+// walking) whose belief a window updated within `fresh_s`; columns: the
+// belief's most likely behavior. One count per decision step and track.
+struct BodyConfusion {
+  std::array<std::array<long, bcm::perception::kNumBodyBehaviors>,
+             bcm::perception::kNumBodyBehaviors>
+      counts{};
+  void Add(const pip::Snapshot& snap, const std::vector<est::PersonTruth>& truth, double fresh_s) {
+    for (const pip::TrackOutput& tr : snap.tracks) {
+      if (!tr.body_observed_s || snap.t_s - *tr.body_observed_s > fresh_s) continue;
+      const est::PersonTruth* nearest = nullptr;
+      double best = 0.5;  // m
+      for (const est::PersonTruth& p : truth) {
+        const double d = (p.p_map - tr.p_map).norm();
+        if (d < best) best = d, nearest = &p;
+      }
+      if (!nearest || nearest->walking) continue;
+      const auto& b = tr.body_belief;
+      const int predicted = static_cast<int>(std::max_element(b.begin(), b.end()) - b.begin());
+      ++counts[static_cast<int>(nearest->body)][predicted];
+    }
+  }
+};
+
+// The behavior-map PNGs over the pipeline's own obstacle raster; their paths.
+std::vector<std::string> WriteMaps(const pip::Pipeline& pipeline, const std::string& out) {
   std::filesystem::create_directories(out);
   cog::MapRenderer renderer;
   cog::OccupancyBackground bg;
@@ -232,7 +287,7 @@ std::vector<std::string> WriteMaps(const bcm::tour_guide::Pipeline& pipeline,
   bg.height = obstacles.height();
   for (std::uint8_t v : obstacles.cells()) bg.occupied.push_back(v != 0);
   renderer.SetBackground(bg);
-  return renderer.WriteAll(pipeline.map(), out);
+  return renderer.WriteAll(pipeline.cognitive_map(), out);
 }
 
 double PeakResidentMb() {
@@ -241,26 +296,15 @@ double PeakResidentMb() {
   return ru.ru_maxrss / 1024.0;
 }
 
-// The pipeline's seen-but-empty view: the camera's mounting and its
-// horizontal half field of view (the wider side of the principal point).
-void SetCameraView(const est::CameraSetup& camera, bcm::tour_guide::PipelineOptions* popt) {
-  const double half_px = std::max(camera.cx_px + 0.5, camera.width_px - camera.cx_px - 0.5);
-  popt->seen_half_fov_rad = std::atan2(half_px, camera.fx_px);
-  popt->T_base_camera = camera.T_base_camera;
-}
-
 // A report table row's figures: "wall | CPU |\n".
-std::string Row(const StageTime& t) {
+std::string Row(const pip::StageTime& t) {
   std::ostringstream os;
   os << t.wall_s << " | " << t.cpu_s << " |\n";
   return os.str();
 }
 
 // CPU time of the process so far (user + system), s: its time on one
-// core, whatever else the machine runs. The work runs on the main thread
-// (the per-stage table gives that thread's CPU time); a library's helper
-// thread adds a little (the process's CPU time exceeded the wall time by
-// 0.1 s of 32 s in a run on an idle machine).
+// core, whatever else the machine runs.
 double ProcessCpuSeconds() {
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
@@ -268,24 +312,47 @@ double ProcessCpuSeconds() {
          1e-6 * (ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
 }
 
+// The per-stage table of the pipeline's summary, after the body model's
+// row and (closed loop) the simulation's.
+std::string StageTable(const BodySetup& body,
+                       const pip::StageTime* simulation,
+                       const pip::Pipeline& pipeline,
+                       double wall_s,
+                       double cpu_s) {
+  const pip::Pipeline::Summary& s = pipeline.summary();
+  std::ostringstream md;
+  md << "## Time per stage\n\n| stage | wall s | CPU s |\n|---|---|---|\n"
+     << "| body model (wall only) | " << body.time.wall_s << " | |\n";
+  if (simulation) md << "| simulation | " << Row(*simulation);
+  md << "| SLAMMOT (incl. body behavior) | " << Row(s.slammot) << "| static obstacles ("
+     << s.obstacle_updates << " updates) | " << Row(s.obstacles) << "| cognitive map | "
+     << Row(s.cognitive_map) << "| policy | " << Row(s.policy) << "| total | " << wall_s << " | "
+     << cpu_s << " |\n\n";
+  return md.str();
+}
+
 // DIR/report.md: `head` (title, set-up, figures, times), then the body
-// accuracy, the maps, the timeline and the policy's decision log.
+// confusion, the maps, the timeline and the policy's decision log.
 void WriteReport(const std::string& dir,
                  const std::string& head,
-                 const bcm::tour_guide::Pipeline& pipeline,
+                 const pip::Pipeline& pipeline,
+                 const BodyConfusion* confusion,
                  const std::vector<std::string>& pngs,
                  const std::vector<std::string>& timeline) {
   std::ofstream md(dir + "/report.md");
   md << head;
-  md << "## Body behavior in the loop\n\n"
-     << "Per second and camera-seen track with a true person within 0.5 m who is not walking: "
-        "rows the true behavior, columns the GRU-DHN's most likely one.\n\n"
-     << "| true \\ predicted | stand | sit | pick up |\n|---|---|---|---|\n";
-  for (int r = 0; r < bcm::perception::kNumBodyBehaviors; ++r) {
-    md << "| " << ToString(static_cast<bcm::perception::BodyBehavior>(r)) << " |";
-    for (int c = 0; c < bcm::perception::kNumBodyBehaviors; ++c)
-      md << " " << pipeline.body_confusion()[r][c] << " |";
-    md << "\n";
+  if (confusion) {
+    md << "## Body behavior in the loop\n\n"
+       << "Per decision step and track whose belief a window updated within the last second, "
+          "with a true person within 0.5 m who is not walking: rows the true behavior, columns "
+          "the belief's most likely one.\n\n"
+       << "| true \\ predicted | stand | sit | pick up |\n|---|---|---|---|\n";
+    for (int r = 0; r < bcm::perception::kNumBodyBehaviors; ++r) {
+      md << "| " << ToString(static_cast<bcm::perception::BodyBehavior>(r)) << " |";
+      for (int c = 0; c < bcm::perception::kNumBodyBehaviors; ++c)
+        md << " " << confusion->counts[r][c] << " |";
+      md << "\n";
+    }
   }
   md << "\n## Behavior map (after learning)\n\n";
   for (const std::string& p : pngs) {
@@ -300,230 +367,208 @@ void WriteReport(const std::string& dir,
   if (!md) throw bcm::IoError("tour_guide: cannot write " + dir + "/report.md");
 }
 
-int Run(const Args& a) {
-  const auto wall_start = Clock::now();
-  const double cpu_start = ProcessCpuSeconds();
-  sim::Scenario s =
-      a.scenario.empty() ? sim::BuiltinExhibitionScenario() : sim::LoadScenario(a.scenario);
-  if (!s.laser) throw bcm::InputError("tour_guide: scenario '" + s.name + "' has no laser");
-  const double learn_s = std::round(a.learn_minutes * 60.0);
-  const double use_s = a.use_seconds > 0 ? a.use_seconds : s.duration_s;
-  // Learning phase first: the scenario's scripted visitors come after it.
-  for (sim::ScriptedVisitor& v : s.scripted) v.arrival_s += learn_s;
-  s.duration_s = learn_s + use_s;
-  s.Validate();
-  std::set<int> obstructors;  // true ids of scripted obstructing visitors
-  // True ids of the other scripted visitors whose label starts with
-  // "abnormal" (the scenario's convention, as in `bcm map eval`): a
-  // response to them is not a false one.
-  std::set<int> other_abnormal;
+// The scripted visitors' roles: obstructors (a step kObstruct within the
+// run) and the other visitors whose label starts with "abnormal" (the
+// scenario's convention, as in `bcm map eval`: a response to them is not a
+// false one). True ids, 1-based.
+struct Roles {
+  std::set<int> obstructors, other_abnormal;
+};
+
+Roles ScriptedRoles(const sim::Scenario& s) {
+  Roles r;
   for (std::size_t i = 0; i < s.scripted.size(); ++i) {
     const int id = static_cast<int>(i + 1);
     for (const sim::ProgramStep& step : s.scripted[i].program) {
       if (step.kind == sim::StepKind::kObstruct && s.scripted[i].arrival_s < s.duration_s)
-        obstructors.insert(id);
+        r.obstructors.insert(id);
     }
-    if (!obstructors.count(id) && s.scripted[i].label.rfind("abnormal", 0) == 0)
-      other_abnormal.insert(id);
+    if (!r.obstructors.count(id) && s.scripted[i].label.rfind("abnormal", 0) == 0)
+      r.other_abnormal.insert(id);
   }
+  return r;
+}
 
-  sim::Simulator::Options so;
-  so.record_observations = false;
-  sim::Simulator simulator(so, s, a.seed);
-  est::Slammot::Options sopt;
-  sopt.initial_pose = s.robot.start.value_or(s.world.robot_post);
-  // Every confirmed track's beams stay out of the static map, also those of
-  // a person first seen standing (the default 0.5 m of walking lets an
-  // obstructor the robot first sees standing still be mapped as structure
-  // within seconds, and its track is lost).
-  sopt.walked_min_m = 0.0;
-  // The robot starts at its post in an empty room, turning: the map
-  // bootstraps from its first scans (docs/slammot.md, step 2).
-  sopt.mapper.bootstrap_from_unconfirmed = true;
-  est::Slammot slammot(simulator.Header("tour_guide"), sopt);
-
-  // Body behavior: the GRU-DHN, loaded or trained on the simulator's
-  // labelled body data seen by this scenario's camera.
-  if (!s.camera) throw bcm::InputError("tour_guide: scenario '" + s.name + "' has no camera");
-  const BodySetup body = MakeBody(a, *s.camera, s.robot.options);
-  bcm::tour_guide::TrackBodyClassifiers classifiers =
-      MakeClassifiers(body, s.camera->setup.rate_hz, a.hand_features);
-  slammot.SetBodyClassifier([&classifiers](int id,
-                                           const bcm::perception::Skeleton2D& skeleton,
-                                           double t) { return classifiers.Push(id, skeleton, t); });
-
-  bcm::tour_guide::PipelineOptions popt;
-  popt.learn_s = learn_s;
-  SetCameraView(s.camera->setup, &popt);
-  popt.response_threshold = a.response_threshold;
-  popt.hand_features = a.hand_features;
-  bcm::tour_guide::Pipeline pipeline(s.world, popt, &classifiers);
-  const pol::Policy& policy = pipeline.policy();
-
+// The closed loop's state: what the simulated robot is told to do and what
+// the report counts.
+struct Loop {
+  explicit Loop(const sim::Scenario& s)
+      : scenario(s), roles(ScriptedRoles(s)), truth(TrueObstacles(s.world)) {}
+  sim::Scenario scenario;
+  Roles roles;
+  pol::PolicyGeometry truth;  // the true obstacles, for the report only
   Figures f;
-  StageTimes st;
   std::map<int, double> obstruction_start;  // true id -> time it stood at its spot
   std::set<int> responded_ids;
   std::map<int, double> response_start;  // true id -> first command for it
   std::map<int, double> spoken_at;       // true id -> first Say to it
   std::vector<std::string> timeline;
   std::deque<DriveStep> drive;  // the robot's next steps (AdvanceDrive)
-  auto say = [&](double t, const std::string& line) {
+  void Say(double t, const std::string& line) {
     std::ostringstream os;
     os << "t=" << t << " " << line;
     timeline.push_back(os.str());
-  };
+  }
+};
 
-  auto sink = [&](const est::LogRecord& r) {
-    if (const auto* gt = std::get_if<est::GroundTruthRecord>(&r)) {
-      for (const est::PersonTruth& p : gt->people) {
-        if (obstructors.count(p.id) && !p.walking && !obstruction_start.count(p.id) &&
-            !responded_ids.count(p.id)) {
-          obstruction_start[p.id] = gt->t;
-          say(gt->t, "truth: visitor " + std::to_string(p.id) + " stands at its obstruction spot");
-        }
-      }
-    }
-    const StageTime t0 = StageNow();
-    slammot.Add(r);
-    st.slammot += StageNow() - t0;
-  };
-
-  double next_tick = 1.0;
-  while (!simulator.finished()) {
-    const StageTime slam_before = st.slammot;
-    const StageTime t0 = StageNow();
-    simulator.Step(sink);
-    st.simulation += (StageNow() - t0) - (st.slammot - slam_before);
-    sim::Robot& robot = simulator.robot();
-    if (!drive.empty()) AdvanceDrive(robot, slammot.CurrentRobotPose(), &drive);
-    const double t = simulator.time();
-    if (t + 1e-9 < next_tick) continue;
-    next_tick += 1.0;
-
-    const std::vector<est::PersonTruth> truth = simulator.PeopleNow();
-    const std::vector<pol::Command> commands = pipeline.Tick(t, slammot, truth);
-    const std::vector<pol::TrackedPerson>& people = pipeline.people();
-    const est::Pose2 T_map_robot = slammot.CurrentRobotPose();
-    // Who a command concerns: the true person nearest to its track (within
-    // 1 m), -1 for none (a ghost track).
-    auto true_person = [&](int track_id) {
-      const auto track = std::find_if(
-          people.begin(), people.end(), [&](const auto& p) { return p.id == track_id; });
-      int true_id = -1;
-      double best = 1.0;  // m
-      if (track != people.end()) {
-        for (const est::PersonTruth& p : truth) {
-          const double d = (p.p_map - track->p_map).norm();
-          if (d < best) best = d, true_id = p.id;
-        }
-      }
-      return true_id;
-    };
-    for (const pol::Command& c : commands) {
-      say(t, "command: " + c.BriefReport());
-      if (c.person_id >= 0 && c.kind != pol::CommandKind::kSay) {
-        // The response starts: the robot leaves its tour for this person.
-        const int true_id = true_person(c.person_id);
-        if (obstructors.count(true_id) && !response_start.count(true_id))
-          response_start[true_id] = t;
-      }
-      switch (c.kind) {
-        case pol::CommandKind::kStop:
-          robot.Execute(sim::RobotCommand::Stop());
-          drive.clear();
-          break;
-        case pol::CommandKind::kGoTo: {
-          if (!policy.geometry().PoseFree(c.goal, {})) ++f.commanded_colliding;
-          // Straight when the segment is free of the static map, else along
-          // A*'s path; stopped and facing the first target first.
-          robot.Execute(sim::RobotCommand::Stop());
-          if (c.path_m.size() >= 2 &&
-              !policy.geometry().SegmentFree(T_map_robot.translation(), c.goal.translation())) {
-            drive = FaceThenDrive(
-                T_map_robot,
-                false,
-                c.path_m,
-                {sim::RobotCommand::FollowRoute(c.path_m, false), sim::RobotCommand::GoTo(c.goal)});
-          } else {
-            drive = FaceThenDrive(
-                T_map_robot, false, {c.goal.translation()}, {sim::RobotCommand::GoTo(c.goal)});
-          }
-          break;
-        }
-        case pol::CommandKind::kResumeTour: {
-          const std::vector<Eigen::Vector2d> route =
-              RouteFrom(s.world.tour_path, robot.T_map_base().translation());
-          robot.Execute(sim::RobotCommand::Stop());
-          drive = FaceThenDrive(robot.T_map_base(),
-                                true,
-                                route,
-                                {sim::RobotCommand::FollowRoute(route, s.robot.loop)});
-          break;
-        }
-        case pol::CommandKind::kSay: {
-          // Who is spoken to: the true person nearest to the track.
-          const int true_id = true_person(c.person_id);
-          std::string what =
-              "track " + std::to_string(c.person_id) + " -> person " + std::to_string(true_id);
-          if (obstructors.count(true_id)) {
-            if (!responded_ids.count(true_id)) {
-              responded_ids.insert(true_id);
-              ++f.responded;
-              spoken_at[true_id] = t;
-            }
-          } else if (other_abnormal.count(true_id)) {
-            ++f.abnormal_responses;
-            what += " (a scripted abnormal visitor, not an obstructor)";
-          } else {
-            ++f.false_responses;
-            what += " (a normal visitor or nobody: false response)";
-          }
-          if (c.response == pol::ResponseKind::kAskToMove && true_id >= 0) {
-            what += simulator.AskToLeave(true_id) ? ", asked to leave" : ", already leaving";
-          }
-          say(t, "said \"" + c.text + "\" to " + what);
-          break;
-        }
-      }
+// Who a track is: the true person nearest to it (within 1 m), -1 for none
+// (a ghost track).
+int TruePerson(const pip::Snapshot& snap,
+               int track_id,
+               const std::vector<est::PersonTruth>& truth) {
+  const auto track = std::find_if(
+      snap.tracks.begin(), snap.tracks.end(), [&](const auto& p) { return p.id == track_id; });
+  int true_id = -1;
+  double best = 1.0;  // m
+  if (track != snap.tracks.end()) {
+    for (const est::PersonTruth& p : truth) {
+      const double d = (p.p_map - track->p_map).norm();
+      if (d < best) best = d, true_id = p.id;
     }
   }
+  return true_id;
+}
 
-  for (const pol::LogEntry& e : policy.log()) {
+// One command of the policy, executed by the simulated robot and counted.
+void Execute(const pol::Command& c,
+             const pip::Snapshot& snap,
+             const pip::Pipeline& pipeline,
+             const std::vector<est::PersonTruth>& truth,
+             sim::Simulator& simulator,
+             Loop* loop) {
+  sim::Robot& robot = simulator.robot();
+  const double t = snap.t_s;
+  const est::Pose2& T_map_robot = snap.T_map_robot;
+  loop->Say(t, "command: " + c.BriefReport());
+  const int true_id = c.person_id >= 0 ? TruePerson(snap, c.person_id, truth) : -1;
+  // The response starts: the robot leaves its tour for this person.
+  if (c.person_id >= 0 && c.kind != pol::CommandKind::kSay &&
+      loop->roles.obstructors.count(true_id) && !loop->response_start.count(true_id))
+    loop->response_start[true_id] = t;
+  switch (c.kind) {
+    case pol::CommandKind::kStop:
+      robot.Execute(sim::RobotCommand::Stop());
+      loop->drive.clear();
+      break;
+    case pol::CommandKind::kGoTo: {
+      if (!loop->truth.PoseFree(c.goal, {})) ++loop->f.commanded_colliding;
+      // Straight when the segment is free of the estimated static map, else
+      // along A*'s path; stopped and facing the first target first.
+      robot.Execute(sim::RobotCommand::Stop());
+      if (c.path_m.size() >= 2 && !pipeline.policy().geometry().SegmentFree(
+                                      T_map_robot.translation(), c.goal.translation())) {
+        loop->drive = FaceThenDrive(
+            T_map_robot,
+            false,
+            c.path_m,
+            {sim::RobotCommand::FollowRoute(c.path_m, false), sim::RobotCommand::GoTo(c.goal)});
+      } else {
+        loop->drive = FaceThenDrive(
+            T_map_robot, false, {c.goal.translation()}, {sim::RobotCommand::GoTo(c.goal)});
+      }
+      break;
+    }
+    case pol::CommandKind::kResumeTour: {
+      const std::vector<Eigen::Vector2d> route =
+          RouteFrom(loop->scenario.world.tour_path, robot.T_map_base().translation());
+      robot.Execute(sim::RobotCommand::Stop());
+      loop->drive =
+          FaceThenDrive(robot.T_map_base(),
+                        true,
+                        route,
+                        {sim::RobotCommand::FollowRoute(route, loop->scenario.robot.loop)});
+      break;
+    }
+    case pol::CommandKind::kSay: {
+      std::string what =
+          "track " + std::to_string(c.person_id) + " -> person " + std::to_string(true_id);
+      if (loop->roles.obstructors.count(true_id)) {
+        if (loop->responded_ids.insert(true_id).second) {
+          ++loop->f.responded;
+          loop->spoken_at[true_id] = t;
+        }
+      } else if (loop->roles.other_abnormal.count(true_id)) {
+        ++loop->f.abnormal_responses;
+        what += " (a scripted abnormal visitor, not an obstructor)";
+      } else {
+        ++loop->f.false_responses;
+        what += " (a normal visitor or nobody: false response)";
+      }
+      if (c.response == pol::ResponseKind::kAskToMove && true_id >= 0)
+        what += simulator.AskToLeave(true_id) ? ", asked to leave" : ", already leaving";
+      loop->Say(t, "said \"" + c.text + "\" to " + what);
+      break;
+    }
+  }
+}
+
+// The figures at the end of the run: returns, obstructions, delays.
+void Finalise(const pip::Pipeline& pipeline, const sim::Simulator& simulator, Loop* loop) {
+  Figures& f = loop->f;
+  for (const pol::LogEntry& e : pipeline.policy().log()) {
     if (e.kind == pol::LogKind::kTransition && e.from == pol::PolicyState::kReturn &&
         e.reason.rfind("returned to", 0) == 0)
       ++f.returned;
   }
   // Obstructions: the scripted obstructors that reached their spot (or were
   // spoken to before) within the run.
-  std::set<int> obstructed = responded_ids;
-  for (const auto& [id, t0] : obstruction_start) obstructed.insert(id);
+  std::set<int> obstructed = loop->responded_ids;
+  for (const auto& [id, t0] : loop->obstruction_start) obstructed.insert(id);
   f.obstructions = static_cast<int>(obstructed.size());
   // Delays of the responded obstructors, from the truth of when each first
   // stood at its spot (0 if it was spoken to before reaching it).
-  for (const auto& [id, t_say] : spoken_at) {
-    const auto start = obstruction_start.find(id);
-    const double t0 = start != obstruction_start.end() ? start->second : t_say;
-    const auto decision = response_start.find(id);
+  for (const auto& [id, t_say] : loop->spoken_at) {
+    const auto start = loop->obstruction_start.find(id);
+    const double t0 = start != loop->obstruction_start.end() ? start->second : t_say;
+    const auto decision = loop->response_start.find(id);
     f.decision_delays.push_back(
-        std::max(0.0, (decision != response_start.end() ? decision->second : t_say) - t0));
+        std::max(0.0, (decision != loop->response_start.end() ? decision->second : t_say) - t0));
     f.delays.push_back(std::max(0.0, t_say - t0));
   }
-  const sim::SimulationSummary& summary = simulator.summary();
-  f.collisions = static_cast<int>(summary.robot_collision_steps) + f.commanded_colliding;
-  const double wall_s = Seconds(Clock::now() - wall_start);
-  const double sim_s = summary.sim_time_s;
+  f.collisions =
+      static_cast<int>(simulator.summary().robot_collision_steps) + f.commanded_colliding;
+}
 
+// The time spent in the pipeline's stages since `before`.
+pip::StageTime PipelineTime(const pip::Pipeline::Summary& now,
+                            const pip::Pipeline::Summary& before) {
+  pip::StageTime t;
+  for (const auto member : {&pip::Pipeline::Summary::slammot,
+                            &pip::Pipeline::Summary::cognitive_map,
+                            &pip::Pipeline::Summary::obstacles,
+                            &pip::Pipeline::Summary::policy}) {
+    t.wall_s += (now.*member).wall_s - (before.*member).wall_s;
+    t.cpu_s += (now.*member).cpu_s - (before.*member).cpu_s;
+  }
+  return t;
+}
+
+// The closed loop's report (DIR/report.md) and its figures (stdout).
+void WriteClosedLoopReport(const Args& a,
+                           const sim::Scenario& s,
+                           double learn_s,
+                           double use_s,
+                           const BodySetup& body,
+                           const pip::Pipeline& pipeline,
+                           const BodyConfusion& confusion,
+                           const Loop& loop,
+                           const sim::Simulator& simulator,
+                           const pip::StageTime& simulation,
+                           double wall_s,
+                           double cpu_start) {
+  const Figures& f = loop.f;
+  const sim::SimulationSummary& summary = simulator.summary();
+  const double sim_s = summary.sim_time_s;
   // Report.
   const std::vector<std::string> pngs = WriteMaps(pipeline, a.out);
   const double peak_mb = PeakResidentMb();
   const double cpu_s = ProcessCpuSeconds() - cpu_start;
-
   nlohmann::ordered_json j;
   j["seed"] = a.seed;
   j["sim_time_s"] = sim_s;
   j["wall_time_s"] = wall_s;
   j["cpu_time_s"] = cpu_s;
+  j["peak_memory_mb"] = peak_mb;
   j["obstructions"] = f.obstructions;
   j["responded"] = f.responded;
   j["response_delay_s"] = f.decision_delays;
@@ -537,12 +582,15 @@ int Run(const Args& a) {
   md << "# Tour guide report\n\n"
      << "Scenario `" << s.name << "`, seed " << a.seed << ": " << learn_s
      << " s learning phase (random visitors, the map records the SLAMMOT tracks), then " << use_s
-     << " s use phase (the scenario's scripted visitors; the map judges, the policy acts).\n\n"
+     << " s use phase (the scenario's scripted visitors; the map judges, the policy acts on "
+        "the pipeline's own static map).\n\n"
      << "Body behavior: GRU-DHN " << body.description
-     << ", run per track on the associated camera skeletons (" << classifiers.windows_classified()
-     << " windows classified); the map learns only seconds with a window classified within the "
-        "last second; the policy "
-        "speaks only to people the camera sees. Response threshold "
+     << ", run per track on the associated camera skeletons ("
+     << pipeline.behaviors().windows_classified()
+     << " windows classified), a Bayes filter per track; hand features "
+     << (a.no_hand_features ? "off" : "on")
+     << "; the map learns only steps with a window classified within the last second; the "
+        "policy speaks only to people the camera sees. Response threshold "
      << a.response_threshold << ".\n\n"
      << "## Figures\n\n```json\n"
      << j.dump(2) << "\n```\n\n"
@@ -551,19 +599,16 @@ int Run(const Args& a) {
      << ", responses to other scripted abnormal visitors: " << f.abnormal_responses << "\n"
      << "- returns completed: " << f.returned << "\n"
      << "- robot collision steps (simulator): " << summary.robot_collision_steps
-     << ", commanded GoTo poses colliding (FCL): " << f.commanded_colliding << "\n"
-     << "- " << summary.BriefReport() << "\n\n"
-     << "## Time per stage\n\n| stage | wall s | CPU s |\n|---|---|---|\n"
-     << "| body model (" << (a.body_model.empty() ? "training" : "loading") << ") | "
-     << Row(body.time) << "| simulation | " << Row(st.simulation)
-     << "| SLAMMOT (incl. body classification) | " << Row(st.slammot) << "| cognitive map | "
-     << Row(pipeline.map_time()) << "| policy | " << Row(pipeline.policy_time()) << "| total | "
-     << wall_s << " | " << cpu_s << " |\n\n"
+     << ", commanded GoTo poses colliding with the true obstacles (FCL): " << f.commanded_colliding
+     << "\n"
+     << "- " << summary.BriefReport() << "\n"
+     << "- pipeline: " << pipeline.summary().BriefReport() << "\n\n"
+     << StageTable(body, &simulation, pipeline, wall_s, cpu_s)
      << "Simulated / wall time: " << (wall_s > 0 ? sim_s / wall_s : 0.0)
-     << "x; simulated / CPU time (one thread, " << cpu_s
+     << "x; simulated / CPU time (" << cpu_s
      << " s user + system): " << (cpu_s > 0 ? sim_s / cpu_s : 0.0) << "x. Peak resident memory "
      << peak_mb << " MB (getrusage ru_maxrss).\n\n";
-  WriteReport(a.out, md.str(), pipeline, pngs, timeline);
+  WriteReport(a.out, md.str(), pipeline, &confusion, pngs, loop.timeline);
 
   if (a.json) {
     std::cout << j.dump() << "\n";
@@ -573,12 +618,83 @@ int Run(const Args& a) {
               << f.returned << " returns, " << f.collisions << " collisions; " << sim_s
               << " s simulated in " << wall_s << " s\nreport: " << a.out << "/report.md\n";
   }
+}
+
+int Run(const Args& a) {
+  const auto wall_start = Clock::now();
+  const double cpu_start = ProcessCpuSeconds();
+  sim::Scenario s =
+      a.scenario.empty() ? sim::BuiltinExhibitionScenario() : sim::LoadScenario(a.scenario);
+  if (!s.laser) throw bcm::InputError("tour_guide: scenario '" + s.name + "' has no laser");
+  if (!s.camera) throw bcm::InputError("tour_guide: scenario '" + s.name + "' has no camera");
+  const double learn_s = std::round(a.learn_minutes * 60.0);
+  const double use_s = a.use_seconds > 0 ? a.use_seconds : s.duration_s;
+  // Learning phase first: the scenario's scripted visitors come after it.
+  for (sim::ScriptedVisitor& v : s.scripted) v.arrival_s += learn_s;
+  s.duration_s = learn_s + use_s;
+  s.Validate();
+  Loop loop(s);
+
+  sim::Simulator::Options so;
+  so.record_observations = false;
+  sim::Simulator simulator(so, s, a.seed);
+  const BodySetup body = MakeBody(a, *s.camera, s.robot.options);
+  const pip::Pipeline::Options popt = PipelineOptions(a, s, learn_s, s.camera->setup.rate_hz);
+  pip::Pipeline pipeline(simulator.Header("tour_guide"), popt, body.model);
+  BodyConfusion confusion;
+
+  pip::StageTime simulation;
+  auto sink = [&](const est::LogRecord& r) {
+    if (const auto* gt = std::get_if<est::GroundTruthRecord>(&r)) {
+      for (const est::PersonTruth& p : gt->people) {
+        if (loop.roles.obstructors.count(p.id) && !p.walking &&
+            !loop.obstruction_start.count(p.id) && !loop.responded_ids.count(p.id)) {
+          loop.obstruction_start[p.id] = gt->t;
+          loop.Say(gt->t,
+                   "truth: visitor " + std::to_string(p.id) + " stands at its obstruction spot");
+        }
+      }
+      return;  // the pipeline runs on sensor data only
+    }
+    (void)pipeline.Add(r);
+  };
+  while (!simulator.finished()) {
+    const pip::Pipeline::Summary before = pipeline.summary();
+    const auto w0 = Clock::now();
+    const double c0 = ProcessCpuSeconds();
+    simulator.Step(sink);
+    const pip::StageTime in_pipeline = PipelineTime(pipeline.summary(), before);
+    simulation.wall_s += Seconds(Clock::now() - w0) - in_pipeline.wall_s;
+    simulation.cpu_s += ProcessCpuSeconds() - c0 - in_pipeline.cpu_s;
+    if (!loop.drive.empty())
+      AdvanceDrive(simulator.robot(), pipeline.CurrentRobotPose(), &loop.drive);
+    for (const pip::Snapshot& snap : pipeline.TakeSnapshots()) {
+      const std::vector<est::PersonTruth> truth = simulator.PeopleNow();
+      confusion.Add(snap, truth, popt.body_fresh_s);
+      for (const pol::Command& c : snap.commands)
+        Execute(c, snap, pipeline, truth, simulator, &loop);
+    }
+  }
+  pipeline.Flush();
+  Finalise(pipeline, simulator, &loop);
+  WriteClosedLoopReport(a,
+                        s,
+                        learn_s,
+                        use_s,
+                        body,
+                        pipeline,
+                        confusion,
+                        loop,
+                        simulator,
+                        simulation,
+                        Seconds(Clock::now() - wall_start),
+                        cpu_start);
   return 0;
 }
 
-// --log FILE: the same stages on a recorded log, open loop. The robot's
+// --log FILE: the same pipeline on a recorded log, open loop. The robot's
 // commands are reported, not executed (the log's robot went where it went);
-// the world (tour path, obstacles, map extent) is the scenario's.
+// the world (tour path, map area) is the scenario's.
 int RunLog(const Args& a) {
   const auto wall_start = Clock::now();
   const double cpu_start = ProcessCpuSeconds();
@@ -587,70 +703,56 @@ int RunLog(const Args& a) {
   const double learn_s = std::round(a.learn_minutes * 60.0);
   // The map frame: the log's first ground-truth pose if it has one (as
   // `bcm smooth`), else the scenario's robot post.
-  est::Slammot::Options sopt;
-  sopt.initial_pose = s.robot.start.value_or(s.world.robot_post);
   double t_first = 0.0;
   bool have_first = false;
+  std::optional<est::Pose2> first_pose;
   {
     est::LogReader first(a.log);
     while (auto r = first.Next()) {
       if (!have_first) t_first = est::RecordTime(*r), have_first = true;
       if (const auto* g = std::get_if<est::GroundTruthRecord>(&*r)) {
-        sopt.initial_pose = g->T_map_base;
+        first_pose = g->T_map_base;
         break;
       }
     }
   }
-  sopt.walked_min_m = 0.0;                        // as the simulator run
-  sopt.mapper.bootstrap_from_unconfirmed = true;  // as the simulator run
   est::LogReader reader(a.log);
   const est::LogHeader& header = reader.header();
   if (!header.camera) {
     throw bcm::InputError("tour_guide: --log " + a.log +
                           ": the header has no camera set-up (body behavior needs skeletons)");
   }
-  est::Slammot slammot(header, sopt);
   sim::CameraSensor camera;
   camera.setup = *header.camera;
   if (s.camera) camera.model = s.camera->model;
   const BodySetup body = MakeBody(a, camera, s.robot.options);
-  bcm::tour_guide::TrackBodyClassifiers classifiers =
-      MakeClassifiers(body, camera.setup.rate_hz, a.hand_features);
-  slammot.SetBodyClassifier([&classifiers](int id,
-                                           const bcm::perception::Skeleton2D& skeleton,
-                                           double t) { return classifiers.Push(id, skeleton, t); });
-  bcm::tour_guide::PipelineOptions popt;
-  popt.learn_s = t_first + learn_s;
-  SetCameraView(camera.setup, &popt);
-  popt.response_threshold = a.response_threshold;
-  popt.hand_features = a.hand_features;
-  bcm::tour_guide::Pipeline pipeline(s.world, popt, &classifiers);
+  pip::Pipeline::Options popt = PipelineOptions(a, s, t_first + learn_s, camera.setup.rate_hz);
+  if (first_pose) popt.slammot.initial_pose = *first_pose;
+  pip::Pipeline pipeline(header, popt, body.model);
 
   std::vector<std::string> timeline;
   std::map<std::string, int> says;  // response kind -> count
   int commands = 0;
-  std::vector<est::PersonTruth> truth;
-  StageTime slammot_time;
   double t_last = t_first;
-  double next_tick = t_first + 1.0;
-  while (auto record = reader.Next()) {
-    const double t = est::RecordTime(*record);
-    if (const auto* g = std::get_if<est::GroundTruthRecord>(&*record)) truth = g->people;
-    const StageTime t0 = StageNow();
-    slammot.Add(*record);
-    slammot_time += StageNow() - t0;
-    t_last = std::max(t_last, t);
-    if (!std::holds_alternative<est::ScanRecord>(*record) || t + 1e-9 < next_tick) continue;
-    next_tick = std::floor(t - t_first) + t_first + 1.0;
-    for (const pol::Command& c : pipeline.Tick(t, slammot, truth)) {
-      ++commands;
-      std::ostringstream os;
-      os << "t=" << t << " command (not executed): " << c.BriefReport();
-      timeline.push_back(os.str());
-      if (c.kind == pol::CommandKind::kSay) ++says[std::string(ToString(c.response))];
+  auto report = [&](const std::vector<pip::Snapshot>& snaps) {
+    for (const pip::Snapshot& snap : snaps) {
+      for (const pol::Command& c : snap.commands) {
+        ++commands;
+        std::ostringstream os;
+        os << "t=" << snap.t_s << " command (not executed): " << c.BriefReport();
+        timeline.push_back(os.str());
+        if (c.kind == pol::CommandKind::kSay) ++says[std::string(ToString(c.response))];
+      }
     }
+  };
+  while (auto record = reader.Next()) {
+    t_last = std::max(t_last, est::RecordTime(*record));
+    if (std::holds_alternative<est::GroundTruthRecord>(*record)) continue;  // sensors only
+    (void)pipeline.Add(*record);
+    report(pipeline.TakeSnapshots());
   }
-  slammot.Finish();
+  pipeline.Finish();
+  report(pipeline.TakeSnapshots());
   const double wall_s = Seconds(Clock::now() - wall_start);
   const std::vector<std::string> pngs = WriteMaps(pipeline, a.out);
   const double log_s = t_last - t_first;
@@ -664,26 +766,24 @@ int RunLog(const Args& a) {
   j["learn_s"] = learn_s;
   j["commands"] = commands;
   j["says"] = says;
-  j["confirmed_tracks"] = slammot.summary().tracking.confirmations;
-  j["camera_seen_tracks"] = classifiers.tracks_classified();
+  j["confirmed_tracks"] = pipeline.slammot().summary().tracking.confirmations;
+  j["camera_seen_tracks"] = pipeline.behaviors().tracks_classified();
   std::ostringstream md;
   md << "# Tour guide report (recorded log, open loop)\n\n"
      << "Log `" << a.log << "`, " << log_s << " s: the first " << learn_s
      << " s learning (the map records), then use (the map judges, the policy decides). The "
         "commands are not executed: the log's robot went where it went. World (tour path, "
-        "obstacles) of scenario `"
+        "map area) of scenario `"
      << s.name << "`. Body behavior: GRU-DHN " << body.description << ".\n\n"
      << "## Figures\n\n```json\n"
      << j.dump(2) << "\n```\n\n"
-     << "- " << slammot.summary().BriefReport() << "\n\n"
-     << "## Time per stage\n\n| stage | wall s | CPU s |\n|---|---|---|\n"
-     << "| body model | " << Row(body.time) << "| SLAMMOT (incl. body classification) | "
-     << Row(slammot_time) << "| cognitive map | " << Row(pipeline.map_time()) << "| policy | "
-     << Row(pipeline.policy_time()) << "| total | " << wall_s << " | " << cpu_s << " |\n\n"
+     << "- " << pipeline.slammot().summary().BriefReport() << "\n"
+     << "- pipeline: " << pipeline.summary().BriefReport() << "\n\n"
+     << StageTable(body, nullptr, pipeline, wall_s, cpu_s)
      << "Log / wall time: " << (wall_s > 0 ? log_s / wall_s : 0.0)
      << "x; log / CPU time: " << (cpu_s > 0 ? log_s / cpu_s : 0.0) << "x. Peak resident memory "
      << PeakResidentMb() << " MB.\n\n";
-  WriteReport(a.out, md.str(), pipeline, pngs, timeline);
+  WriteReport(a.out, md.str(), pipeline, nullptr, pngs, timeline);
   if (a.json) {
     std::cout << j.dump() << "\n";
   } else {
@@ -722,9 +822,10 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.01, 10.0));
   app.add_option("--log", a.log, "run on a recorded log (open loop) instead of the simulator")
       ->check(CLI::ExistingFile);
-  app.add_flag("--hand-features",
-               a.hand_features,
-               "record and judge the camera skeletons' LMA hand features in the map");
+  app.add_flag("--no-hand-features",
+               a.no_hand_features,
+               "keep the camera skeletons' LMA hand features out of the map (default: recorded "
+               "and judged)");
   app.add_option("--out", a.out, "report directory");
   app.add_flag("--json", a.json, "print the figures as one JSON object");
   CLI11_PARSE(app, argc, argv);

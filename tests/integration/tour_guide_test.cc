@@ -32,6 +32,7 @@ TEST(TourGuide, ShortRunRespondsToTheScriptedObstruction) {
                                          "sim_time_s",
                                          "wall_time_s",
                                          "cpu_time_s",
+                                         "peak_memory_mb",
                                          "obstructions",
                                          "responded",
                                          "response_delay_s",
@@ -107,7 +108,7 @@ TEST(TourGuide, ShortRunRespondsToTheScriptedObstruction) {
   EXPECT_EQ(abnormal, j["abnormal_responses"].get<std::size_t>());
   // Per stage, wall and CPU seconds: SLAMMOT's CPU time is most of the
   // run's and at most all of it.
-  const std::string row = "| SLAMMOT (incl. body classification) | ";
+  const std::string row = "| SLAMMOT (incl. body behavior) | ";
   const std::size_t at_row = text.find(row);
   ASSERT_NE(at_row, std::string::npos);
   double stage_wall = 0.0, stage_cpu = 0.0;
@@ -122,6 +123,12 @@ TEST(TourGuide, ShortRunRespondsToTheScriptedObstruction) {
   EXPECT_NE(report.str().find("Body behavior: GRU-DHN trained at start-up"), std::string::npos);
   EXPECT_EQ(report.str().find(" 0 windows classified"), std::string::npos);
   EXPECT_NE(report.str().find("Peak resident memory"), std::string::npos);
+  // The policy planned on the pipeline's own map, rebuilt as it grew; the
+  // hand stage ran (the default).
+  const std::size_t updates_at = text.find("| static obstacles (");
+  ASSERT_NE(updates_at, std::string::npos);
+  EXPECT_GT(std::stoi(text.substr(updates_at + 20)), 0);
+  EXPECT_NE(text.find("hand features on"), std::string::npos);
   for (const std::string name : {"total", "stand", "normality_stand"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + name + ".png")) << name;
   }

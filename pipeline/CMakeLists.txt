@@ -1,0 +1,7 @@
+# The online pipeline from sensor data to robot commands. It sits on every
+# stage module and never on simulation (a robot has no simulator).
+bcm_add_module(NAME pipeline
+  SOURCES
+    src/pipeline.cc
+    src/track_behavior.cc
+  PUBLIC_DEPS bcm::policy bcm::cognition bcm::estimation bcm::perception)

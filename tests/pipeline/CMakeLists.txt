@@ -1,0 +1,12 @@
+# Pipeline tests: bcm_add_test(pipeline <name> SOURCES <name>_test.cc DEPS bcm::pipeline ...)
+bcm_add_test(pipeline track_behavior SOURCES track_behavior_test.cc DEPS bcm::pipeline)
+# The simulator makes the logs here; the pipeline itself never links it
+# (dependencies test below).
+bcm_add_test(pipeline pipeline SOURCES pipeline_test.cc DEPS bcm::pipeline bcm::simulation)
+# bcm::pipeline does not depend on bcm::simulation: neither its shared
+# library nor any of its files.
+add_test(NAME pipeline.DoesNotDependOnTheSimulator
+  COMMAND ${CMAKE_COMMAND} -DLIBRARY=$<TARGET_FILE:bcm_pipeline>
+          -DSOURCES=${PROJECT_SOURCE_DIR}/pipeline
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_simulation.cmake)
+set_tests_properties(pipeline.DoesNotDependOnTheSimulator PROPERTIES LABELS pipeline)

@@ -1,0 +1,22 @@
+# cmake -DLIBRARY=libbcm_pipeline.so -DSOURCES=pipeline/ -P check_no_simulation.cmake
+# Fails when the library needs libbcm_simulation or a file under SOURCES
+# includes a simulation header.
+find_program(READELF readelf REQUIRED)
+execute_process(COMMAND ${READELF} -d ${LIBRARY} OUTPUT_VARIABLE dynamic RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "readelf -d ${LIBRARY} failed (${rc})")
+endif()
+if(NOT dynamic MATCHES "libbcm_policy")
+  message(FATAL_ERROR "${LIBRARY}: readelf shows no libbcm_policy either; the check reads nothing:\n${dynamic}")
+endif()
+if(dynamic MATCHES "libbcm_simulation")
+  message(FATAL_ERROR "${LIBRARY} needs libbcm_simulation:\n${dynamic}")
+endif()
+file(GLOB_RECURSE files ${SOURCES}/*.h ${SOURCES}/*.cc ${SOURCES}/CMakeLists.txt)
+foreach(f IN LISTS files)
+  file(STRINGS ${f} lines REGEX "bcm/simulation/|bcm::simulation|bcm_simulation")
+  if(lines)
+    message(FATAL_ERROR "${f} refers to the simulator: ${lines}")
+  endif()
+endforeach()
+message(STATUS "${LIBRARY}: no simulator")
