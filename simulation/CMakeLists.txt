@@ -1,6 +1,7 @@
 bcm_add_module(NAME simulation
   SOURCES
     src/body_model.cc
+    src/body_training.cc
     src/camera_model.cc
     src/crowd_scenario.cc
     src/eth_ucy_reader.cc

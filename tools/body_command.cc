@@ -4,6 +4,7 @@
 // (docs/body-behavior.md).
 //
 //   bcm body train --data DIR --protocol body-3 --subjects s01,s02,s03 --out body.model
+//   bcm body train --simulated --out stand_sit_pick_up.model   # the cognitive map's classes
 //   bcm body eval --model body.model --data DIR --protocol body-3 --subjects s04,s05 --json
 #include <iostream>
 #include <memory>
@@ -17,6 +18,8 @@
 #include "bcm/evaluation/body/body_evaluation.h"
 #include "bcm/perception/body/body_network.h"
 #include "bcm/perception/body/body_trainer.h"
+#include "bcm/simulation/body_training.h"
+#include "bcm/simulation/scenario.h"
 
 #include "command.h"
 
@@ -42,6 +45,8 @@ struct BodyTrainArgs {
   int phases = 3;
   double learning_rate = 3e-3;
   std::uint64_t seed = 1;
+  bool simulated = false;  // the simulator's stand / sit / pick up data instead of --data
+  double scale = 0.5;      // --simulated: x the paper's Table 2 window counts
 };
 
 struct BodyEvalArgs {
@@ -82,7 +87,28 @@ evaluation::UtkinectDataset LoadData(const std::string& folder,
   }
 }
 
+// --simulated: the tour guide's start-up model (simulation/body_training.h)
+// on the builtin exhibition's camera, seen from its robot, saved.
+int RunSimulatedBodyTrain(const BodyTrainArgs& a) {
+  if (!a.data.empty() || !a.subjects.empty())
+    throw InputError(
+        "body train: --simulated trains on simulated people; --data and --subjects "
+        "are for UTKinect-format data");
+  const simulation::Scenario s = simulation::BuiltinExhibitionScenario();
+  simulation::BodyTrainingReport r;
+  const BodyModel model = simulation::TrainSimulatedBodyModel(
+      *s.camera, s.robot.options.max_v_mps, s.robot.options.max_omega_radps, a.scale, a.seed, &r);
+  SaveBodyModel(model, a.out);
+  std::cout << "saved " << a.out << " (classes stand, sit, pick_up; " << r.windows
+            << " simulated windows, " << r.epochs << " epochs, validation accuracy "
+            << r.validation_accuracy << ")\n";
+  return 0;
+}
+
 int RunBodyTrain(const BodyTrainArgs& a) {
+  if (a.simulated) return RunSimulatedBodyTrain(a);
+  if (a.data.empty() || a.subjects.empty())
+    throw InputError("body train: --data and --subjects are required (or --simulated)");
   const UtkinectProtocol protocol = evaluation::UtkinectProtocolFromString(a.protocol);
   const perception::BodyNetworkKind kind = perception::BodyNetworkKindFromString(a.kind);
   if (kind == perception::BodyNetworkKind::kHighway) {
@@ -185,11 +211,17 @@ void AddBodyCommand(CLI::App& app, CommandAction* action) {
   auto train_args = std::make_shared<BodyTrainArgs>();
   CLI::App* train =
       body->add_subcommand("train", "train on UTKinect-format skeletons, save a model file");
-  train->add_option("--data", train_args->data, "folder: joints_sXX_eYY.txt + actionLabel.txt")
-      ->required();
+  train->add_option("--data", train_args->data, "folder: joints_sXX_eYY.txt + actionLabel.txt");
   train->add_option("--protocol", train_args->protocol, "body-3 or all-10")->capture_default_str();
-  train->add_option("--subjects", train_args->subjects, "training subjects, e.g. s01,s02,s03")
-      ->required();
+  train->add_option("--subjects", train_args->subjects, "training subjects, e.g. s01,s02,s03");
+  train->add_flag("--simulated",
+                  train_args->simulated,
+                  "train on the simulator's stand / sit / pick up people (the cognitive map's "
+                  "classes; the model the pipeline and tour_guide --body-model take)");
+  train
+      ->add_option("--scale", train_args->scale, "--simulated: x the paper's Table 2 window counts")
+      ->check(CLI::Range(0.01, 10.0))
+      ->capture_default_str();
   train->add_option("--out", train_args->out, "model file to write")->required();
   train->add_option("--seed", train_args->seed, "seed of everything random")->capture_default_str();
   train->add_option("--epochs", train_args->epochs, "maximum epochs")->capture_default_str();

@@ -42,10 +42,9 @@
 #include "bcm/perception/body/body_network.h"
 #include "bcm/pipeline/pipeline.h"
 #include "bcm/policy/geometry.h"
+#include "bcm/simulation/body_training.h"
 #include "bcm/simulation/scenario.h"
 #include "bcm/simulation/simulator.h"
-
-#include "body.h"
 
 namespace {
 
@@ -187,8 +186,8 @@ BodySetup MakeBody(const Args& a,
     bcm::pipeline::CheckBodyModelClasses(b.model, "--body-model " + a.body_model);
     b.description = "loaded from " + a.body_model;
   } else {
-    bcm::tour_guide::BodyTrainingReport r;
-    b.model = bcm::tour_guide::TrainSimulatedBodyModel(
+    sim::BodyTrainingReport r;
+    b.model = sim::TrainSimulatedBodyModel(
         camera, robot.max_v_mps, robot.max_omega_radps, a.body_train_scale, a.seed, &r);
     b.description = "trained at start-up on " + std::to_string(r.windows) + " simulated windows (" +
                     std::to_string(r.epochs) + " epochs, validation accuracy " +

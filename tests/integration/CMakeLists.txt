@@ -57,3 +57,11 @@ if(TARGET tour_guide)
     add_dependencies(integration_tour_guide_test bcm_tool)
   endif()
 endif()
+if(TARGET robot_loop AND TARGET bcm_tool)
+  # examples/robot_loop on a short simulated log with a model of
+  # `bcm body train --simulated`, and that command's own checks.
+  bcm_add_test(integration robot_loop SOURCES robot_loop_test.cc DEPS bcm::perception)
+  target_compile_definitions(integration_robot_loop_test PRIVATE
+    BCM_ROBOT_LOOP_PATH="$<TARGET_FILE:robot_loop>" BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
+  add_dependencies(integration_robot_loop_test robot_loop bcm_tool)
+endif()

@@ -1,18 +1,19 @@
-// The tour guide's body model when none is loaded (--body-model FILE,
-// `bcm body train --out`): a GRU-DHN trained at start-up on the simulator's
-// labelled body data
-// (simulation/skeleton_dataset.h: stand / sit / pick up episodes rendered
-// by the scenario's own camera model), the paper's protocol of Sec. 4.1 on
-// simulated people. Training is deterministic per seed.
-#ifndef BCM_EXAMPLES_TOUR_GUIDE_BODY_H_
-#define BCM_EXAMPLES_TOUR_GUIDE_BODY_H_
+// A body model for the cognitive map's layers (stand / sit / pick up)
+// trained on the simulator's labelled body data (skeleton_dataset.h:
+// episodes rendered by a scenario's own camera model, seen from a moving
+// robot), the paper's protocol of Sec. 4.1 on simulated people. The tour
+// guide trains one at start-up; `bcm body train --simulated --out FILE`
+// saves one for `--body-model` and for a robot's pipeline. Training is
+// deterministic per seed.
+#ifndef BCM_SIMULATION_BODY_TRAINING_H_
+#define BCM_SIMULATION_BODY_TRAINING_H_
 
 #include <cstdint>
 
 #include "bcm/perception/body/body_network.h"
 #include "bcm/simulation/scenario.h"
 
-namespace bcm::tour_guide {
+namespace bcm::simulation {
 
 struct BodyTrainingReport {
   int windows = 0;             // encoded training windows
@@ -27,13 +28,13 @@ struct BodyTrainingReport {
 // `camera` anywhere in its range and field of view, from a robot driving at
 // up to `max_speed_mps` and turning at up to `max_turn_rad_s`. InputError
 // when `scale` is not in (0, 10].
-perception::BodyModel TrainSimulatedBodyModel(const simulation::CameraSensor& camera,
+perception::BodyModel TrainSimulatedBodyModel(const CameraSensor& camera,
                                               double max_speed_mps,
                                               double max_turn_rad_s,
                                               double scale,
                                               std::uint64_t seed,
                                               BodyTrainingReport* report);
 
-}  // namespace bcm::tour_guide
+}  // namespace bcm::simulation
 
-#endif  // BCM_EXAMPLES_TOUR_GUIDE_BODY_H_
+#endif  // BCM_SIMULATION_BODY_TRAINING_H_

@@ -1,4 +1,4 @@
-#include "body.h"
+#include "bcm/simulation/body_training.h"
 
 #include <algorithm>
 #include <chrono>
@@ -11,9 +11,9 @@
 #include "bcm/perception/body/body_window.h"
 #include "bcm/simulation/skeleton_dataset.h"
 
-namespace bcm::tour_guide {
+namespace bcm::simulation {
 
-perception::BodyModel TrainSimulatedBodyModel(const simulation::CameraSensor& camera,
+perception::BodyModel TrainSimulatedBodyModel(const CameraSensor& camera,
                                               double max_speed_mps,
                                               double max_turn_rad_s,
                                               double scale,
@@ -23,7 +23,7 @@ perception::BodyModel TrainSimulatedBodyModel(const simulation::CameraSensor& ca
     throw InputError("body training scale = " + std::to_string(scale) + " must be in (0, 10]");
   }
   const auto start = std::chrono::steady_clock::now();
-  simulation::SkeletonDatasetOptions o;
+  SkeletonDatasetOptions o;
   for (int& n : o.windows_per_class) n = static_cast<int>(std::lround(n * scale));
   o.camera = camera.setup;
   o.camera_model = camera.model;
@@ -37,9 +37,9 @@ perception::BodyModel TrainSimulatedBodyModel(const simulation::CameraSensor& ca
   // windows make every ego-motion look like a pick-up).
   o.max_camera_speed_mps = max_speed_mps;
   o.max_camera_turn_rad_s = max_turn_rad_s;
-  const simulation::SkeletonDataset data = simulation::MakeSkeletonDataset(o, seed);
+  const SkeletonDataset data = MakeSkeletonDataset(o, seed);
   std::vector<perception::BodySample> samples;
-  for (const simulation::SkeletonWindow& w : data.windows) {
+  for (const SkeletonWindow& w : data.windows) {
     perception::BodySample s;
     if (!perception::EncodeBodyWindow(w.frames, &s.window)) continue;
     s.label = static_cast<int>(w.body);
@@ -75,4 +75,4 @@ perception::BodyModel TrainSimulatedBodyModel(const simulation::CameraSensor& ca
   return model;
 }
 
-}  // namespace bcm::tour_guide
+}  // namespace bcm::simulation
