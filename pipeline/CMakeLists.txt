@@ -3,5 +3,6 @@
 bcm_add_module(NAME pipeline
   SOURCES
     src/pipeline.cc
+    src/pipeline_state.cc
     src/track_behavior.cc
   PUBLIC_DEPS bcm::policy bcm::cognition bcm::estimation bcm::perception)

@@ -28,6 +28,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -39,6 +40,7 @@
 
 #include "bcm/cognition/map_render.h"
 #include "bcm/core/error.h"
+#include "bcm/core/line_reader.h"
 #include "bcm/perception/body/body_network.h"
 #include "bcm/pipeline/pipeline.h"
 #include "bcm/policy/geometry.h"
@@ -67,6 +69,10 @@ struct Args {
   double body_train_scale = 0.5;  // x Table 2's window counts
   std::string out = "tour-guide-out";
   bool json = false;
+  std::string save_state;     // the pipeline's state saved here at the end of learning
+  std::string load_state;     // started from this saved state (no learning, relocalised)
+  std::vector<double> start;  // x y theta: the simulated robot's start (default the post)
+  std::string judgements;     // CSV of every judgement of the use phase
 };
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -388,6 +394,38 @@ Roles ScriptedRoles(const sim::Scenario& s) {
   return r;
 }
 
+// What a restart is measured by: per decision step the estimate's error
+// against the truth (two runs' map frames agree when both are the world's),
+// and every judgement of the use phase with the true person it concerns
+// (nearest within 0.5 m), to compare runs.
+struct Restart {
+  std::map<double, est::Pose2> truth;  // the robot's true poses by time (recent)
+  std::vector<double> error_m, error_deg;
+  std::vector<std::string> judgement_rows;  // "t_use_s,true_id,decision,score"
+  void Add(const pip::Snapshot& snap, const std::vector<est::PersonTruth>& people, double learn_s) {
+    const auto at = truth.lower_bound(snap.t_s - 1e-6);
+    if (at != truth.end() && std::abs(at->first - snap.t_s) < 1e-6) {
+      const est::Pose2 d = at->second.inverse() * snap.T_map_robot;
+      error_m.push_back(d.translation().norm());
+      error_deg.push_back(std::abs(d.theta()) * 180.0 / M_PI);
+    }
+    truth.erase(truth.begin(), truth.lower_bound(snap.t_s - 1.0));
+    for (const pip::TrackOutput& tr : snap.tracks) {
+      if (!tr.judgement) continue;
+      int id = -1;
+      double best = 0.5;  // m
+      for (const est::PersonTruth& p : people) {
+        const double d = (p.p_map - tr.p_map).norm();
+        if (d < best) best = d, id = p.id;
+      }
+      std::ostringstream row;
+      row << std::lround(snap.t_s - learn_s) << "," << id << "," << ToString(tr.judgement->decision)
+          << "," << tr.judgement->score;
+      judgement_rows.push_back(row.str());
+    }
+  }
+};
+
 // The closed loop's state: what the simulated robot is told to do and what
 // the report counts.
 struct Loop {
@@ -550,6 +588,7 @@ void WriteClosedLoopReport(const Args& a,
                            const BodySetup& body,
                            const pip::Pipeline& pipeline,
                            const BodyConfusion& confusion,
+                           const Restart& restart,
                            const Loop& loop,
                            const sim::Simulator& simulator,
                            const pip::StageTime& simulation,
@@ -576,6 +615,28 @@ void WriteClosedLoopReport(const Args& a,
   j["abnormal_responses"] = f.abnormal_responses;
   j["returned_to_post"] = f.returned;
   j["collisions"] = f.collisions;
+  const pip::Pipeline::Summary& ps = pipeline.summary();
+  if (!a.load_state.empty()) {
+    // The restart: when the robot relocalised, and how far its estimate is
+    // from the truth (the first run's frame is the world's).
+    j["relocalized_s"] = ps.relocalized_s ? nlohmann::json(*ps.relocalized_s) : nlohmann::json();
+    j["relocalizations_refused"] = ps.relocalizations_refused;
+    j["first_pose_error_m"] = restart.error_m.empty() ? -1.0 : restart.error_m.front();
+    j["first_pose_error_deg"] = restart.error_deg.empty() ? -1.0 : restart.error_deg.front();
+  }
+  if (!restart.error_m.empty()) {
+    std::vector<double> e = restart.error_m;
+    std::sort(e.begin(), e.end());
+    if (!a.load_state.empty() || !a.save_state.empty()) {
+      j["pose_error_p50_m"] = e[e.size() / 2];
+      j["pose_error_max_m"] = e.back();
+    }
+  }
+  if (!a.judgements.empty()) {
+    std::string csv = "t_use_s,true_id,decision,score\n";
+    for (const std::string& row : restart.judgement_rows) csv += row + "\n";
+    bcm::WriteFileAtomically(a.judgements, csv);
+  }
 
   std::ostringstream md;
   md << "# Tour guide report\n\n"
@@ -626,8 +687,9 @@ int Run(const Args& a) {
       a.scenario.empty() ? sim::BuiltinExhibitionScenario() : sim::LoadScenario(a.scenario);
   if (!s.laser) throw bcm::InputError("tour_guide: scenario '" + s.name + "' has no laser");
   if (!s.camera) throw bcm::InputError("tour_guide: scenario '" + s.name + "' has no camera");
-  const double learn_s = std::round(a.learn_minutes * 60.0);
+  const double learn_s = a.load_state.empty() ? std::round(a.learn_minutes * 60.0) : 0.0;
   const double use_s = a.use_seconds > 0 ? a.use_seconds : s.duration_s;
+  if (a.start.size() == 3) s.robot.start = est::Pose2(a.start[0], a.start[1], a.start[2]);
   // Learning phase first: the scenario's scripted visitors come after it.
   for (sim::ScriptedVisitor& v : s.scripted) v.arrival_s += learn_s;
   s.duration_s = learn_s + use_s;
@@ -638,9 +700,19 @@ int Run(const Args& a) {
   so.record_observations = false;
   sim::Simulator simulator(so, s, a.seed);
   const BodySetup body = MakeBody(a, *s.camera, s.robot.options);
-  const pip::Pipeline::Options popt = PipelineOptions(a, s, learn_s, s.camera->setup.rate_hz);
-  pip::Pipeline pipeline(simulator.Header("tour_guide"), popt, body.model);
+  pip::Pipeline::Options popt = PipelineOptions(a, s, learn_s, s.camera->setup.rate_hz);
+  std::unique_ptr<pip::Pipeline> made;
+  if (a.load_state.empty()) {
+    made = std::make_unique<pip::Pipeline>(simulator.Header("tour_guide"), popt, body.model);
+  } else {
+    popt.slammot.initial_pose.reset();  // the saved map fixes the frame: relocalise
+    made = std::make_unique<pip::Pipeline>(
+        simulator.Header("tour_guide"), popt, body.model, a.load_state);
+  }
+  pip::Pipeline& pipeline = *made;
   BodyConfusion confusion;
+  Restart restart;
+  bool saved = false;
 
   pip::StageTime simulation;
   auto sink = [&](const est::LogRecord& r) {
@@ -653,6 +725,7 @@ int Run(const Args& a) {
                    "truth: visitor " + std::to_string(p.id) + " stands at its obstruction spot");
         }
       }
+      restart.truth[gt->t] = gt->T_map_base;
       return;  // the pipeline runs on sensor data only
     }
     (void)pipeline.Add(r);
@@ -665,11 +738,16 @@ int Run(const Args& a) {
     const pip::StageTime in_pipeline = PipelineTime(pipeline.summary(), before);
     simulation.wall_s += Seconds(Clock::now() - w0) - in_pipeline.wall_s;
     simulation.cpu_s += ProcessCpuSeconds() - c0 - in_pipeline.cpu_s;
-    if (!loop.drive.empty())
+    if (!loop.drive.empty() && pipeline.localised())
       AdvanceDrive(simulator.robot(), pipeline.CurrentRobotPose(), &loop.drive);
     for (const pip::Snapshot& snap : pipeline.TakeSnapshots()) {
       const std::vector<est::PersonTruth> truth = simulator.PeopleNow();
       confusion.Add(snap, truth, popt.body_fresh_s);
+      restart.Add(snap, truth, learn_s);
+      if (!a.save_state.empty() && !saved && !snap.learning) {
+        pipeline.SaveState(a.save_state);  // the map learnt, as the use phase starts
+        saved = true;
+      }
       for (const pol::Command& c : snap.commands)
         Execute(c, snap, pipeline, truth, simulator, &loop);
     }
@@ -683,6 +761,7 @@ int Run(const Args& a) {
                         body,
                         pipeline,
                         confusion,
+                        restart,
                         loop,
                         simulator,
                         simulation,
@@ -826,6 +905,17 @@ int main(int argc, char** argv) {
                "keep the camera skeletons' LMA hand features out of the map (default: recorded "
                "and judged)");
   app.add_option("--out", a.out, "report directory");
+  app.add_option("--save-state",
+                 a.save_state,
+                 "save the pipeline's lasting state (static map, cognitive map) to this folder as "
+                 "the use phase starts");
+  app.add_option("--load-state",
+                 a.load_state,
+                 "start from a saved state: no learning, the robot relocalises in the saved map")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--start", a.start, "the simulated robot's start pose: x y theta (m, m, rad)")
+      ->expected(3);
+  app.add_option("--judgements", a.judgements, "write every use-phase judgement to this CSV");
   app.add_flag("--json", a.json, "print the figures as one JSON object");
   CLI11_PARSE(app, argc, argv);
   try {

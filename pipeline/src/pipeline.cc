@@ -139,24 +139,51 @@ Pipeline::Pipeline(const est::LogHeader& sensors,
       behaviors_(body_model, options.behavior),
       map_(options.map),
       accumulators_(map_.cells_x(), map_.cells_y(), options.responses),
-      obstacles_(EmptyObstacles(options.map, options.occupancy.resolution_m)) {
+      obstacles_(EmptyObstacles(options.map, options.occupancy.resolution_m)),
+      body_model_(body_model) {
   if (!sensors.laser) throw InputError("Pipeline: the sensor set-up has no laser");
-  slammot_ = std::make_unique<est::Slammot>(sensors, options.slammot);
   policy_ = std::make_unique<pol::Policy>(obstacles_, options.tour_path_m, options.policy);
-  if (sensors.camera) {
-    slammot_->SetBodyClassifier([this](int id, const perception::Skeleton2D& skeleton, double t) {
-      return behaviors_.Push(id, skeleton, t);
-    });
-  }
+  StartSlammot(options.slammot.initial_pose);
   summary_.map_frame = options.slammot.initial_pose ? "the given initial pose at the first scan"
                                                     : "the first pose at the origin";
 }
 
+Pipeline::Pipeline(const est::LogHeader& sensors,
+                   const Options& options,
+                   const perception::BodyModel& body_model,
+                   const std::string& state_dir)
+    : Pipeline(sensors, options, body_model) {
+  if (options.slammot.initial_pose) {
+    throw InputError("Pipeline: started from the saved state in '" + state_dir +
+                     "', options.slammot.initial_pose must be unset (the saved map fixes the "
+                     "frame; the robot relocalises in it)");
+  }
+  slammot_.reset();
+  LoadState(state_dir);
+}
+
+void Pipeline::StartSlammot(const std::optional<est::Pose2>& initial_pose) {
+  est::Slammot::Options o = options_.slammot;
+  o.initial_pose = initial_pose;
+  slammot_ = std::make_unique<est::Slammot>(sensors_, o);
+  if (sensors_.camera) {
+    slammot_->SetBodyClassifier([this](int id, const perception::Skeleton2D& skeleton, double t) {
+      return behaviors_.Push(id, skeleton, t);
+    });
+  }
+}
+
 Pipeline::~Pipeline() = default;
 
-const est::Slammot& Pipeline::slammot() const { return *slammot_; }
+const est::Slammot& Pipeline::slammot() const {
+  if (!slammot_) throw InputError("Pipeline::slammot: not localised in the saved map yet");
+  return *slammot_;
+}
 
-est::Pose2 Pipeline::CurrentRobotPose() const { return slammot_->CurrentRobotPose(); }
+est::Pose2 Pipeline::CurrentRobotPose() const {
+  if (!slammot_) throw InputError("Pipeline::CurrentRobotPose: not localised in the saved map yet");
+  return slammot_->CurrentRobotPose();
+}
 
 Pipeline::AddResult Pipeline::Refuse(const std::string& message) {
   if (!options_.lenient) throw InputError(message);
@@ -181,6 +208,8 @@ Pipeline::AddResult Pipeline::Enqueue(est::LogRecord record, int sensor, const s
     return AddResult::kLate;
   }
   last_s_[sensor] = t;
+  if (saved_map_time_s_ && newest_s_ == -1e300)  // the first record after a load
+    map_time_offset_s_ = std::max(0.0, *saved_map_time_s_ - t);
   switch (sensor) {
     case kOdometry:
       ++summary_.odometry;
@@ -289,7 +318,13 @@ void Pipeline::Release(double up_to_s) {
 
 void Pipeline::Process(const est::LogRecord& record) {
   const StageTime start = Now();
-  slammot_->Add(record);
+  if (slammot_) {
+    slammot_->Add(record);
+  } else if (!TryRelocalize(record)) {
+    ++summary_.records_before_localisation;
+    AddSince(start, &summary_.slammot);
+    return;
+  }
   AddSince(start, &summary_.slammot);
   const auto* scan = std::get_if<est::ScanRecord>(&record);
   if (!scan) return;
@@ -309,13 +344,13 @@ void Pipeline::Process(const est::LogRecord& record) {
 }
 
 void Pipeline::UpdateObstacles(double t_s) {
-  if (t_s - obstacles_built_s_ < options_.obstacle_update_period_s) return;
+  if (!slammot_ || t_s - obstacles_built_s_ < options_.obstacle_update_period_s) return;
   const est::LaserSlamSummary& slam = slammot_->PoseGraphSummary();
   if (slam.keyframes == 0 ||
       (slam.keyframes == obstacles_keyframes_ && slam.solves == obstacles_solves_))
     return;
   const StageTime start = Now();
-  const est::SlamMap m = slammot_->ExportMap("pipeline");
+  const est::SlamMap m = StaticMap();
   std::vector<est::LaserScan> scans;
   std::vector<est::Pose2> poses;
   scans.reserve(m.keyframes.size());
@@ -368,7 +403,7 @@ void Pipeline::RecordSeenEmpty(double t,
       if (!near) empty.push_back({ix, iy});
     }
   }
-  (void)map_.RecordEmpty(empty, t);
+  (void)map_.RecordEmpty(empty, t + map_time_offset_s_);
 }
 
 void Pipeline::RunPolicy(std::vector<policy::TrackedPerson> people,
@@ -423,7 +458,7 @@ void Pipeline::Decide(double t) {
       continue;
     }
     cog::PersonInterval in;
-    in.t_s = t;
+    in.t_s = t + map_time_offset_s_;
     in.p_map_person = tr.p_map;
     in.covariance_map = *cov;
     in.body_probabilities = out.body_belief;

@@ -1,8 +1,9 @@
 # Pipeline tests: bcm_add_test(pipeline <name> SOURCES <name>_test.cc DEPS bcm::pipeline ...)
-bcm_add_test(pipeline track_behavior SOURCES track_behavior_test.cc DEPS bcm::pipeline)
+bcm_add_test(pipeline track_behavior SOURCES track_behavior_test.cc DEPS bcm::pipeline bcm::simulation)
 # The simulator makes the logs here; the pipeline itself never links it
 # (dependencies test below).
 bcm_add_test(pipeline pipeline SOURCES pipeline_test.cc DEPS bcm::pipeline bcm::simulation)
+bcm_add_test(pipeline pipeline_state SOURCES pipeline_state_test.cc DEPS bcm::pipeline bcm::simulation)
 # bcm::pipeline does not depend on bcm::simulation: neither its shared
 # library nor any of its files.
 add_test(NAME pipeline.DoesNotDependOnTheSimulator

@@ -16,6 +16,7 @@
 
 #include "bcm/core/error.h"
 
+#include "pipeline_testing.h"
 #include "testing/simulated_log.h"
 
 namespace bcm::pipeline {
@@ -42,28 +43,11 @@ const SimulatedLog& Visited() {
   return log;
 }
 
-perception::BodyModel Model() {
-  perception::BodyNetworkConfig c;
-  c.kind = perception::BodyNetworkKind::kGruDhn;
-  c.width = 8;
-  c.layers = 1;
-  c.growing_units = {4};
-  c.num_classes = 3;
-  perception::BodyModel m;
-  m.network = perception::BodyNetwork(c);
-  m.network.InitializeRandom(5);
-  return m;
-}
+perception::BodyModel Model() { return testing::RandomBodyModel(); }
 
 Pipeline::Options OptionsFor(const SimulatedLog& log) {
-  Pipeline::Options o;
+  Pipeline::Options o = testing::OptionsForWorld(log, 10.0);
   o.slammot.initial_pose = log.start;
-  o.map.origin_x_m = log.world.extent_min.x();
-  o.map.origin_y_m = log.world.extent_min.y();
-  o.map.width_m = log.world.extent_max.x() - log.world.extent_min.x();
-  o.map.height_m = log.world.extent_max.y() - log.world.extent_min.y();
-  o.tour_path_m = log.world.tour_path;
-  o.learn_until_s = 10.0;
   return o;
 }
 

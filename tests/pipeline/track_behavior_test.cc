@@ -10,6 +10,8 @@
 
 #include "bcm/core/error.h"
 
+#include "pipeline_testing.h"
+
 namespace bcm::pipeline {
 namespace {
 
@@ -75,17 +77,7 @@ TEST(FilterBodyBelief, BadInputIsRefused) {
 }
 
 perception::BodyModel RandomModel(std::vector<std::string> classes) {
-  perception::BodyNetworkConfig c;
-  c.kind = perception::BodyNetworkKind::kGruDhn;
-  c.width = 8;
-  c.layers = 1;
-  c.growing_units = {4};
-  c.num_classes = static_cast<int>(classes.size());
-  perception::BodyModel m;
-  m.network = perception::BodyNetwork(c);
-  m.network.InitializeRandom(3);
-  m.class_names = std::move(classes);
-  return m;
+  return testing::RandomBodyModel(std::move(classes));
 }
 
 TEST(CheckBodyModelClasses, AModelOfOtherClassesIsRefusedNamingBothSets) {

@@ -1,7 +1,7 @@
-// A short simulated exhibition log in memory, for tests that link
-// bcm::simulation: the builtin exhibition scenario for `duration_s`, with
-// its visitors (arrivals at `arrival_rate_per_min`, or the scenario's rate
-// when negative) or with nobody (people false), and the true robot poses.
+// A short simulated log in memory, for tests that link bcm::simulation: a
+// scenario as it is, or the builtin exhibition for `duration_s` with its
+// visitors (arrivals at `arrival_rate_per_min`, or the scenario's rate when
+// negative) or with nobody (people false); with the true robot poses.
 #ifndef BCM_TESTS_TESTING_SIMULATED_LOG_H_
 #define BCM_TESTS_TESTING_SIMULATED_LOG_H_
 
@@ -24,6 +24,23 @@ struct SimulatedLog {
   estimation::Pose2 start;  // the robot's pose at the first scan
 };
 
+// `scenario` as it is, for its duration.
+inline SimulatedLog SimulateScenario(const simulation::Scenario& scenario,
+                                     int seed,
+                                     const std::string& source) {
+  simulation::Simulator sim({}, scenario, seed);
+  SimulatedLog log;
+  log.header = sim.Header(source);
+  log.world = scenario.world;
+  log.start = scenario.robot.start.value_or(scenario.world.robot_post);
+  sim.Run([&](const estimation::LogRecord& r) {
+    log.records.push_back(r);
+    if (const auto* g = std::get_if<estimation::GroundTruthRecord>(&r))
+      log.truth[g->t] = g->T_map_base;
+  });
+  return log;
+}
+
 inline SimulatedLog SimulateExhibition(double duration_s,
                                        bool people,
                                        int seed,
@@ -38,17 +55,7 @@ inline SimulatedLog SimulateExhibition(double duration_s,
   } else if (arrival_rate_per_min >= 0) {
     scenario.arrivals.rate_per_min = arrival_rate_per_min;
   }
-  simulation::Simulator sim({}, scenario, seed);
-  SimulatedLog log;
-  log.header = sim.Header(source);
-  log.world = scenario.world;
-  log.start = scenario.robot.start.value_or(scenario.world.robot_post);
-  sim.Run([&](const estimation::LogRecord& r) {
-    log.records.push_back(r);
-    if (const auto* g = std::get_if<estimation::GroundTruthRecord>(&r))
-      log.truth[g->t] = g->T_map_base;
-  });
-  return log;
+  return SimulateScenario(scenario, seed, source);
 }
 
 }  // namespace bcm::testing

@@ -25,8 +25,26 @@
 //     for (const auto& c : s.commands) robot.Execute(c);
 //
 // The map frame: Options::slammot.initial_pose (the robot's pose at the
-// first scan) or, unset, the first pose is the origin; Summary::map_frame
-// says which. The static map and every output are in that frame.
+// first scan) or, unset, the first pose is the origin; or, started from a
+// saved state, the saved map's. Summary::map_frame says which. The static
+// map and every output are in that frame.
+//
+// Persistence. SaveState(DIR) writes the lasting state: DIR/static_map.bcmslam
+// (the pose graph's keyframes, with the loaded map's before them),
+// DIR/cognitive_map.bcmmap and, last, DIR/state.txt, which names them (a
+// save interrupted before it is not a saved state; each file is written
+// atomically, so an earlier save in DIR stays whole until the new one
+// replaces it). The constructor with a state folder loads it: the
+// cognitive map learnt then applies now, and the robot, with no initial
+// pose, relocalises in the saved static map (estimation/slam/relocalizer.h:
+// a global search, refused when it is not sure) before anything else runs:
+// until then scans are tried every relocalize_every_s, camera frames are
+// counted and not used, no snapshot is made and localised() is false.
+// The first relocalised scan starts SLAMMOT at that pose, the latest
+// odometry before it first. The cognitive map keeps its own time: the
+// sensor time, or, when the first record is older than the saved map (a
+// clock that restarted, as a simulator's), shifted to start right after it. The static obstacles
+// are then the saved map's keyframes and the new ones.
 //
 // Planning on the estimate only. The policy's obstacles are the cells the
 // occupancy grid of the pose graph's keyframes calls occupied, rasterised
@@ -68,6 +86,8 @@
 #include "bcm/cognition/response_accumulator.h"
 #include "bcm/estimation/log/log.h"
 #include "bcm/estimation/slam/occupancy_grid.h"
+#include "bcm/estimation/slam/relocalizer.h"
+#include "bcm/estimation/slam/slam_map.h"
 #include "bcm/estimation/slammot/slammot.h"
 #include "bcm/perception/body/body_network.h"
 #include "bcm/pipeline/track_behavior.h"
@@ -144,6 +164,9 @@ class Pipeline {
     double seen_recent_s = 1.0;  // TrackOutput::seen_by_camera; > 0
     // Bad records skipped and counted instead of thrown.
     bool lenient = false;
+    // Started from a saved state: a global relocalisation is tried on a
+    // scan at most this often (s of scan time) until one succeeds. > 0.
+    double relocalize_every_s = 0.5;
     bool IsValid(std::string* why) const;
   };
 
@@ -157,7 +180,16 @@ class Pipeline {
     std::size_t obstacle_updates = 0;
     std::size_t tracks_invalid_covariance = 0;  // track-steps kept from the map and policy
     std::size_t commands = 0;
-    std::string map_frame;  // "the first pose at the origin" or "the given initial pose"
+    std::string
+        map_frame;  // "the first pose at the origin", "the given initial pose", "the saved map's"
+    // Started from a saved state: relocalisations tried and refused, the
+    // scan time of the one that succeeded and its verified score, and the
+    // records that came before it (not used).
+    std::size_t relocalizations_tried = 0, relocalizations_refused = 0;
+    std::optional<double> relocalized_s;
+    double relocalization_score = 0.0;
+    std::string last_refusal;  // the latest relocaliser refusal's reason
+    std::size_t records_before_localisation = 0;
     StageTime slammot, cognitive_map, obstacles, policy;
     std::string BriefReport() const;
   };
@@ -168,6 +200,16 @@ class Pipeline {
   Pipeline(const estimation::LogHeader& sensors,
            const Options& options,
            const perception::BodyModel& body_model);
+  // Started from the state SaveState wrote to `state_dir` (see the header
+  // comment). InputError when the folder holds no complete saved state, the
+  // saved map's laser differs from the set-up's, or the saved cognitive
+  // map's area or cells differ from options.map's (naming both);
+  // ParseError for a damaged file. options.slammot.initial_pose must be
+  // unset (the saved map fixes the frame).
+  Pipeline(const estimation::LogHeader& sensors,
+           const Options& options,
+           const perception::BodyModel& body_model,
+           const std::string& state_dir);
   ~Pipeline();
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
@@ -189,12 +231,25 @@ class Pipeline {
   // The snapshots of the decision steps since the last call, oldest first.
   std::vector<Snapshot> TakeSnapshots();
   // The robot's pose now (map frame), between decision steps too.
+  // InputError before the robot is localised.
   estimation::Pose2 CurrentRobotPose() const;
+  // False only while a pipeline started from a saved state has not yet
+  // relocalised.
+  bool localised() const { return slammot_ != nullptr; }
+  // Writes the lasting state to `dir` (created if missing); see the header
+  // comment. InputError before the first scan step; IoError when a file
+  // cannot be written.
+  void SaveState(const std::string& dir) const;
+  // The static map now: the loaded map's keyframes (a saved state), then
+  // the pose graph's, in the map frame. InputError before the first scan
+  // step.
+  estimation::SlamMap StaticMap() const;
   // Tells the policy whether the robot follows its tour (default true).
   void SetTouring(bool touring) { touring_ = touring; }
 
   const Options& options() const { return options_; }
   const Summary& summary() const { return summary_; }
+  // InputError before the robot is localised.
   const estimation::Slammot& slammot() const;
   const TrackBehaviors& behaviors() const { return behaviors_; }
   const cognition::CognitiveMap& cognitive_map() const { return map_; }
@@ -205,6 +260,10 @@ class Pipeline {
   struct Buffered;
   void Release(double up_to_s);
   void Process(const estimation::LogRecord& record);
+  void StartSlammot(const std::optional<estimation::Pose2>& initial_pose);
+  // Before localisation (a loaded state): true when `record` started SLAMMOT.
+  bool TryRelocalize(const estimation::LogRecord& record);
+  void LoadState(const std::string& dir);
   void Decide(double t_s);
   void UpdateObstacles(double t_s);
   void RunPolicy(std::vector<policy::TrackedPerson> people,
@@ -224,6 +283,16 @@ class Pipeline {
   cognition::CognitiveMap map_;
   cognition::ResponseAccumulators accumulators_;
   policy::ObstacleMap obstacles_;
+  std::optional<estimation::SlamMap> loaded_map_;  // a saved state's static map
+  std::shared_ptr<const estimation::Relocalizer> relocalizer_;
+  std::optional<estimation::OdometryRecord> last_odometry_;  // before localisation
+  double last_relocalize_s_ = -1e300;
+  // The cognitive map's time is the sensor time plus this: 0, or for a
+  // loaded map newer than the first record (a clock that restarted), the
+  // difference, so that the map's time never goes back.
+  double map_time_offset_s_ = 0.0;
+  std::optional<double> saved_map_time_s_;  // a loaded state's saved_at_s
+  perception::BodyModel body_model_;
   std::unique_ptr<policy::Policy> policy_;
   bool touring_ = true;
   // Reorder buffer: by time, then sensor (odometry, scan, camera), then

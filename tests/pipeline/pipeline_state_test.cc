@@ -1,0 +1,206 @@
+// The pipeline's lasting state (pipeline.h, "Persistence"): saved, loaded
+// by a pipeline that relocalises in the saved map from another start, the
+// cognitive map learnt applying again; a damaged, incomplete or foreign
+// state refused naming what is wrong; an interrupted save leaving the
+// previous one whole; the wrong building refused, not guessed.
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "bcm/core/error.h"
+#include "bcm/pipeline/pipeline.h"
+#include "bcm/simulation/scenario.h"
+
+#include "pipeline_testing.h"
+#include "testing/simulated_log.h"
+#include "testing/test_data.h"
+
+namespace bcm::pipeline {
+namespace {
+
+namespace est = bcm::estimation;
+namespace fs = std::filesystem;
+namespace sim = bcm::simulation;
+using testing::SimulatedLog;
+
+perception::BodyModel Model() { return testing::RandomBodyModel(); }
+
+// The exhibition without visitors, the robot starting at `start`.
+SimulatedLog Room(double duration_s, const std::optional<est::Pose2>& start, int seed) {
+  sim::Scenario s = sim::BuiltinExhibitionScenario();
+  s.duration_s = duration_s;
+  s.arrivals.rate_per_min = 0.0;
+  s.scripted.clear();
+  s.replays.clear();
+  if (start) s.robot.start = *start;
+  return testing::SimulateScenario(s, seed, "pipeline_state_test");
+}
+
+Pipeline::Options OptionsFor(const SimulatedLog& log) {
+  Pipeline::Options o = testing::OptionsForWorld(log, 1e9);
+  return o;
+}
+
+void Feed(const SimulatedLog& log, Pipeline* p) {
+  for (const est::LogRecord& r : log.records) {
+    if (!std::holds_alternative<est::GroundTruthRecord>(r)) (void)p->Add(r);
+  }
+  p->Flush();
+}
+
+// The first run, from the robot's post, saved to a fresh folder.
+const std::string& SavedState() {
+  static const std::string dir = [] {
+    // Kept for the whole test program (TempDir() is per test).
+    const std::string d =
+        (fs::temp_directory_path() / ("bcm_pipeline_state_" + std::to_string(::getpid()))).string();
+    fs::remove_all(d);
+    const SimulatedLog first = Room(40.0, std::nullopt, 2);
+    Pipeline::Options o = OptionsFor(first);
+    o.slammot.initial_pose = first.start;
+    Pipeline p(first.header, o, Model());
+    Feed(first, &p);
+    p.SaveState(d);
+    return d;
+  }();
+  return dir;
+}
+
+TEST(PipelineState, ARestartFromAnotherPoseRelocalisesInTheSavedFrame) {
+  const SimulatedLog second = Room(15.0, est::Pose2(2.3, 3.0, 0.0), 5);
+  Pipeline p(second.header, OptionsFor(second), Model(), SavedState());
+  EXPECT_FALSE(p.localised());
+  EXPECT_THROW(p.CurrentRobotPose(), InputError);
+  EXPECT_NE(p.summary().map_frame.find("saved map"), std::string::npos);
+  std::vector<Snapshot> snaps;
+  for (const est::LogRecord& r : second.records) {
+    if (std::holds_alternative<est::GroundTruthRecord>(r)) continue;
+    (void)p.Add(r);
+    for (Snapshot& s : p.TakeSnapshots()) snaps.push_back(std::move(s));
+  }
+  p.Flush();
+  // The frame is the first run's (the world's): every decision step's
+  // estimate is near the truth. (Measured: 3 cm / 0.4 deg after the
+  // relocalisation, 7 cm after 14 s: the new pose graph is tied to the
+  // saved map only by its start.)
+  ASSERT_GT(snaps.size(), 10u);
+  for (const Snapshot& s : snaps) {
+    const auto it = second.truth.find(s.t_s);
+    ASSERT_NE(it, second.truth.end()) << s.t_s;
+    const est::Pose2 e = it->second.inverse() * s.T_map_robot;
+    EXPECT_LT(e.translation().norm(), 0.1) << s.t_s;
+    EXPECT_LT(std::abs(e.theta()), 1.0 * M_PI / 180) << s.t_s;
+  }
+  ASSERT_TRUE(p.localised()) << p.summary().last_refusal;
+  const Pipeline::Summary& sum = p.summary();
+  ASSERT_TRUE(sum.relocalized_s.has_value());
+  EXPECT_LT(*sum.relocalized_s, 5.0);  // within the first seconds of driving
+  EXPECT_GT(sum.relocalizations_tried, 0u);
+  // The static map is the saved one and the new keyframes.
+  std::ifstream state(SavedState() + "/state.txt");
+  std::string line;
+  std::size_t saved = 0;
+  while (std::getline(state, line)) {
+    if (line.rfind("keyframes ", 0) == 0) saved = std::stoul(line.substr(10));
+  }
+  ASSERT_GT(saved, 0u);
+  EXPECT_GT(p.StaticMap().keyframes.size(), saved);
+}
+
+TEST(PipelineState, TheSavedCognitiveMapIsTheOneLoaded) {
+  const SimulatedLog first = Room(20.0, std::nullopt, 3);
+  Pipeline::Options o = OptionsFor(first);
+  o.slammot.initial_pose = first.start;
+  o.learn_until_s = 1e9;
+  Pipeline p(first.header, o, Model());
+  Feed(first, &p);
+  const std::string dir = ::bcm::testing::TempDir() + "/pipeline_state_cognitive";
+  fs::remove_all(dir);
+  p.SaveState(dir);
+  Pipeline q(first.header, OptionsFor(first), Model(), dir);
+  EXPECT_TRUE(q.cognitive_map() == p.cognitive_map());
+  // A second save replaces the first's files; the state names the new ones.
+  p.SaveState(dir);
+  std::size_t maps = 0;
+  for (const auto& e : fs::directory_iterator(dir)) maps += e.path().extension() == ".bcmslam";
+  EXPECT_EQ(maps, 1u);
+}
+
+TEST(PipelineState, AnInterruptedSaveLeavesThePreviousOneWhole) {
+  const std::string dir = ::bcm::testing::TempDir() + "/pipeline_state_interrupted";
+  fs::remove_all(dir);
+  fs::copy(SavedState(), dir, fs::copy_options::recursive);
+  // A save that died after writing its map file, before the state file.
+  std::ofstream(dir + "/static_map.99-99-99.bcmslam") << "half a map";
+  const SimulatedLog second = Room(5.0, std::nullopt, 5);
+  EXPECT_NO_THROW(Pipeline(second.header, OptionsFor(second), Model(), dir));
+}
+
+void ExpectRefused(const std::string& dir,
+                   const Pipeline::Options& options,
+                   const std::string& needle) {
+  static const SimulatedLog log = Room(2.0, std::nullopt, 5);
+  try {
+    Pipeline p(log.header, options, Model(), dir);
+    ADD_FAILURE() << "accepted the state in " << dir;
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
+TEST(PipelineState, AMissingDamagedOrForeignStateIsRefusedNamingWhy) {
+  static const SimulatedLog log = Room(2.0, std::nullopt, 5);
+  const Pipeline::Options o = OptionsFor(log);
+  const std::string base = ::bcm::testing::TempDir() + "/pipeline_state_bad";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  ExpectRefused(base + "/nothing", o, "no saved state");
+
+  const std::string unknown = base + "/unknown";
+  fs::copy(SavedState(), unknown, fs::copy_options::recursive);
+  std::ofstream(unknown + "/state.txt", std::ios::app) << "colour blue\n";
+  ExpectRefused(unknown, o, "colour");
+
+  const std::string damaged = base + "/damaged";
+  fs::copy(SavedState(), damaged, fs::copy_options::recursive);
+  for (const auto& e : fs::directory_iterator(damaged)) {
+    if (e.path().extension() == ".bcmslam") fs::resize_file(e.path(), fs::file_size(e.path()) / 2);
+  }
+  ExpectRefused(damaged, o, ".bcmslam");
+
+  Pipeline::Options other = o;
+  other.map.width_m += 1.0;
+  ExpectRefused(SavedState(), other, "options.map covers");
+
+  Pipeline::Options posed = o;
+  posed.slammot.initial_pose = est::Pose2();
+  ExpectRefused(SavedState(), posed, "initial_pose must be unset");
+}
+
+TEST(PipelineState, InAnotherBuildingTheRobotRefusesToRelocalise) {
+  sim::Scenario building =
+      sim::LoadScenario(::bcm::testing::SourcePath("examples/scenarios/building.json"));
+  building.duration_s = 12.0;
+  building.arrivals.rate_per_min = 0.0;
+  building.scripted.clear();
+  building.replays.clear();
+  const SimulatedLog elsewhere = testing::SimulateScenario(building, 1, "pipeline_state_test");
+  Pipeline::Options o = OptionsFor(Room(1.0, std::nullopt, 5));
+  Pipeline p(elsewhere.header, o, Model(), SavedState());
+  Feed(elsewhere, &p);
+  EXPECT_FALSE(p.localised());
+  EXPECT_GE(p.summary().relocalizations_refused, 10u);
+  EXPECT_EQ(p.summary().relocalizations_refused, p.summary().relocalizations_tried);
+  EXPECT_TRUE(p.TakeSnapshots().empty());
+  EXPECT_GT(p.summary().records_before_localisation, 100u);
+}
+
+}  // namespace
+}  // namespace bcm::pipeline
