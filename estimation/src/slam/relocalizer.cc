@@ -15,12 +15,14 @@
 
 #include "slam/branch_and_bound.h"
 #include "slam/correlative_search.h"
-#include "slam/trace_line.h"
+#include "slam/free_space_check.h"
 
 namespace bcm::estimation {
 namespace {
 
 using internal::BranchAndBoundNode;
+using internal::CheckFreeSpace;
+using internal::FreeSpace;
 
 // The branch-and-bound options of Relocalizer::Options.
 internal::BranchAndBoundOptions SearchOptions(const Relocalizer::Options& o) {
@@ -30,49 +32,6 @@ internal::BranchAndBoundOptions SearchOptions(const Relocalizer::Options& o) {
           o.min_separation_m,
           o.min_separation_rad,
           o.angular_step_range_m};
-}
-
-// The cell holding p, also outside the grid.
-std::pair<int, int> CellIndex(const OccupancyGrid& grid, const Eigen::Vector2d& p) {
-  return {static_cast<int>(std::floor((p.x() - grid.origin_m().x()) / grid.resolution_m())),
-          static_cast<int>(std::floor((p.y() - grid.origin_m().y()) / grid.resolution_m()))};
-}
-
-struct FreeSpace {
-  double see_through = 0.0, unexpected = 0.0;  // RelocalizationPeak's fractions
-};
-
-// The scan's points at T_world_scan against the map's occupancy grid: the
-// beams that cross an occupied cell before `margin_m` of their end, and the
-// points whose cell and its 8 neighbours the map saw free.
-FreeSpace CheckFreeSpace(const OccupancyGrid& grid,
-                         const std::vector<Eigen::Vector2d>& points,
-                         const Pose2& T_world_scan,
-                         double margin_m) {
-  const auto state = [&grid](int x, int y) {
-    return grid.Contains(x, y) ? grid.State(x, y) : CellState::kUnknown;
-  };
-  const auto [ox, oy] = CellIndex(grid, T_world_scan.translation());
-  std::size_t through = 0, unexpected = 0;
-  for (const Eigen::Vector2d& p : points) {
-    const double range = p.norm();
-    if (range > margin_m) {
-      const auto [ex, ey] = CellIndex(grid, T_world_scan * (p * ((range - margin_m) / range)));
-      bool crossed = false;
-      internal::TraceLine(ox, oy, ex, ey, [&](int x, int y) {
-        crossed = crossed || state(x, y) == CellState::kOccupied;
-      });
-      through += crossed ? 1 : 0;
-    }
-    const auto [qx, qy] = CellIndex(grid, T_world_scan * p);
-    bool free = true;
-    for (int dy = -1; dy <= 1 && free; ++dy) {
-      for (int dx = -1; dx <= 1 && free; ++dx) free = state(qx + dx, qy + dy) == CellState::kFree;
-    }
-    unexpected += free ? 1 : 0;
-  }
-  const double n = static_cast<double>(std::max<std::size_t>(points.size(), 1));
-  return {through / n, unexpected / n};
 }
 
 std::string PoseText(const Pose2& T) {
