@@ -257,6 +257,7 @@ void GlobalSearchJson(const est::LaserSlamSummary& s, nlohmann::json* out) {
   j["global_widened"] = s.global_widened;
   j["global_ambiguous"] = s.global_ambiguous;
   j["global_no_peak"] = s.global_no_peak;
+  j["global_free_space_changed"] = s.global_free_space_changed;
 }
 
 void PrintGlobalSearch(const est::LaserSlamSummary& s) {
@@ -265,13 +266,14 @@ void PrintGlobalSearch(const est::LaserSlamSummary& s) {
         "laser-only global search: %zu keyframes, %zu kept the match near the guess, %zu placed "
         "by a peak of the search, %zu searched again on the wider submap, %zu still ambiguous "
         "(the peak nearest the guess taken), %zu without a peak (the match near the guess "
-        "kept)\n",
+        "kept), %zu placements moved by the free-space check\n",
         s.global_searches,
         s.global_kept_local,
         s.global_placed,
         s.global_widened,
         s.global_ambiguous,
-        s.global_no_peak);
+        s.global_no_peak,
+        s.global_free_space_changed);
   }
 }
 

@@ -17,6 +17,7 @@
 
 #include "slam/branch_and_bound.h"
 #include "slam/correlative_search.h"
+#include "slam/free_space_check.h"
 
 namespace bcm::estimation {
 
@@ -29,8 +30,9 @@ std::string LaserSlamSummary::BriefReport() const {
       << matches_rejected << " rejected; global search " << global_searches << " ("
       << global_kept_local << " kept the match near the guess, " << global_placed
       << " placed by a peak, " << global_widened << " widened, " << global_ambiguous
-      << " ambiguous, " << global_no_peak << " without a peak); loop closures " << loops_accepted
-      << " accepted, " << loops_rejected << " rejected (" << loops_degenerate << " degenerate) of "
+      << " ambiguous, " << global_no_peak << " without a peak, " << global_free_space_changed
+      << " moved by the free-space check); loop closures " << loops_accepted << " accepted, "
+      << loops_rejected << " rejected (" << loops_degenerate << " degenerate) of "
       << loop_candidates << " candidates, " << loops_deferred << " deferrals, " << loops_pending
       << " pending; local anchors " << anchors_accepted << " accepted, " << anchors_rejected
       << " rejected; " << solves << " solves; final " << final_solve.BriefReport();
@@ -97,6 +99,7 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
       "global_search_refine_window_rad", global_search_refine_window_rad, 0.0, M_PI, "[0, pi]");
   check.AtLeast("global_search_submap_scans", global_search_submap_scans, 0);
   check.AtLeast("global_search_wide_submap_scans", global_search_wide_submap_scans, 0);
+  check.NonNegative("global_search_verify_radius_m", global_search_verify_radius_m);
   positive_pair(
       check, "odometry_sigma_m", odometry_sigma_m, "odometry_sigma_rad", odometry_sigma_rad);
   check.NonNegative("odometry_sigma_m_per_m", odometry_sigma_m_per_m);
@@ -142,6 +145,11 @@ LaserSlam::LaserSlam(Options options) : options_(std::move(options)) {
 }
 
 namespace {
+
+// The end of each beam the free-space check does not test for an occupied
+// cell (a beam that grazes a wall runs along its cells before it ends on
+// it): the relocaliser's default (Relocalizer::Options::free_space_margin_m).
+constexpr double kFreeSpaceMarginM = 0.4;
 
 Eigen::Matrix3d Information(double sigma_m, double sigma_rad) {
   return Eigen::Vector3d(
@@ -568,9 +576,69 @@ struct OnlineLaserSlam::Impl {
       return local;
     }
     ++summary.global_placed;
-    if (!Ambiguous(peaks)) return peaks.front();
-    ++summary.global_ambiguous;
-    return NearestGuess(peaks, center);
+    ScanMatchSummary chosen = peaks.front();
+    if (Ambiguous(peaks)) {
+      ++summary.global_ambiguous;
+      chosen = NearestGuess(peaks, center);
+    }
+    return FreeSpaceChoice(chosen, local, peaks, points, center);
+  }
+
+  // A placement by a peak, checked against the free space of the keyframes
+  // within global_search_verify_radius_m of the search's centre (by
+  // distance, not by index: the places passed before too): of it, the match
+  // near the guess and the peaks, the one whose score less its free-space
+  // fractions (beams through a wall that map saw, points where its rays
+  // passed) is highest, if the placement's is below the ambiguity ratio
+  // times that.
+  ScanMatchSummary FreeSpaceChoice(const ScanMatchSummary& chosen,
+                                   const ScanMatchSummary& local,
+                                   const std::vector<ScanMatchSummary>& peaks,
+                                   const std::vector<Eigen::Vector2d>& points,
+                                   const Pose2& center) {
+    const LaserSlam::Options& o = options;
+    if (o.global_search_verify_radius_m <= 0.0) return chosen;
+    const Pose2 T_current_world = T_world_kf[current].inverse();
+    std::vector<LaserScan> scans;
+    std::vector<Pose2> poses;
+    for (std::size_t k = 0; k < keyframes.size(); ++k) {
+      const Pose2 T_current_k = T_current_world * T_world_kf[k];
+      if ((T_current_k.translation() - center.translation()).norm() <=
+          o.global_search_verify_radius_m) {
+        scans.push_back(keyframes[k].scan);
+        poses.push_back(T_current_k);
+      }
+    }
+    if (scans.empty()) return chosen;
+    OccupancyGrid::Options g;
+    g.resolution_m = o.global_search_resolution_m;
+    g.max_range_m = o.filter.max_range_m;
+    OccupancyGrid grid(g);
+    (void)grid.Build(scans, poses);
+    const auto verified = [&](const ScanMatchSummary& m) {
+      const internal::FreeSpace f =
+          internal::CheckFreeSpace(grid, points, m.T_ref_scan, kFreeSpaceMarginM);
+      return m.score - f.see_through - f.unexpected;
+    };
+    const double chosen_verified = verified(chosen);
+    const ScanMatchSummary* best = &chosen;
+    double best_verified = chosen_verified;
+    const auto consider = [&](const ScanMatchSummary& m) {
+      const double v = verified(m);
+      if (v > best_verified) {
+        best = &m;
+        best_verified = v;
+      }
+    };
+    for (const ScanMatchSummary& m : peaks) consider(m);
+    if (local.ok) consider(local);
+    // Only a clear difference moves it (the ambiguity ratio, as for the
+    // scores): candidates alike by the check keep the search's choice.
+    if (best == &chosen || chosen_verified >= o.global_search_ambiguity_ratio * best_verified) {
+      return chosen;
+    }
+    ++summary.global_free_space_changed;
+    return *best;
   }
 
   // Of the peaks within the ambiguity ratio of the best, the one nearest the

@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "bcm/core/error.h"
 #include "bcm/estimation/slam/laser_slam.h"
+#include "bcm/evaluation/datasets/carmen_reader.h"
 #include "bcm/evaluation/datasets/leg_tracker_reader.h"
 
 #include "testing/synthetic_scan.h"
@@ -333,6 +335,44 @@ TEST(LaserSlamKeyframes, DegenerateLoopClosuresInACorridorAreRejectedAndCounted)
   EXPECT_EQ(off.summary.loops_degenerate, 0u);
   EXPECT_GT(off.summary.revisits, 20u);
   EXPECT_LT(off.summary.keyframes, input.size() / 4);
+}
+
+// Laser only on the Radish seattle log (real scans, odometry removed): at
+// scan 97 the robot turns 25 degrees right into a corner the submap has not
+// seen, and the corridor's fits turned by about 90 degrees score higher than
+// the truth (0.38 against 0.32). Those fits see through the walls the robot
+// has just passed: the free-space check of the keyframes around
+// (Options::global_search_verify_radius_m) takes the right turn instead.
+// Without the check the keyframe is placed turned by 68 degrees left.
+// The scans of a shared Radish log, in file order.
+std::vector<evaluation::CarmenScan> RadishScans(const std::string& name) {
+  evaluation::CarmenReader::Options o;
+  o.allow_time_regressions = true;
+  const std::string path = testing::SharedData("slam/radish/" + name + "-corrected.log.gz");
+  return evaluation::CarmenReader(o).Read(path).scans;
+}
+
+TEST(LaserSlamKeyframes, TheFreeSpaceCheckRejectsACornerFitThatSeesThroughWalls) {
+  const std::vector<evaluation::CarmenScan> log = RadishScans("seattle");
+  ASSERT_EQ(log.size(), 241u);
+  std::vector<SlamScan> input;
+  for (const auto& s : log) input.push_back({s.scan, Pose2(), false});
+  const auto turn_error = [&](const LaserSlamResult& r) {
+    const double truth =
+        log[96].reference_T_world_base.between(log[97].reference_T_world_base).theta();
+    const double estimate = r.T_world_scan[96].between(r.T_world_scan[97]).theta();
+    return std::abs(std::remainder(estimate - truth, 2 * M_PI));
+  };
+  const LaserSlamResult on = LaserSlam().Run(input);
+  std::cout << on.summary.BriefReport() << "\nturn error at scan 97 " << turn_error(on) << "\n";
+  EXPECT_GE(on.summary.global_free_space_changed, 1u);
+  EXPECT_LT(turn_error(on), 0.1);
+  LaserSlam::Options o;
+  o.global_search_verify_radius_m = 0.0;
+  const LaserSlamResult off = LaserSlam(o).Run(input);
+  std::cout << off.summary.BriefReport() << "\nturn error at scan 97 " << turn_error(off) << "\n";
+  EXPECT_EQ(off.summary.global_free_space_changed, 0u);
+  EXPECT_GT(turn_error(off), 1.0);
 }
 
 // The map a run leaves, as a saved map: every keyframe at its pose, every

@@ -344,6 +344,7 @@ TEST(LaserSlamOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
       {[](O* o) { o->global_search_refine_window_m = -1.0; }, "global_search_refine_window_m"},
       {[](O* o) { o->global_search_refine_window_rad = 4.0; }, "global_search_refine_window_rad"},
       {[](O* o) { o->global_search_wide_submap_scans = -1; }, "global_search_wide_submap_scans"},
+      {[](O* o) { o->global_search_verify_radius_m = -1.0; }, "global_search_verify_radius_m"},
       {[](O* o) { o->min_loop_normal_spread = 0.6; }, "min_loop_normal_spread"},
       {[](O* o) { o->max_loop_matches_per_scan = 0; }, "max_loop_matches_per_scan"},
       {[](O* o) { o->loop_time_budget_s = -1.0; }, "loop_time_budget_s"},

@@ -115,6 +115,9 @@ struct LaserSlamSummary {
   // centre taken); those where no pose reached min_match_score in the
   // search field (the match near the guess taken).
   std::size_t global_widened = 0, global_ambiguous = 0, global_no_peak = 0;
+  // Placements by a peak that the free-space check moved to another
+  // candidate (Options::global_search_verify_radius_m).
+  std::size_t global_free_space_changed = 0;
   std::size_t loop_candidates = 0;  // candidates matched
   std::size_t loops_accepted = 0;
   std::size_t loops_rejected = 0;  // matched but below min_loop_score
@@ -212,7 +215,11 @@ class LaserSlam {
     // the wider submap (global_search_wide_submap_scans: more of the place to
     // tell the peaks apart), and if still ambiguous, of the peaks within the
     // ratio, the one nearest the search's centre (in no_odometry_sigma_*
-    // units) is taken. The submaps: the local one (submap_scans) and the last
+    // units) is taken; a placement by a peak is then checked against the
+    // free space of the map around it (global_search_verify_radius_m). 8
+    // peaks, not 4: the true pose of a scan turned into an unseen corner may
+    // be none of the best 4 (Radish seattle, its scan 97). The
+    // submaps: the local one (submap_scans) and the last
     // global_search_submap_scans (first search) or
     // global_search_wide_submap_scans (the wider) keyframes added. Counted in
     // LaserSlamSummary::global_*. Window >= 0 (0 = off) and in [0, pi];
@@ -221,7 +228,7 @@ class LaserSlam {
     double global_search_window_m = 2.0;
     double global_search_window_rad = 1.6;
     double global_search_resolution_m = 0.1;
-    int global_search_peaks = 4;
+    int global_search_peaks = 8;
     double global_search_min_separation_m = 0.5;
     double global_search_min_separation_rad = 0.35;
     double global_search_ambiguity_ratio = 0.9;
@@ -229,6 +236,19 @@ class LaserSlam {
     double global_search_refine_window_rad = 0.1;
     int global_search_submap_scans = 0;
     int global_search_wide_submap_scans = 90;
+    // A placement by a peak (not the match near the guess) is checked
+    // against the free space (an occupancy grid of global_search_resolution_m
+    // cells, rays up to filter.max_range_m) of the keyframes within this
+    // radius of the search's centre, by distance: of the placement, the match
+    // near the guess and every peak, the one whose score less the fraction
+    // of its beams that cross a wall of that map and of its points that end
+    // where the map's rays passed (the relocaliser's check) is highest is
+    // taken, if the placement's is below global_search_ambiguity_ratio times
+    // that one's (alike by the check, the search's choice stands). A corner turned into a place the
+    // submap has not seen: the corridor's fits turned by 90 degrees score higher than the truth,
+    // but see through the walls the robot has just passed. Counted in
+    // LaserSlamSummary::global_free_space_changed. >= 0; 0 = off.
+    double global_search_verify_radius_m = 10.0;
     // A keyframe with neither odometry nor an accepted match is tied to the
     // previous one by the guess with these standard deviations (m, rad), so
     // that the graph stays one piece. > 0.
