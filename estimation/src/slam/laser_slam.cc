@@ -589,8 +589,7 @@ struct OnlineLaserSlam::Impl {
   // distance, not by index: the places passed before too): of it, the match
   // near the guess and the peaks, the one whose score less its free-space
   // fractions (beams through a wall that map saw, points where its rays
-  // passed) is highest, if the placement's is below the ambiguity ratio
-  // times that.
+  // passed) is highest.
   ScanMatchSummary FreeSpaceChoice(const ScanMatchSummary& chosen,
                                    const ScanMatchSummary& local,
                                    const std::vector<ScanMatchSummary>& peaks,
@@ -620,9 +619,8 @@ struct OnlineLaserSlam::Impl {
           internal::CheckFreeSpace(grid, points, m.T_ref_scan, kFreeSpaceMarginM);
       return m.score - f.see_through - f.unexpected;
     };
-    const double chosen_verified = verified(chosen);
     const ScanMatchSummary* best = &chosen;
-    double best_verified = chosen_verified;
+    double best_verified = verified(chosen);
     const auto consider = [&](const ScanMatchSummary& m) {
       const double v = verified(m);
       if (v > best_verified) {
@@ -632,11 +630,9 @@ struct OnlineLaserSlam::Impl {
     };
     for (const ScanMatchSummary& m : peaks) consider(m);
     if (local.ok) consider(local);
-    // Only a clear difference moves it (the ambiguity ratio, as for the
-    // scores): candidates alike by the check keep the search's choice.
-    if (best == &chosen || chosen_verified >= o.global_search_ambiguity_ratio * best_verified) {
-      return chosen;
-    }
+    // Whichever scores best by the check, also among near-equal ones: a
+    // margin (the ambiguity ratio) lost Radish intel (0.207 m against 0.085).
+    if (best == &chosen) return chosen;
     ++summary.global_free_space_changed;
     return *best;
   }

@@ -222,11 +222,14 @@ TEST(LaserSlamKeyframes, TheGlobalSearchPlacesAKeyframeFarFromTheGuess) {
 // its centre): the two peaks score alike, the wider submap cannot tell them
 // apart (it is the same one scan), and the peak nearest the guess is taken,
 // as documented (Options::global_search_*), whichever is the truth. Every
-// heading is searched, so that both peaks are in the window.
+// heading is searched, so that both peaks are in the window. (Without the
+// free-space check, which would take whichever twin it scores higher by a
+// hair: the twins are alike there too.)
 TEST(LaserSlamKeyframes, AnAmbiguousGlobalSearchTakesThePeakNearestTheGuess) {
   const std::vector<Wall> room = testing::Box(-4.0, -2.5, 4.0, 2.5);
   LaserSlam::Options o;
   o.global_search_window_rad = M_PI;
+  o.global_search_verify_radius_m = 0.0;
   const SlamScan a = FullTurnScan(room, Pose2(), 0.0);
   for (const double theta : {0.6, 2.6}) {
     const Pose2 truth(0.0, 0.0, theta);

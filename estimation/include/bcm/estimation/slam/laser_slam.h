@@ -243,8 +243,8 @@ class LaserSlam {
     // near the guess and every peak, the one whose score less the fraction
     // of its beams that cross a wall of that map and of its points that end
     // where the map's rays passed (the relocaliser's check) is highest is
-    // taken, if the placement's is below global_search_ambiguity_ratio times
-    // that one's (alike by the check, the search's choice stands). A corner turned into a place the
+    // taken, also among near-equal ones (with the ambiguity ratio as a margin
+    // Radish intel lost: 0.207 m against 0.085). A corner turned into a place the
     // submap has not seen: the corridor's fits turned by 90 degrees score higher than the truth,
     // but see through the walls the robot has just passed. Counted in
     // LaserSlamSummary::global_free_space_changed. >= 0; 0 = off.
