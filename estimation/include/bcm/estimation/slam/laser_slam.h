@@ -44,7 +44,8 @@
 // anchor_gap, ... keyframes back, added like loop closures. Without
 // odometry (SlamScan::has_odometry) the guess is the constant velocity, and
 // a keyframe is placed by a branch-and-bound search around it with an
-// ambiguity check (Options::global_search_*).
+// ambiguity check and a check of a placement by a peak against the free
+// space of the keyframes around (Options::global_search_*).
 //
 // Measured with the defaults (docs/results/2026-12-25-one-map.md): Intel
 // (intel_910_flaser_abs_time.log, 97 relations) 0.0224 m / 0.425 deg
