@@ -4,12 +4,14 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include "bcm/core/error.h"
 #include "bcm/estimation/slam/laser_slam.h"
+#include "bcm/evaluation/datasets/carmen_reader.h"
 #include "bcm/evaluation/datasets/leg_tracker_reader.h"
 
 #include "testing/synthetic_scan.h"
@@ -220,11 +222,14 @@ TEST(LaserSlamKeyframes, TheGlobalSearchPlacesAKeyframeFarFromTheGuess) {
 // its centre): the two peaks score alike, the wider submap cannot tell them
 // apart (it is the same one scan), and the peak nearest the guess is taken,
 // as documented (Options::global_search_*), whichever is the truth. Every
-// heading is searched, so that both peaks are in the window.
+// heading is searched, so that both peaks are in the window. (Without the
+// free-space check, which would take whichever twin it scores higher by a
+// hair: the twins are alike there too.)
 TEST(LaserSlamKeyframes, AnAmbiguousGlobalSearchTakesThePeakNearestTheGuess) {
   const std::vector<Wall> room = testing::Box(-4.0, -2.5, 4.0, 2.5);
   LaserSlam::Options o;
   o.global_search_window_rad = M_PI;
+  o.global_search_verify_radius_m = 0.0;
   const SlamScan a = FullTurnScan(room, Pose2(), 0.0);
   for (const double theta : {0.6, 2.6}) {
     const Pose2 truth(0.0, 0.0, theta);
@@ -333,6 +338,44 @@ TEST(LaserSlamKeyframes, DegenerateLoopClosuresInACorridorAreRejectedAndCounted)
   EXPECT_EQ(off.summary.loops_degenerate, 0u);
   EXPECT_GT(off.summary.revisits, 20u);
   EXPECT_LT(off.summary.keyframes, input.size() / 4);
+}
+
+// Laser only on the Radish seattle log (real scans, odometry removed): at
+// scan 97 the robot turns 25 degrees right into a corner the submap has not
+// seen, and the corridor's fits turned by about 90 degrees score higher than
+// the truth (0.38 against 0.32). Those fits see through the walls the robot
+// has just passed: the free-space check of the keyframes around
+// (Options::global_search_verify_radius_m) takes the right turn instead.
+// Without the check the keyframe is placed turned by 68 degrees left.
+// The scans of a shared Radish log, in file order.
+std::vector<evaluation::CarmenScan> RadishScans(const std::string& name) {
+  evaluation::CarmenReader::Options o;
+  o.allow_time_regressions = true;
+  const std::string path = testing::SharedData("slam/radish/" + name + "-corrected.log.gz");
+  return evaluation::CarmenReader(o).Read(path).scans;
+}
+
+TEST(LaserSlamKeyframes, TheFreeSpaceCheckRejectsACornerFitThatSeesThroughWalls) {
+  const std::vector<evaluation::CarmenScan> log = RadishScans("seattle");
+  ASSERT_EQ(log.size(), 241u);
+  std::vector<SlamScan> input;
+  for (const auto& s : log) input.push_back({s.scan, Pose2(), false});
+  const auto turn_error = [&](const LaserSlamResult& r) {
+    const double truth =
+        log[96].reference_T_world_base.between(log[97].reference_T_world_base).theta();
+    const double estimate = r.T_world_scan[96].between(r.T_world_scan[97]).theta();
+    return std::abs(std::remainder(estimate - truth, 2 * M_PI));
+  };
+  const LaserSlamResult on = LaserSlam().Run(input);
+  std::cout << on.summary.BriefReport() << "\nturn error at scan 97 " << turn_error(on) << "\n";
+  EXPECT_GE(on.summary.global_free_space_changed, 1u);
+  EXPECT_LT(turn_error(on), 0.1);
+  LaserSlam::Options o;
+  o.global_search_verify_radius_m = 0.0;
+  const LaserSlamResult off = LaserSlam(o).Run(input);
+  std::cout << off.summary.BriefReport() << "\nturn error at scan 97 " << turn_error(off) << "\n";
+  EXPECT_EQ(off.summary.global_free_space_changed, 0u);
+  EXPECT_GT(turn_error(off), 1.0);
 }
 
 // The map a run leaves, as a saved map: every keyframe at its pose, every
