@@ -5,6 +5,7 @@ bcm_add_module(NAME core
     src/image.cc
     src/line_reader.cc
     src/png_io.cc
+    src/progress.cc
     src/strict_json.cc
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS ZLIB::ZLIB PNG::PNG nlohmann_json::nlohmann_json)

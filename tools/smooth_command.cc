@@ -26,6 +26,7 @@
 #include "bcm/core/image.h"
 #include "bcm/core/line_reader.h"
 #include "bcm/core/option_check.h"
+#include "bcm/core/progress.h"
 #include "bcm/estimation/log/log.h"
 #include "bcm/estimation/slam/occupancy_grid.h"
 #include "bcm/estimation/slam/ros_map.h"
@@ -239,14 +240,23 @@ int RunSmooth(const SmoothArgs& a) {
 
   // The map frame: the first ground-truth pose, if the log has one (a
   // first pass), so that tracks and trajectory compare with the truth.
+  // On a terminal (not --json) the pass goes on to the log's end, for the
+  // progress line's time left.
   std::string anchor = "origin";
+  ProgressLine progress("smooth", ProgressLine::StderrIsTerminal() && !a.json);
+  double t_first = 0.0, t_last = 0.0;
   {
     est::LogReader first(a.log);
+    bool have_first = false;
     while (auto record = first.Next()) {
+      t_last = est::RecordTime(*record);
+      if (!have_first) t_first = t_last, have_first = true;
       if (const auto* g = std::get_if<est::GroundTruthRecord>(&*record)) {
-        options.initial_pose = g->T_map_base;
-        anchor = "first ground-truth pose";
-        break;
+        if (anchor == "origin") {
+          options.initial_pose = g->T_map_base;
+          anchor = "first ground-truth pose";
+        }
+        if (!ProgressLine::StderrIsTerminal() || a.json) break;
       }
     }
   }
@@ -257,6 +267,7 @@ int RunSmooth(const SmoothArgs& a) {
   const bool profiling = !a.profile.empty();
   std::vector<ProfileRow> profile;
   while (auto record = reader.Next()) {
+    progress.Update(est::RecordTime(*record) - t_first, t_last - t_first);
     if (const auto* g = std::get_if<est::GroundTruthRecord>(&*record)) truth[g->t] = g->T_map_base;
     const auto* scan = std::get_if<est::ScanRecord>(&*record);
     if (!profiling || scan == nullptr) {
@@ -281,6 +292,7 @@ int RunSmooth(const SmoothArgs& a) {
   }
   const auto t_finish = Clock::now();
   const double cpu_finish = ProcessCpuSeconds();
+  progress.Finish();
   slammot.Finish();
   const double finish_cpu_s = ProcessCpuSeconds() - cpu_finish;
   const auto t_run = Clock::now();

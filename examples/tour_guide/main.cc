@@ -41,6 +41,7 @@
 #include "bcm/cognition/map_render.h"
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
+#include "bcm/core/progress.h"
 #include "bcm/perception/body/body_network.h"
 #include "bcm/pipeline/pipeline.h"
 #include "bcm/policy/geometry.h"
@@ -730,7 +731,9 @@ int Run(const Args& a) {
     }
     (void)pipeline.Add(r);
   };
+  bcm::ProgressLine progress("tour_guide", bcm::ProgressLine::StderrIsTerminal() && !a.json);
   while (!simulator.finished()) {
+    progress.Update(simulator.time(), s.duration_s);
     const pip::Pipeline::Summary before = pipeline.summary();
     const auto w0 = Clock::now();
     const double c0 = ProcessCpuSeconds();
@@ -753,6 +756,7 @@ int Run(const Args& a) {
     }
   }
   pipeline.Flush();
+  progress.Finish();
   Finalise(pipeline, simulator, &loop);
   WriteClosedLoopReport(a,
                         s,
@@ -823,13 +827,16 @@ int RunLog(const Args& a) {
       }
     }
   };
+  bcm::ProgressLine progress("tour_guide", bcm::ProgressLine::StderrIsTerminal() && !a.json);
   while (auto record = reader.Next()) {
     t_last = std::max(t_last, est::RecordTime(*record));
+    progress.Update(t_last - t_first, 0.0);
     if (std::holds_alternative<est::GroundTruthRecord>(*record)) continue;  // sensors only
     (void)pipeline.Add(*record);
     report(pipeline.TakeSnapshots());
   }
   pipeline.Finish();
+  progress.Finish();
   report(pipeline.TakeSnapshots());
   const double wall_s = Seconds(Clock::now() - wall_start);
   const std::vector<std::string> pngs = WriteMaps(pipeline, a.out);

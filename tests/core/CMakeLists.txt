@@ -4,3 +4,4 @@ bcm_add_test(core line_reader SOURCES line_reader_test.cc DEPS bcm::core ZLIB::Z
         bcm_add_test(core option_check SOURCES option_check_test.cc DEPS bcm::core)
             bcm_add_test(core strict_json SOURCES strict_json_test.cc DEPS bcm_core_strict_json)
                 bcm_add_test(core format SOURCES format_test.cc DEPS bcm::core)
+bcm_add_test(core progress SOURCES progress_test.cc DEPS bcm::core)
