@@ -101,7 +101,8 @@ bool Pipeline::Options::IsValid(std::string* why) const {
       {"obstacle_update_period_s", obstacle_update_period_s},
       {"seen_range_m", seen_range_m},
       {"body_fresh_s", body_fresh_s},
-      {"seen_recent_s", seen_recent_s}};
+      {"seen_recent_s", seen_recent_s},
+      {"relocalize_every_s", relocalize_every_s}};
   for (const auto& [name, v] : positive) {
     if (!(std::isfinite(v) && v > 0))
       return fail(std::string(name) + " = " + Num(v) + " must be finite and > 0");
@@ -118,6 +119,11 @@ std::string Pipeline::Summary::BriefReport() const {
      << " infinite ranges as no return; " << decision_steps << " decision steps, "
      << obstacle_updates << " obstacle updates, " << commands
      << " commands; map frame: " << map_frame;
+  if (relocalizations_tried > 0) {
+    os << "; " << relocalizations_tried << " relocalisations tried, " << relocalizations_refused
+       << " refused";
+    if (relocalized_s) os << ", relocalised at " << *relocalized_s << " s";
+  }
   return os.str();
 }
 
@@ -139,8 +145,7 @@ Pipeline::Pipeline(const est::LogHeader& sensors,
       behaviors_(body_model, options.behavior),
       map_(options.map),
       accumulators_(map_.cells_x(), map_.cells_y(), options.responses),
-      obstacles_(EmptyObstacles(options.map, options.occupancy.resolution_m)),
-      body_model_(body_model) {
+      obstacles_(EmptyObstacles(options.map, options.occupancy.resolution_m)) {
   if (!sensors.laser) throw InputError("Pipeline: the sensor set-up has no laser");
   policy_ = std::make_unique<pol::Policy>(obstacles_, options.tour_path_m, options.policy);
   StartSlammot(options.slammot.initial_pose);

@@ -292,7 +292,6 @@ class Pipeline {
   // difference, so that the map's time never goes back.
   double map_time_offset_s_ = 0.0;
   std::optional<double> saved_map_time_s_;  // a loaded state's saved_at_s
-  perception::BodyModel body_model_;
   std::unique_ptr<policy::Policy> policy_;
   bool touring_ = true;
   // Reorder buffer: by time, then sensor (odometry, scan, camera), then
