@@ -116,6 +116,7 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
   check.InRange("recovery_window_rad", recovery_window_rad, 0.0, M_PI, "[0, pi]");
   check.InRange("min_loop_score", min_loop_score, 0.0, 1.0, "[0, 1]");
   check.InRange("min_loop_normal_spread", min_loop_normal_spread, 0.0, 0.5, "[0, 0.5]");
+  check.AtLeast("loop_submap_radius", loop_submap_radius, 0);
   check.Positive("loop_search_radius_m", loop_search_radius_m);
   check.AtLeast("loop_min_index_gap", loop_min_index_gap, 1);
   check.AtLeast("loop_search_every", loop_search_every, 1);
@@ -776,8 +777,9 @@ struct OnlineLaserSlam::Impl {
       const std::size_t j = c.from, i = c.to;
       ++u->loop_candidates;
       ++summary.loop_candidates;
-      const std::size_t lo = j >= 2 ? j - 2 : 0;
-      const std::size_t hi = std::min(j + 2, i - gap);
+      const auto half = static_cast<std::size_t>(o.loop_submap_radius);
+      const std::size_t lo = j >= half ? j - half : 0;
+      const std::size_t hi = std::min(j + half, i - gap);
       const ScanMatchSummary lm = loop_matcher.Match(
           Submap(j, lo, hi), keyframes[i].points, T_world_kf[j].between(T_world_kf[i]));
       u->loop_scores.emplace_back(j, lm.ok ? lm.score : 0.0);

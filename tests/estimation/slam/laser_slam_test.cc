@@ -67,6 +67,47 @@ TEST(LaserSlam, CorrectsTheStartOfTheIntelLogFarBeyondOdometry) {
   EXPECT_LT(slam.rot_mean_deg, odo.rot_mean_deg / 5);
 }
 
+// Intel scans 735-752 pass places that every earlier pass crossed the other
+// way: the 180-degree laser saw them from their other side, and a loop
+// candidate's submap of 5 keyframes (loop_submap_radius 2) covers too little
+// of what the scan sees for its true match to score min_loop_score, so no
+// loop closure held the stretch (docs/slam.md, "Loop closure"). The
+// Kuemmerle relation 279 -> 742 measures it: measured 0.170 m off with
+// radius 2, 0.049 m with the default 4 (GMapping's reference: 0.022 m).
+TEST(LaserSlam, LoopSubmapTiesAStretchPassedTheOtherWayToTheMap) {
+  evaluation::CarmenReader::Options ro;
+  ro.allow_time_regressions = true;
+  const evaluation::CarmenLog log = evaluation::CarmenReader(ro).Read(
+      bcm::testing::SharedData("slam/intel/intel_910_flaser_abs_time.log"));
+  std::vector<SlamScan> input;
+  std::vector<double> times;
+  for (const auto& s : log.scans) {
+    input.push_back({s.scan, s.T_odom_base});
+    times.push_back(s.scan.t);
+  }
+  const evaluation::RelationsFile relations =
+      evaluation::RelationsReader().Read(bcm::testing::SharedData("slam/intel/intel.relations"));
+  const evaluation::RelationMatching m = MatchRelationsToScans(relations.relations, times);
+  std::vector<evaluation::RelationMatch> stretch;
+  for (const evaluation::RelationMatch& match : m.matched) {
+    if (match.scan1 == 279 && match.scan2 == 742) stretch.push_back(match);
+  }
+  ASSERT_EQ(stretch.size(), 1u);
+  const auto error_m = [&](int radius) {
+    LaserSlam::Options o;
+    o.loop_submap_radius = radius;
+    o.online_solve_budget_s = 1e6;  // the map independent of the machine's load
+    const LaserSlamResult r = LaserSlam(o).Run(input);
+    const double e = ScoreRelations(relations.relations, stretch, r.T_world_scan).trans_mean_m;
+    std::cout << "loop_submap_radius " << radius << ": relation 279 -> 742 off by " << e << " m; "
+              << r.summary.BriefReport() << "\n";
+    return e;
+  };
+  EXPECT_EQ(LaserSlam::Options().loop_submap_radius, 4);
+  EXPECT_LT(error_m(4), 0.08);
+  EXPECT_GT(error_m(2), 0.12);
+}
+
 // LaserSlam::Run is OnlineLaserSlam run to the end: the same poses, exactly.
 TEST(OnlineLaserSlam, RunToTheEndGivesTheBatchResult) {
   const evaluation::CarmenLog log = evaluation::CarmenReader().Read(
@@ -298,6 +339,7 @@ TEST(LaserSlamOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
       {[](O* o) { o->loop_sigma_m = -1; }, "loop_sigma"},
       {[](O* o) { o->min_match_score = 2; }, "min_match_score"},
       {[](O* o) { o->min_loop_score = -0.1; }, "min_loop_score"},
+      {[](O* o) { o->loop_submap_radius = -1; }, "loop_submap_radius"},
       {[](O* o) { o->loop_search_radius_m = 0; }, "loop_search_radius_m"},
       {[](O* o) { o->loop_min_index_gap = 0; }, "loop_min_index_gap"},
       {[](O* o) { o->loop_search_every = 0; }, "loop_search_every"},

@@ -47,9 +47,9 @@
 // ambiguity check (Options::global_search_*).
 //
 // Measured with the defaults (docs/results/2026-12-25-one-map.md): Intel
-// (intel_910_flaser_abs_time.log, 97 relations) 0.0224 m / 0.425 deg
+// (intel_910_flaser_abs_time.log, 97 relations) 0.0204 m / 0.430 deg
 // (GMapping reference 0.0360 m / 0.558 deg, raw odometry 3.25 m / 17.1
-// deg), 871 keyframes of 910 scans, 4.3 s of CPU; a simulated 600 s, 10 Hz
+// deg), 870 keyframes of 910 scans, 5.8 s of CPU; a simulated 600 s, 10 Hz
 // exhibition log 0.0077 m ATE at 76x real time (74 keyframes of 6001
 // scans), on the 2-core machine.
 #ifndef BCM_ESTIMATION_SLAM_LASER_SLAM_H_
@@ -279,6 +279,15 @@ class LaserSlam {
     // scan's surface normals, the smaller eigenvalue of their mean n n^T
     // (0: all parallel, 0.5: every direction). In [0, 0.5]; 0 = off.
     double min_loop_normal_spread = 0.05;
+    // A loop candidate j is matched against the submap of keyframes j -
+    // loop_submap_radius .. j + loop_submap_radius (none within
+    // loop_min_index_gap of the scan). The laser sees 180 degrees: a place
+    // passed before in the other direction was seen from its other side, and
+    // a few keyframes of that pass cover too little of what the scan sees
+    // for its true match to reach min_loop_score (Intel scans 735-752: no
+    // loop closure, the stretch 0.1-0.2 m off the other passes; radius 2,
+    // 5 keyframes, before). >= 0.
+    int loop_submap_radius = 4;
     // Loop candidates: older scans at least loop_min_index_gap scans back,
     // within loop_search_radius_m of the current estimate (m). > 0, >= 1.
     double loop_search_radius_m = 2.0;
