@@ -266,9 +266,11 @@ std::vector<evaluation::CarmenScan> ReadScans(const std::string& relative) {
 // without it and its 5 neighbours on each side, must land within 0.1 m and
 // 2 degrees of their SLAM pose, but for the ones refused (on 100 samples,
 // `bcm eval relocalization`, about 9 in 10 land: docs/slam.md), so at
-// least 9 (this draw: 9, one refused as ambiguous; 8 before the free-space
-// check); none may be accepted off; 10 random scans of the ACES building
-// must be refused, but for one (this draw: all 10; 8 before the check).
+// least 9 (this draw: 9, scan 290 refused below min_score; with the
+// 5-keyframe loop submap of LaserSlam before, 9, one refused as ambiguous;
+// 8 before the free-space check); none may be accepted off; 10 random scans
+// of the ACES building must be refused, but for one (this draw: all 10; 8
+// before the check).
 TEST(Relocalizer, RelocalisesIntelScansAndRefusesAnotherBuilding) {
   const std::vector<evaluation::CarmenScan> log =
       ReadScans("slam/intel/intel_910_flaser_abs_time.log");

@@ -49,14 +49,16 @@
 //
 // Measured (docs/slam.md, "Saved maps and relocalisation"): Intel map, 100
 // scans each against the map without it and its 5 neighbours on each side:
-// 90 % within 0.1 m / 2 deg of the SLAM pose (seed 1; seeds 2 and 3: 95 %
-// and 92 %; 88, 84 and 84 % without the free-space check), 5 %
-// refused, 5 % accepted wrong (4 of them within 0.16 m, a stretch where the
-// SLAM pose is the one that is off); 97 % of ACES and 99 % of Infinite
-// Corridor scans refused; 0.35 s per relocalisation on the loaded 2-core
-// machine. On the sparser ACES map 58 % are localised (37 % without the
-// check; most refusals: repeated corridors, unmapped surroundings), its
-// other buildings still refused (Intel 98 %, Infinite Corridor 97 %).
+// 94 % within 0.1 m / 2 deg of the SLAM pose (seed 1; seeds 2 and 3: 96 %
+// and 94 %; with LaserSlam's 5-keyframe loop submap of before, whose map
+// was 0.1-0.2 m off in one stretch, 90, 95 and 92 %), 5 % refused, 1 %
+// accepted wrong; 99 % of ACES and 100 % of Infinite Corridor scans
+// refused; 0.35 s per relocalisation on the loaded 2-core machine (with the
+// map of before). Most misses are places that the map without the scan's
+// own pass hardly has, and twin rooms. On the sparser ACES map 58 % are
+// localised (37 % without the free-space check; most refusals: repeated
+// corridors, unmapped surroundings), its other buildings still refused
+// (Intel 97 %, Infinite Corridor 95 %).
 #ifndef BCM_ESTIMATION_SLAM_RELOCALIZER_H_
 #define BCM_ESTIMATION_SLAM_RELOCALIZER_H_
 
