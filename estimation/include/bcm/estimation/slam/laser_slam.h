@@ -50,7 +50,7 @@
 // (intel_910_flaser_abs_time.log, 97 relations) 0.0204 m / 0.430 deg
 // (GMapping reference 0.0360 m / 0.558 deg, raw odometry 3.25 m / 17.1
 // deg), 870 keyframes of 910 scans, 5.8 s of CPU; a simulated 600 s, 10 Hz
-// exhibition log 0.0077 m ATE at 76x real time (74 keyframes of 6001
+// exhibition log 0.0081 m ATE at 76x real time (74 keyframes of 6001
 // scans), on the 2-core machine.
 #ifndef BCM_ESTIMATION_SLAM_LASER_SLAM_H_
 #define BCM_ESTIMATION_SLAM_LASER_SLAM_H_
