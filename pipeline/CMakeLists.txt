@@ -2,6 +2,7 @@
 # stage module and never on simulation (a robot has no simulator).
 bcm_add_module(NAME pipeline
   SOURCES
+    src/image_skeletons.cc
     src/pipeline.cc
     src/pipeline_state.cc
     src/track_behavior.cc

@@ -88,6 +88,7 @@ bool Pipeline::Options::IsValid(std::string* why) const {
   if (!responses.IsValid(&w)) return fail("responses: " + w);
   if (!policy.IsValid(&w)) return fail("policy: " + w);
   if (!occupancy.IsValid(&w)) return fail("occupancy: " + w);
+  if (image && !image->IsValid(&w)) return fail("image." + w);
   if (tour_path_m.size() < 2)
     return fail("tour_path_m has " + std::to_string(tour_path_m.size()) +
                 " points: the policy needs at least 2");
@@ -124,6 +125,9 @@ std::string Pipeline::Summary::BriefReport() const {
        << " refused";
     if (relocalized_s) os << ", relocalised at " << *relocalized_s << " s";
   }
+  if (images + images_skipped_by_rate > 0)
+    os << "; " << images << " images through the pose network, " << images_skipped_by_rate
+       << " skipped by its rate";
   return os.str();
 }
 
@@ -149,6 +153,7 @@ Pipeline::Pipeline(const est::LogHeader& sensors,
   if (!sensors.laser) throw InputError("Pipeline: the sensor set-up has no laser");
   policy_ = std::make_unique<pol::Policy>(obstacles_, options.tour_path_m, options.policy);
   StartSlammot(options.slammot.initial_pose);
+  if (options.image) image_ = std::make_unique<ImageSkeletons>(*options.image);
   summary_.map_frame = options.slammot.initial_pose ? "the given initial pose at the first scan"
                                                     : "the first pose at the origin";
 }
@@ -292,6 +297,37 @@ Pipeline::AddResult Pipeline::AddCamera(const est::CameraRecord& frame) {
   if (!have_odometry_)
     return Refuse("Pipeline: " + what + ": before any odometry (no robot pose to place it at)");
   return Enqueue(frame, kCamera, what);
+}
+
+Pipeline::AddResult Pipeline::AddImage(double t_s, const Image& image) {
+  const std::string what = "image at " + Num(t_s) + " s";
+  if (!image_) {
+    return Refuse("Pipeline: " + what +
+                  ": Options::image is unset (the pipeline was built without image input)");
+  }
+  if (!sensors_.camera) return Refuse("Pipeline: " + what + ": the sensor set-up has no camera");
+  const est::CameraSetup& cam = *sensors_.camera;
+  if (image.width() != cam.width_px || image.height() != cam.height_px) {
+    return Refuse("Pipeline: " + what + ": " + std::to_string(image.width()) + " x " +
+                  std::to_string(image.height()) + " pixels, the camera set-up's is " +
+                  std::to_string(cam.width_px) + " x " + std::to_string(cam.height_px) +
+                  " (LogHeader::camera width_px x height_px; an image must have that size)");
+  }
+  if (!have_odometry_)
+    return Refuse("Pipeline: " + what + ": before any odometry (no robot pose to place it at)");
+  // What Enqueue refuses or counts late, it does so without the network.
+  if (finished_ || !std::isfinite(t_s) || t_s < last_s_[kCamera] || t_s < released_s_)
+    return Enqueue(est::CameraRecord{t_s, {}}, kCamera, what);
+  const StageTime start = Now();
+  std::optional<est::CameraRecord> frame = image_->Process(t_s, image);
+  AddSince(start, &summary_.pose);
+  if (!frame) {
+    ++summary_.images_skipped_by_rate;
+    return AddResult::kSkippedByRate;
+  }
+  ++summary_.images;
+  last_image_frame_ = frame;
+  return Enqueue(std::move(*frame), kCamera, what);
 }
 
 Pipeline::AddResult Pipeline::Add(const est::LogRecord& record) {

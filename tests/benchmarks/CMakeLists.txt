@@ -46,3 +46,7 @@ bcm_set_warnings(online_mapper_benchmark)
 add_executable(slam_benchmark slam_benchmark.cc)
 target_link_libraries(slam_benchmark PRIVATE bcm::evaluation bcm::estimation bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(slam_benchmark)
+
+add_executable(pipeline_image_benchmark pipeline_image_benchmark.cc)
+target_link_libraries(pipeline_image_benchmark PRIVATE bcm::pipeline bcm::simulation bcm_testing benchmark::benchmark_main)
+bcm_set_warnings(pipeline_image_benchmark)

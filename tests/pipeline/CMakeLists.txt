@@ -11,3 +11,5 @@ add_test(NAME pipeline.DoesNotDependOnTheSimulator
           -DSOURCES=${PROJECT_SOURCE_DIR}/pipeline
           -P ${CMAKE_CURRENT_SOURCE_DIR}/check_no_simulation.cmake)
 set_tests_properties(pipeline.DoesNotDependOnTheSimulator PROPERTIES LABELS pipeline)
+# The real pose network on the shared photos through Pipeline::AddImage.
+bcm_add_test(pipeline pipeline_images SOURCES pipeline_images_test.cc DEPS bcm::pipeline bcm::simulation)

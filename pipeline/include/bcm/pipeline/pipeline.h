@@ -2,7 +2,8 @@
 // data to robot commands.
 //
 //   odometry, laser scans, camera skeletons (Add*, any thread order within
-//   the reorder latency)
+//   the reorder latency), or camera images through the pose network
+//   (AddImage, Options::image: image_skeletons.h, at most max_rate_hz)
 //     -> reorder buffer (time order, at equal times odometry, then scans,
 //        then camera frames; later than the latency: refused, counted)
 //     -> SLAMMOT (estimation/slammot: the robot on the laser SLAM's pose
@@ -90,6 +91,7 @@
 #include "bcm/estimation/slam/slam_map.h"
 #include "bcm/estimation/slammot/slammot.h"
 #include "bcm/perception/body/body_network.h"
+#include "bcm/pipeline/image_skeletons.h"
 #include "bcm/pipeline/track_behavior.h"
 #include "bcm/policy/obstacle_map.h"
 #include "bcm/policy/policy.h"
@@ -167,6 +169,9 @@ class Pipeline {
     // Started from a saved state: a global relocalisation is tried on a
     // scan at most this often (s of scan time) until one succeeds. > 0.
     double relocalize_every_s = 0.5;
+    // Camera images in (AddImage): the pose network, its decoder and rate.
+    // Unset: no image input (camera frames come as skeletons, AddCamera).
+    std::optional<ImageSkeletons::Options> image;
     bool IsValid(std::string* why) const;
   };
 
@@ -191,6 +196,11 @@ class Pipeline {
     std::string last_refusal;  // the latest relocaliser refusal's reason
     std::size_t records_before_localisation = 0;
     StageTime slammot, cognitive_map, obstacles, policy;
+    // AddImage: images run through the pose network (their frames then
+    // count as camera_frames or late), images skipped by the rate limit, and
+    // the network's and the decoder's time.
+    std::size_t images = 0, images_skipped_by_rate = 0;
+    StageTime pose;
     std::string BriefReport() const;
   };
 
@@ -214,10 +224,24 @@ class Pipeline {
   Pipeline(const Pipeline&) = delete;
   Pipeline& operator=(const Pipeline&) = delete;
 
-  enum class AddResult { kAccepted, kLate, kSkipped };
+  enum class AddResult { kAccepted, kLate, kSkipped, kSkippedByRate };
   AddResult AddOdometry(const estimation::OdometryRecord& odometry);
   AddResult AddScan(const estimation::LaserScan& scan);
   AddResult AddCamera(const estimation::CameraRecord& frame);
+  // A camera image (8-bit RGB, the camera set-up's width_px x height_px)
+  // at sensor time t_s: the pose network and the decoder (Options::image)
+  // make it a camera frame, which then goes the way of AddCamera. An image
+  // within 1 / max_rate_hz of the last one processed is not run
+  // (kSkippedByRate, counted); one that AddCamera would refuse or count
+  // late is refused or counted before the network runs. InputError (or a
+  // counted skip with lenient) without Options::image, without a camera in
+  // the set-up, for an image of another size, before any odometry.
+  AddResult AddImage(double t_s, const Image& image);
+  // The camera frame the latest processed image became (its people in the
+  // image's pixels), as handed to the reorder buffer.
+  const std::optional<estimation::CameraRecord>& last_image_frame() const {
+    return last_image_frame_;
+  }
   // Any record: ground truth is refused (InputError: the pipeline runs on
   // sensors only).
   AddResult Add(const estimation::LogRecord& record);
@@ -309,6 +333,8 @@ class Pipeline {
   std::size_t policy_log_seen_ = 0;
   std::vector<Snapshot> snapshots_;
   Summary summary_;
+  std::unique_ptr<ImageSkeletons> image_;  // Options::image set
+  std::optional<estimation::CameraRecord> last_image_frame_;
 };
 
 }  // namespace bcm::pipeline
