@@ -6,8 +6,10 @@
 // of the camera frame to the reorder buffer. Each iteration is one image
 // 0.25 s after the previous one (max_rate_hz 4: every image runs); every
 // 0.5 s of sensor time an odometry record and a scan keep the reorder
-// buffer moving (its releases run SLAMMOT on the frames: outside the timed
-// part, with state.PauseTiming). The `skipped` case times an image the rate
+// buffer moving, added and flushed (SLAMMOT's scan steps) with the timing
+// paused. An image's hand-over releases the frame before it, so SLAMMOT's
+// camera step on that frame is timed (an empty room: no track to
+// associate). The `skipped` case times an image the rate
 // limit skips (max_rate_hz 1e-9: one image, then none; no sensors added).
 //
 //   build/tests/benchmarks/pipeline_image_benchmark --benchmark_min_time=2
@@ -69,6 +71,7 @@ void BM_PipelineAddImage(benchmark::State& state) {
     if (!skipped && std::fmod(t, 0.5) == 0.0) {
       state.PauseTiming();
       (void)testing::AddRoomSensors(p.get(), t);
+      p->Flush();
       state.ResumeTiming();
     }
     benchmark::DoNotOptimize(p->AddImage(t, image));
