@@ -185,6 +185,14 @@ void Pipeline::StartSlammot(const std::optional<est::Pose2>& initial_pose) {
 
 Pipeline::~Pipeline() = default;
 
+void Pipeline::SetHandLibrary(perception::HandBehaviorLibrary library) {
+  if (library.num_recordings() == 0)
+    throw InputError("Pipeline::SetHandLibrary: the library has no recording");
+  if (!library.has_densities())
+    throw InputError("Pipeline::SetHandLibrary: the library has no densities (SetDensities)");
+  hand_library_ = std::move(library);
+}
+
 const est::Slammot& Pipeline::slammot() const {
   if (!slammot_) throw InputError("Pipeline::slammot: not localised in the saved map yet");
   return *slammot_;
@@ -507,6 +515,10 @@ void Pipeline::Decide(double t) {
     if (options_.behavior.hand_features)
       in.hand_features = behaviors_.HandInterval(tr.id, t, options_.body_fresh_s);
     out.hand_observed = in.hand_features.has_value();
+    if (hand_library_ && in.hand_features) {
+      const perception::HandBehaviorLibrary::Match m = hand_library_->Identify(*in.hand_features);
+      if (m.computable) out.hand = TrackOutput::HandIdentification{m.behavior, m.score, m.same};
+    }
     intervals.push_back(std::move(in));
     interval_track.push_back(snap.tracks.size());
     fresh.push_back(b && b->classified_s && t - *b->classified_s <= options_.body_fresh_s);

@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -299,6 +301,66 @@ TEST(Pipeline, ThePolicyPlansOnThePipelinesOwnMap) {
   EXPECT_FALSE(obstacles.Occupied(cx, cy));
   EXPECT_TRUE(q.obstacles().Occupied(cx, cy));
   EXPECT_GT(q.obstacles().occupied_cells(), obstacles.occupied_cells());
+}
+
+TEST(Pipeline, EachTracksHandIntervalIsIdentifiedAgainstTheLearntLibrary) {
+  // A camera frame without shoulders or wrists leaves an interval without
+  // features: a longer log than Visited() for people seen whole for 1 s.
+  static const SimulatedLog log = Simulate(90.0, true, 4);
+  Pipeline::Options o = OptionsFor(log);
+  o.reorder_latency_s = 0.0;  // each record processed as it comes: the state is the step's
+  // A first run: the first hand interval a decision step saw becomes the
+  // library's one recording of "wave".
+  std::optional<std::pair<double, int>> first;  // (step time, track id)
+  std::optional<perception::LmaInterval> recorded;
+  perception::HandBehaviorLibrary library;
+  library.SetDensities(cognition::CognitiveMap::Options::DefaultDensities());
+  {
+    Pipeline p(log.header, o, Model());
+    for (const est::LogRecord& r : log.records) {
+      (void)p.Add(r);
+      for (const Snapshot& s : p.TakeSnapshots()) {
+        for (const TrackOutput& t : s.tracks) {
+          EXPECT_FALSE(t.hand.has_value());  // no library
+          if (!first && t.hand_observed) {
+            first = {s.t_s, t.id};
+            recorded = p.behaviors().HandInterval(t.id, s.t_s, o.body_fresh_s);
+            library.AddRecording("wave", *recorded);
+          }
+        }
+      }
+    }
+  }
+  ASSERT_TRUE(first.has_value()) << "no track's hand interval was observed";
+  // The second run identifies that track's interval at that step as the
+  // recording itself: the similarity of an interval to itself (0.98 with
+  // the library's default similarity curve), the same behavior.
+  const double itself = library.Identify(*recorded).score;
+  ASSERT_GT(itself, library.options().same_threshold);
+  Pipeline p(log.header, o, Model());
+  p.SetHandLibrary(library);
+  bool found = false;
+  std::size_t identified = 0;
+  for (const est::LogRecord& r : log.records) {
+    (void)p.Add(r);
+    for (const Snapshot& s : p.TakeSnapshots()) {
+      for (const TrackOutput& t : s.tracks) {
+        if (!t.hand) continue;
+        EXPECT_TRUE(t.hand_observed);
+        EXPECT_EQ(t.hand->behavior, "wave");
+        EXPECT_EQ(t.hand->same, t.hand->similarity >= library.options().same_threshold);
+        ++identified;
+        if (s.t_s == first->first && t.id == first->second) {
+          found = true;
+          EXPECT_NEAR(t.hand->similarity, itself, 1e-12);
+          EXPECT_TRUE(t.hand->same);
+        }
+      }
+    }
+  }
+  EXPECT_TRUE(found);
+  EXPECT_GT(identified, 1u);
+  EXPECT_THROW(p.SetHandLibrary(perception::HandBehaviorLibrary()), InputError);
 }
 
 }  // namespace

@@ -91,6 +91,7 @@
 #include "bcm/estimation/slam/slam_map.h"
 #include "bcm/estimation/slammot/slammot.h"
 #include "bcm/perception/body/body_network.h"
+#include "bcm/perception/hand/hand_behavior_library.h"
 #include "bcm/pipeline/image_skeletons.h"
 #include "bcm/pipeline/track_behavior.h"
 #include "bcm/policy/obstacle_map.h"
@@ -113,6 +114,17 @@ struct TrackOutput {
   // The LMA features of the track's latest 1 s interval, when the camera
   // covered it (hand stage on).
   bool hand_observed = false;
+  // That interval against the learnt hand library (SetHandLibrary): the best
+  // learnt behavior, its fused similarity (Sugeno integral) and whether it
+  // counts as the same (HandBehaviorLibrary::Options::same_threshold);
+  // unset without a library or an interval, or when no recording could be
+  // compared. A behavior below the threshold is "unknown".
+  struct HandIdentification {
+    std::string behavior;
+    double similarity = 0.0;
+    bool same = false;
+  };
+  std::optional<HandIdentification> hand;
   // The cognitive map's judgement (use phase, the person not walking, inside
   // the map).
   std::optional<cognition::CognitiveMap::Normality> judgement;
@@ -268,6 +280,10 @@ class Pipeline {
   // the pose graph's, in the map frame. InputError before the first scan
   // step.
   estimation::SlamMap StaticMap() const;
+  // The learnt hand behaviors each track's intervals are identified
+  // against (TrackOutput::hand). InputError (nothing changed) for a library
+  // without recordings or densities.
+  void SetHandLibrary(perception::HandBehaviorLibrary library);
   // Tells the policy whether the robot follows its tour (default true).
   void SetTouring(bool touring) { touring_ = touring; }
 
@@ -307,6 +323,7 @@ class Pipeline {
   cognition::CognitiveMap map_;
   cognition::ResponseAccumulators accumulators_;
   policy::ObstacleMap obstacles_;
+  std::optional<perception::HandBehaviorLibrary> hand_library_;
   std::optional<estimation::SlamMap> loaded_map_;  // a saved state's static map
   std::shared_ptr<const estimation::Relocalizer> relocalizer_;
   std::optional<estimation::OdometryRecord> last_odometry_;  // before localisation
