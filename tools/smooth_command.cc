@@ -219,6 +219,33 @@ est::Slammot::Options SmoothOptions(const SmoothArgs& a) {
   return options;
 }
 
+// The map frame: the first ground-truth pose, if the log has one (a first
+// pass), so that tracks and trajectory compare with the truth. On a
+// terminal (not --json) the pass goes on to the log's end, for the
+// progress line's time left.
+struct FirstPass {
+  std::string anchor = "origin";
+  double t_first = 0.0, t_last = 0.0;
+};
+
+FirstPass ReadFirstPass(const SmoothArgs& a, est::Slammot::Options* options) {
+  FirstPass f;
+  est::LogReader first(a.log);
+  bool have_first = false;
+  while (auto record = first.Next()) {
+    f.t_last = est::RecordTime(*record);
+    if (!have_first) f.t_first = f.t_last, have_first = true;
+    if (const auto* g = std::get_if<est::GroundTruthRecord>(&*record)) {
+      if (f.anchor == "origin") {
+        options->initial_pose = g->T_map_base;
+        f.anchor = "first ground-truth pose";
+      }
+      if (!ProgressLine::StderrIsTerminal() || a.json) break;
+    }
+  }
+  return f;
+}
+
 int RunSmooth(const SmoothArgs& a) {
   const auto t0 = Clock::now();
   RequireRegularFile(a.log, "log");
@@ -240,26 +267,10 @@ int RunSmooth(const SmoothArgs& a) {
 
   // The map frame: the first ground-truth pose, if the log has one (a
   // first pass), so that tracks and trajectory compare with the truth.
-  // On a terminal (not --json) the pass goes on to the log's end, for the
-  // progress line's time left.
-  std::string anchor = "origin";
   ProgressLine progress("smooth", ProgressLine::StderrIsTerminal() && !a.json);
-  double t_first = 0.0, t_last = 0.0;
-  {
-    est::LogReader first(a.log);
-    bool have_first = false;
-    while (auto record = first.Next()) {
-      t_last = est::RecordTime(*record);
-      if (!have_first) t_first = t_last, have_first = true;
-      if (const auto* g = std::get_if<est::GroundTruthRecord>(&*record)) {
-        if (anchor == "origin") {
-          options.initial_pose = g->T_map_base;
-          anchor = "first ground-truth pose";
-        }
-        if (!ProgressLine::StderrIsTerminal() || a.json) break;
-      }
-    }
-  }
+  const FirstPass first = ReadFirstPass(a, &options);
+  const std::string anchor = first.anchor;
+  const double t_first = first.t_first, t_last = first.t_last;
   est::LogReader reader(a.log);
   est::Slammot slammot(reader.header(), options);
   // Ground truth, if the log has it: the robot's true pose per time.
