@@ -10,6 +10,7 @@
 #include <Eigen/LU>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/estimation/slam/slam_map.h"
 
 namespace bcm::pipeline {
@@ -42,12 +43,8 @@ void AddSince(const StageTime& start, StageTime* total) {
   total->cpu_s += now.cpu_s - start.cpu_s;
 }
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+// Every digit of a double (the shortest text that reads back the same).
+std::string Num(double v) { return FormatNumber(v, 17); }
 
 // The policy's raster: the cognitive map's area at the occupancy grid's
 // resolution, all free.

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/line_reader.h"
 #include "bcm/pipeline/pipeline.h"
 
@@ -21,12 +22,8 @@ namespace fs = std::filesystem;
 constexpr const char* kStateFile = "state.txt";
 constexpr const char* kStateMagic = "bcm_pipeline_state 1";
 
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+// Every digit of a double (the shortest text that reads back the same).
+std::string Num(double v) { return FormatNumber(v, 17); }
 
 // A scan of the set-up's geometry, for CheckScanFitsMap.
 est::LaserScan SetupScan(const est::LaserSetup& laser) {
