@@ -202,5 +202,26 @@ TEST(PipelineState, InAnotherBuildingTheRobotRefusesToRelocalise) {
   EXPECT_GT(p.summary().records_before_localisation, 100u);
 }
 
+TEST(PipelineState, NothingToSaveOrAFolderThatCannotBeMadeIsRefused) {
+  static const SimulatedLog log = Room(2.0, std::nullopt, 5);
+  Pipeline::Options o = OptionsFor(log);
+  o.slammot.initial_pose = log.start;
+  Pipeline p(log.header, o, Model());
+  const std::string dir = ::bcm::testing::TempDir() + "/pipeline_state_none";
+  EXPECT_THROW(p.StaticMap(), InputError);  // no scan step yet
+  EXPECT_THROW(p.SaveState(dir), InputError);
+  EXPECT_FALSE(fs::exists(dir));
+  Feed(log, &p);
+  const std::string file = ::bcm::testing::TempDir() + "/a_file";
+  std::ofstream(file) << "x";
+  EXPECT_THROW(p.SaveState(file + "/state"), IoError);
+  p.SaveState(dir);
+  EXPECT_TRUE(fs::exists(dir + "/state.txt"));
+  // Slammot's live pose-graph summary needs the pose graph.
+  est::Slammot::Options voxel;
+  voxel.static_map = est::Slammot::Options::StaticMap::kVoxelMap;
+  EXPECT_THROW(est::Slammot(log.header, voxel).PoseGraphSummary(), InputError);
+}
+
 }  // namespace
 }  // namespace bcm::pipeline

@@ -361,6 +361,9 @@ TEST(Pipeline, EachTracksHandIntervalIsIdentifiedAgainstTheLearntLibrary) {
   EXPECT_TRUE(found);
   EXPECT_GT(identified, 1u);
   EXPECT_THROW(p.SetHandLibrary(perception::HandBehaviorLibrary()), InputError);
+  perception::HandBehaviorLibrary no_densities;
+  no_densities.AddRecording("wave", *recorded);
+  EXPECT_THROW(p.SetHandLibrary(no_densities), InputError);
 }
 
 }  // namespace
