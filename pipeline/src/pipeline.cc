@@ -173,6 +173,7 @@ void Pipeline::StartSlammot(const std::optional<est::Pose2>& initial_pose) {
   est::Slammot::Options o = options_.slammot;
   o.initial_pose = initial_pose;
   slammot_ = std::make_unique<est::Slammot>(sensors_, o);
+  if (relocalizer_ && options_.track_in_saved_map) slammot_->SetPriorMap(relocalizer_);
   if (sensors_.camera) {
     slammot_->SetBodyClassifier([this](int id, const perception::Skeleton2D& skeleton, double t) {
       return behaviors_.Push(id, skeleton, t);

@@ -5,6 +5,7 @@
 // previous one whole; the wrong building refused, not guessed.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -73,32 +74,49 @@ const std::string& SavedState() {
   return dir;
 }
 
+// The second run, from another pose, on the saved state: its snapshots.
+std::vector<Snapshot> RunFromSavedState(const SimulatedLog& second, Pipeline* p) {
+  std::vector<Snapshot> snaps;
+  for (const est::LogRecord& r : second.records) {
+    if (std::holds_alternative<est::GroundTruthRecord>(r)) continue;
+    (void)p->Add(r);
+    for (Snapshot& s : p->TakeSnapshots()) snaps.push_back(std::move(s));
+  }
+  p->Flush();
+  return snaps;
+}
+
+// The largest position error of the snapshots' robot against the truth.
+double WorstError(const SimulatedLog& log, const std::vector<Snapshot>& snaps) {
+  double worst = 0.0;
+  for (const Snapshot& s : snaps) {
+    const auto it = log.truth.find(s.t_s);
+    if (it == log.truth.end()) return 1e9;
+    worst = std::max(worst, (it->second.inverse() * s.T_map_robot).translation().norm());
+  }
+  return worst;
+}
+
 TEST(PipelineState, ARestartFromAnotherPoseRelocalisesInTheSavedFrame) {
   const SimulatedLog second = Room(15.0, est::Pose2(2.3, 3.0, 0.0), 5);
   Pipeline p(second.header, OptionsFor(second), Model(), SavedState());
   EXPECT_FALSE(p.localised());
   EXPECT_THROW(p.CurrentRobotPose(), InputError);
   EXPECT_NE(p.summary().map_frame.find("saved map"), std::string::npos);
-  std::vector<Snapshot> snaps;
-  for (const est::LogRecord& r : second.records) {
-    if (std::holds_alternative<est::GroundTruthRecord>(r)) continue;
-    (void)p.Add(r);
-    for (Snapshot& s : p.TakeSnapshots()) snaps.push_back(std::move(s));
-  }
-  p.Flush();
+  const std::vector<Snapshot> snaps = RunFromSavedState(second, &p);
   // The frame is the first run's (the world's): every decision step's
-  // estimate is near the truth. (Measured: 3 cm / 0.4 deg after the
-  // relocalisation, 7 cm after 14 s: the new pose graph is tied to the
-  // saved map only by its start.)
+  // estimate is near the truth, each new keyframe tied to the saved map.
   ASSERT_GT(snaps.size(), 10u);
   for (const Snapshot& s : snaps) {
     const auto it = second.truth.find(s.t_s);
     ASSERT_NE(it, second.truth.end()) << s.t_s;
     const est::Pose2 e = it->second.inverse() * s.T_map_robot;
-    EXPECT_LT(e.translation().norm(), 0.1) << s.t_s;
+    EXPECT_LT(e.translation().norm(), 0.05) << s.t_s;
     EXPECT_LT(std::abs(e.theta()), 1.0 * M_PI / 180) << s.t_s;
   }
   ASSERT_TRUE(p.localised()) << p.summary().last_refusal;
+  const est::LaserSlamSummary& graph = p.slammot().PoseGraphSummary();
+  EXPECT_GT(graph.prior_map_matches, graph.keyframes / 2) << graph.BriefReport();
   const Pipeline::Summary& sum = p.summary();
   ASSERT_TRUE(sum.relocalized_s.has_value());
   EXPECT_LT(*sum.relocalized_s, 5.0);  // within the first seconds of driving
@@ -112,6 +130,20 @@ TEST(PipelineState, ARestartFromAnotherPoseRelocalisesInTheSavedFrame) {
   }
   ASSERT_GT(saved, 0u);
   EXPECT_GT(p.StaticMap().keyframes.size(), saved);
+}
+
+TEST(PipelineState, TrackingInTheSavedMapHoldsTheRestartCloserThanItsStartAlone) {
+  const SimulatedLog second = Room(15.0, est::Pose2(2.3, 3.0, 0.0), 5);
+  Pipeline tied(second.header, OptionsFor(second), Model(), SavedState());
+  Pipeline::Options o = OptionsFor(second);
+  o.track_in_saved_map = false;
+  Pipeline alone(second.header, o, Model(), SavedState());
+  const double e_tied = WorstError(second, RunFromSavedState(second, &tied));
+  const double e_alone = WorstError(second, RunFromSavedState(second, &alone));
+  // Measured: 3.0 cm tied, 5.5 cm with the start as the only tie.
+  EXPECT_LT(e_tied, 0.04);
+  EXPECT_LT(e_tied, e_alone);
+  EXPECT_EQ(alone.slammot().PoseGraphSummary().prior_map_matches, 0u);
 }
 
 TEST(PipelineState, TheSavedCognitiveMapIsTheOneLoaded) {

@@ -35,7 +35,12 @@ std::string LaserSlamSummary::BriefReport() const {
       << loops_rejected << " rejected (" << loops_degenerate << " degenerate) of "
       << loop_candidates << " candidates, " << loops_deferred << " deferrals, " << loops_pending
       << " pending; local anchors " << anchors_accepted << " accepted, " << anchors_rejected
-      << " rejected; " << solves << " solves; final " << final_solve.BriefReport();
+      << " rejected; ";
+  if (prior_map_matches + prior_map_misses > 0) {
+    out << "in the saved map " << prior_map_matches << " keyframes tied, " << prior_map_misses
+        << " not matched; ";
+  }
+  out << solves << " solves; final " << final_solve.BriefReport();
   return out.str();
 }
 
@@ -132,6 +137,16 @@ bool LaserSlam::Options::IsValid(std::string* why) const {
   check.AtLeast("anchor_every", anchor_every, 1);
   check.AtLeast("anchors_per_scan", anchors_per_scan, 1);
   check.AtLeast("anchor_submap_scans", anchor_submap_scans, 1);
+  check.NonNegative("prior_map_window_m", prior_map_window_m);
+  check.InRange("prior_map_window_rad", prior_map_window_rad, 0.0, M_PI, "[0, pi]");
+  check.InRange("prior_map_min_score", prior_map_min_score, 0.0, 1.0, "[0, 1]");
+  positive_pair(
+      check, "prior_map_sigma_m", prior_map_sigma_m, "prior_map_sigma_rad", prior_map_sigma_rad);
+  positive_pair(check,
+                "prior_map_initial_sigma_m",
+                prior_map_initial_sigma_m,
+                "prior_map_initial_sigma_rad",
+                prior_map_initial_sigma_rad);
   check.AtLeast("solve_every_loops", solve_every_loops, 1);
   check.Positive("online_solve_budget_s", online_solve_budget_s);
   check.AtLeast("online_max_iterations", online_max_iterations, 1);
@@ -244,6 +259,10 @@ struct OnlineLaserSlam::Impl {
   std::deque<LoopCandidate> loop_queue;
   std::set<std::pair<std::size_t, std::size_t>> revisit_pairs;  // (lower, higher)
   std::vector<Constraint> constraints;  // every between constraint, in order
+  // A saved map the keyframes are tracked in (SetPriorMap), and where this
+  // graph's world lies in its frame.
+  std::shared_ptr<const Relocalizer> prior_map;
+  Pose2 T_map_world;
 
   // The tracking state: the current keyframe, the last scan's pose in it,
   // and the keyframes of the local submap (the last ones visited, in order).
@@ -707,6 +726,7 @@ struct OnlineLaserSlam::Impl {
     Attach(n, Pose2(), scan, false);
     AddAnchors(n);
     QueueLoopCandidates(n);
+    if (prior_map) TieToPriorMap(n);
   }
 
   // A keyframe is due, matched at m_current in the current submap: the
@@ -868,6 +888,25 @@ struct OnlineLaserSlam::Impl {
     summary.loops_pending = loop_queue.size();
   }
 
+  // Keyframe n tracked in the saved map near its estimate there: a prior
+  // on the pose found (Options::prior_map_*), or a counted miss.
+  void TieToPriorMap(std::size_t n) {
+    const LaserSlam::Options& o = options;
+    const LocalizationResult r = prior_map->Track(keyframes[n].scan,
+                                                  T_map_world * T_world_kf[n],
+                                                  o.prior_map_window_m,
+                                                  o.prior_map_window_rad);
+    if (!r.ok || r.score < o.prior_map_min_score) {
+      ++summary.prior_map_misses;
+      return;
+    }
+    graph.AddPrior(static_cast<std::int64_t>(n),
+                   T_map_world.inverse() * r.T_world_scan,
+                   Information(o.prior_map_sigma_m, o.prior_map_sigma_rad));
+    ++summary.prior_map_matches;
+    ++loops_since_solve;
+  }
+
   // The online solve, every solve_every_loops accepted loop closures.
   void SolveIfDue(KeyframeUpdate* u) {
     const LaserSlam::Options& o = options;
@@ -949,8 +988,18 @@ KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
     ++s.summary.keyframes;
     s.T_world_kf.push_back(Pose2());
     s.graph.AddPose(0, Pose2());
-    s.graph.AddPrior(0, Pose2(), Information(1e-3, 1e-3));
+    // The gauge; in a saved map, the caller's pose there, as uncertain as
+    // a relocalisation, and the saved map's match.
+    if (s.prior_map) {
+      s.graph.AddPrior(
+          0,
+          Pose2(),
+          Information(s.options.prior_map_initial_sigma_m, s.options.prior_map_initial_sigma_rad));
+    } else {
+      s.graph.AddPrior(0, Pose2(), Information(1e-3, 1e-3));
+    }
     s.Attach(0, Pose2(), scan, false);
+    if (s.prior_map) s.TieToPriorMap(0);
     s.Record(scan, i);
     u.keyframe = true;
     u.T_world_scan = Pose2();
@@ -975,6 +1024,21 @@ KeyframeUpdate OnlineLaserSlam::AddScan(const SlamScan& scan) {
   s.SolveIfDue(&u);
   u.T_world_scan = s.T_world_scan[i];
   return u;
+}
+
+void OnlineLaserSlam::SetPriorMap(std::shared_ptr<const Relocalizer> map,
+                                  const Pose2& T_map_world) {
+  Impl& s = *impl_;
+  if (!s.T_world_scan.empty()) {
+    throw InputError("OnlineLaserSlam::SetPriorMap: " + std::to_string(s.T_world_scan.size()) +
+                     " scans were added already; a saved map is set before the first scan");
+  }
+  if (!map) throw InputError("OnlineLaserSlam::SetPriorMap: the map is null");
+  if (!T_map_world.IsFinite()) {
+    throw InputError("OnlineLaserSlam::SetPriorMap: T_map_world is not finite");
+  }
+  s.prior_map = std::move(map);
+  s.T_map_world = T_map_world;
 }
 
 LaserSlamResult OnlineLaserSlam::Finish() {

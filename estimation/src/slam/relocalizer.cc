@@ -105,8 +105,9 @@ struct Relocalizer::Impl {
   SlamMap geometry;  // the map's sensor only, for CheckScanFitsMap
   internal::LikelihoodGrid search_field;
   std::vector<internal::MaxPyramidLevel> levels;
-  ScanReference fine_field;  // prepared once, for Fine
-  OccupancyGrid free_space;  // every keyframe scan at its pose, for CheckFreeSpace
+  ScanReference fine_field;              // prepared once, for Fine
+  internal::LikelihoodGrid fine_values;  // the same field, for the known points' score
+  OccupancyGrid free_space;              // every keyframe scan at its pose, for CheckFreeSpace
   Summary summary;
 
   // The scan matcher on the prepared fine field, in a window around
@@ -175,6 +176,8 @@ Relocalizer::Relocalizer(const SlamMap& map, Options options) : impl_(std::make_
     fine.sigma_m = m.options.sigma_m;
     fine.min_points = m.options.min_points;
     m.fine_field = ScanMatcher(fine).Prepare(points);
+    m.fine_values =
+        internal::BuildLikelihoodGrid(points, m.options.resolution_m, m.options.sigma_m);
   }
   {
     OccupancyGrid::Options grid;
@@ -239,10 +242,25 @@ RelocalizationResult Relocalizer::Relocalize(const LaserScan& scan) const {
     peak.T_world_scan = match.T_ref_scan;
     peak.search_score = node.bound;
     peak.score = match.score;
+    std::vector<char> known;
     const FreeSpace free =
-        CheckFreeSpace(m.free_space, points, peak.T_world_scan, o.free_space_margin_m);
+        CheckFreeSpace(m.free_space, points, peak.T_world_scan, o.free_space_margin_m, &known);
     peak.see_through = free.see_through;
     peak.unexpected = free.unexpected;
+    peak.unknown = free.unknown;
+    {
+      const internal::LikelihoodGrid& f = m.fine_values;
+      double sum = 0.0;
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < points.size(); ++i) {
+        if (!known[i]) continue;
+        const Eigen::Vector2d q = peak.T_world_scan * points[i];
+        sum += f.At(static_cast<int>(std::lround((q.x() - f.origin_x) / f.resolution)),
+                    static_cast<int>(std::lround((q.y() - f.origin_y) / f.resolution)));
+        ++n;
+      }
+      peak.score_known = n > 0 ? sum / n : 0.0;
+    }
     peak.verified = std::max(0.0,
                              peak.score - o.see_through_weight * free.see_through -
                                  o.unexpected_weight * free.unexpected);
@@ -284,6 +302,19 @@ RelocalizationResult Relocalizer::Relocalize(const LaserScan& scan) const {
 
 LocalizationResult Relocalizer::Track(const LaserScan& scan,
                                       const Pose2& T_world_scan_guess) const {
+  return Track(
+      scan, T_world_scan_guess, impl_->options.track_window_m, impl_->options.track_window_rad);
+}
+
+LocalizationResult Relocalizer::Track(const LaserScan& scan,
+                                      const Pose2& T_world_scan_guess,
+                                      double window_m,
+                                      double window_rad) const {
+  if (!(window_m >= 0.0) || !std::isfinite(window_m) || !(window_rad >= 0.0) ||
+      !(window_rad <= M_PI)) {
+    throw InputError("Relocalizer::Track: the window " + FormatNumber(window_m) + " m, " +
+                     FormatNumber(window_rad) + " rad must be finite, >= 0, the angle <= pi");
+  }
   if (!T_world_scan_guess.IsFinite()) {
     throw InputError("Relocalizer::Track: the guess T_world_scan is not finite");
   }
@@ -293,11 +324,8 @@ LocalizationResult Relocalizer::Track(const LaserScan& scan,
   r.reason = m.Points(scan, "Relocalizer::Track", &points);
   r.points = points.size();
   if (!r.reason.empty()) return r;
-  const ScanMatchSummary fine = m.Fine(points,
-                                       T_world_scan_guess,
-                                       m.options.track_window_m,
-                                       m.options.track_window_rad,
-                                       &r.candidates_scored);
+  const ScanMatchSummary fine =
+      m.Fine(points, T_world_scan_guess, window_m, window_rad, &r.candidates_scored);
   r.score = fine.score;
   if (r.score < m.options.track_min_score) {
     r.reason = "score " + FormatNumber(r.score) + " is below track_min_score " +

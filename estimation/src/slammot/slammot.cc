@@ -1091,6 +1091,19 @@ SlamMap Slammot::ExportMap(const std::string& source) const {
   for (SlamMapKeyframe& k : map.keyframes) k.T_world_scan = m.T_map_world * k.T_world_scan;
   return map;
 }
+void Slammot::SetPriorMap(std::shared_ptr<const Relocalizer> map) {
+  Impl& m = *impl_;
+  if (!m.slam) {
+    throw InputError(
+        "Slammot::SetPriorMap: the static map is the voxel map (Options::static_map "
+        "kVoxelMap); a saved map needs the pose graph");
+  }
+  // The pose graph's world is the first scan's laser frame, which the
+  // first step places at the initial pose (AddToPoseGraph).
+  const Pose2 T0 = m.options.initial_pose ? *m.options.initial_pose : Pose2();
+  m.slam->SetPriorMap(std::move(map), T0 * m.laser.T_base_laser);
+}
+
 const LaserSlamSummary& Slammot::PoseGraphSummary() const {
   if (!impl_->slam) {
     throw InputError(

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -11,6 +12,8 @@
 
 #include "bcm/core/error.h"
 #include "bcm/estimation/slam/laser_slam.h"
+#include "bcm/estimation/slam/relocalizer.h"
+#include "bcm/estimation/slam/slam_map.h"
 #include "bcm/evaluation/datasets/carmen_reader.h"
 #include "bcm/evaluation/datasets/leg_tracker_reader.h"
 
@@ -404,6 +407,68 @@ TEST(LaserSlamKeyframes, ExportMapHoldsTheKeyframesAndTheGraph) {
   }
   EXPECT_TRUE(loops);
   EXPECT_EQ(DeserializeSlamMap(SerializeSlamMap(map), "memory"), map);
+}
+
+// The room's map as a saved map: every 10th scan of a lap at its true pose.
+std::shared_ptr<const Relocalizer> SavedRoomMap() {
+  const Drive lap = DriveLaps(1.0);
+  std::vector<LaserScan> scans;
+  std::vector<Pose2> poses;
+  for (std::size_t i = 0; i < lap.truth.size(); i += 10) {
+    scans.push_back(lap.input[i].scan);
+    poses.push_back(lap.truth[i]);
+  }
+  return std::make_shared<const Relocalizer>(MakeSlamMap(scans, poses, "room"));
+}
+
+// Half a lap (no loop to close) started 8 cm and 1.7 degrees off in the
+// saved map's frame: the largest error, in that frame, of the poses after
+// Finish.
+double HalfLapErrorStartedOff(const std::shared_ptr<const Relocalizer>& saved,
+                              LaserSlamSummary* summary) {
+  const Drive d = DriveLaps(0.5);
+  const Pose2 T_map_world = d.truth[0] * Pose2(0.06, -0.05, 0.03);
+  OnlineLaserSlam slam;
+  if (saved) slam.SetPriorMap(saved, T_map_world);
+  for (const SlamScan& s : d.input) (void)slam.AddScan(s);
+  const LaserSlamResult r = slam.Finish();
+  *summary = r.summary;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < d.truth.size(); ++i) {
+    const Pose2 T_map_scan = T_map_world * r.T_world_scan[i];
+    worst = std::max(worst, (T_map_scan.translation() - d.truth[i].translation()).norm());
+  }
+  return worst;
+}
+
+TEST(LaserSlamKeyframes, InASavedMapTheKeyframesAreTiedToItAndTheStartsErrorGoes) {
+  LaserSlamSummary tied, alone;
+  const double with_map = HalfLapErrorStartedOff(SavedRoomMap(), &tied);
+  const double without = HalfLapErrorStartedOff(nullptr, &alone);
+  EXPECT_GT(without, 0.07);  // the start's error stays in a new map
+  EXPECT_LT(with_map, 0.02);
+  EXPECT_EQ(tied.prior_map_matches + tied.prior_map_misses, tied.keyframes);
+  EXPECT_GE(tied.prior_map_matches, tied.keyframes - 1);
+  EXPECT_EQ(alone.prior_map_matches + alone.prior_map_misses, 0u);
+  EXPECT_NE(tied.BriefReport().find("in the saved map"), std::string::npos);
+}
+
+TEST(LaserSlamKeyframes, ASavedMapIsSetBeforeTheFirstScanOnly) {
+  const auto saved = SavedRoomMap();
+  OnlineLaserSlam slam;
+  EXPECT_THROW(slam.SetPriorMap(nullptr, Pose2()), InputError);
+  EXPECT_THROW(slam.SetPriorMap(saved, Pose2(NAN, 0.0, 0.0)), InputError);
+  const Drive d = DriveLaps(0.05);
+  (void)slam.AddScan(d.input[0]);
+  try {
+    slam.SetPriorMap(saved, Pose2());
+    ADD_FAILURE() << "accepted after the first scan";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("before the first scan"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(slam.summary().prior_map_matches, 0u);
+  EXPECT_THROW((void)saved->Track(d.input[0].scan, d.truth[0], -0.1, 0.1), InputError);
+  EXPECT_THROW((void)saved->Track(d.input[0].scan, d.truth[0], 0.1, 4.0), InputError);
 }
 
 }  // namespace

@@ -390,6 +390,11 @@ TEST(LaserSlamOptions, DefaultsAreValidAndEachBadFieldIsRejected) {
       {[](O* o) { o->min_loop_normal_spread = 0.6; }, "min_loop_normal_spread"},
       {[](O* o) { o->max_loop_matches_per_scan = 0; }, "max_loop_matches_per_scan"},
       {[](O* o) { o->loop_time_budget_s = -1.0; }, "loop_time_budget_s"},
+      {[](O* o) { o->prior_map_window_m = -1.0; }, "prior_map_window_m"},
+      {[](O* o) { o->prior_map_window_rad = 4.0; }, "prior_map_window_rad"},
+      {[](O* o) { o->prior_map_min_score = 1.5; }, "prior_map_min_score"},
+      {[](O* o) { o->prior_map_sigma_rad = 0.0; }, "prior_map_sigma_m"},
+      {[](O* o) { o->prior_map_initial_sigma_m = NAN; }, "prior_map_initial_sigma_m"},
   };
   for (const auto& [change, field] : cases) {
     O o;

@@ -42,7 +42,9 @@
 // until then scans are tried every relocalize_every_s, camera frames are
 // counted and not used, no snapshot is made and localised() is false.
 // The first relocalised scan starts SLAMMOT at that pose, the latest
-// odometry before it first. The cognitive map keeps its own time: the
+// odometry before it first; from then on each new keyframe of its pose
+// graph is tracked in the saved map and tied to it where it matches
+// (Options::track_in_saved_map). The cognitive map keeps its own time: the
 // sensor time, or, when the first record is older than the saved map (a
 // clock that restarted, as a simulator's), shifted to start right after it. The static obstacles
 // are then the saved map's keyframes and the new ones.
@@ -181,6 +183,12 @@ class Pipeline {
     // Started from a saved state: a global relocalisation is tried on a
     // scan at most this often (s of scan time) until one succeeds. > 0.
     double relocalize_every_s = 0.5;
+    // Relocalised: every new keyframe of the pose graph is tracked in the
+    // saved map and tied to it where it matches (Slammot::SetPriorMap,
+    // LaserSlam::Options::prior_map_*), so that the robot stays in the saved
+    // frame instead of drifting as a new map would. False: the saved map
+    // places the start only.
+    bool track_in_saved_map = true;
     // Camera images in (AddImage): the pose network, its decoder and rate.
     // Unset: no image input (camera frames come as skeletons, AddCamera).
     std::optional<ImageSkeletons::Options> image;

@@ -70,6 +70,7 @@
 #include "bcm/estimation/pose2.h"
 #include "bcm/estimation/slam/occupancy_grid.h"
 #include "bcm/estimation/slam/pose_graph.h"
+#include "bcm/estimation/slam/relocalizer.h"
 #include "bcm/estimation/slam/scan_matcher.h"
 #include "bcm/estimation/slam/slam_map.h"
 
@@ -124,6 +125,9 @@ struct LaserSlamSummary {
   std::size_t loops_rejected = 0;  // matched but below min_loop_score
   // ... of them scoring enough but degenerate (Options::min_loop_normal_spread).
   std::size_t loops_degenerate = 0;
+  // Keyframes tracked in a saved map (OnlineLaserSlam::SetPriorMap) and
+  // tied to it by a prior, and those whose match scored too low.
+  std::size_t prior_map_matches = 0, prior_map_misses = 0;
   std::size_t anchors_accepted = 0;  // local anchor constraints (Options::anchor_gap)
   std::size_t anchors_rejected = 0;  // ... matched, below min_loop_score
   std::size_t solves = 0;
@@ -355,6 +359,23 @@ class LaserSlam {
     double online_solve_budget_s = 1.0;
     int online_max_iterations = 20;
     double online_function_tolerance = 1e-6;
+    // Localisation in a saved map while mapping (OnlineLaserSlam::
+    // SetPriorMap): each new keyframe is tracked in the saved map
+    // (Relocalizer::Track, the window prior_map_window_* around the
+    // keyframe's estimate there) and, when the match scores at least
+    // prior_map_min_score, tied to the pose found by a prior with the
+    // standard deviations prior_map_sigma_* (counted toward
+    // solve_every_loops, so the graph is solved onto the saved map as it is
+    // by loop closures). The first keyframe's prior, at the pose the caller
+    // gives (a relocalisation), has prior_map_initial_sigma_*, not the
+    // gauge's 1e-3. Windows >= 0 (rad in [0, pi]); score in [0, 1]; sigmas > 0.
+    double prior_map_window_m = 0.3;
+    double prior_map_window_rad = 0.1;
+    double prior_map_min_score = 0.6;
+    double prior_map_sigma_m = 0.05;
+    double prior_map_sigma_rad = 0.02;
+    double prior_map_initial_sigma_m = 0.1;
+    double prior_map_initial_sigma_rad = 0.05;
     // The back end; Cauchy on loop closures (on Intel: Huber 0.037 m /
     // 0.50 deg, Cauchy 0.032 m / 0.45 deg with 5-scan submaps).
     PoseGraph::Options graph = [] {
@@ -425,6 +446,13 @@ class OnlineLaserSlam {
   // loops, solves when they close. Throws InputError, with nothing changed,
   // for an invalid scan (ValidateScan) or non-finite odometry.
   [[nodiscard]] KeyframeUpdate AddScan(const SlamScan& scan);
+
+  // Maps in a saved map from now on (Options::prior_map_*): `map` is the
+  // saved map's relocaliser, T_map_world where this graph's world (the
+  // first scan's laser frame) lies in the saved map's frame. Before the
+  // first scan only; InputError otherwise, or for a null map or a
+  // non-finite pose. The poses stay in this graph's world.
+  void SetPriorMap(std::shared_ptr<const Relocalizer> map, const Pose2& T_map_world);
 
   // Solves the whole graph (graph.max_solver_time_s) and returns every
   // pose with the summary. More scans may follow. Throws InputError if no

@@ -87,6 +87,10 @@ struct RelocalizationPeak {
   // its 8 neighbours (the scan sees an obstacle where the map's rays passed).
   double see_through = 0.0;
   double unexpected = 0.0;
+  // unknown, the points ending where the map's grid saw nothing within two
+  // cells; score_known, the mean field value of the other points.
+  double unknown = 0.0;
+  double score_known = 0.0;
   // score - see_through_weight * see_through - unexpected_weight *
   // unexpected, at least 0: what the peaks are ranked and compared by.
   double verified = 0.0;
@@ -242,6 +246,12 @@ class Relocalizer {
   // points or a score below track_min_score. Throws InputError for a
   // non-finite guess.
   LocalizationResult Track(const LaserScan& scan, const Pose2& T_world_scan_guess) const;
+  // The same in the window +-window_m, +-window_rad (InputError for a
+  // negative or non-finite window, or an angle above pi).
+  LocalizationResult Track(const LaserScan& scan,
+                           const Pose2& T_world_scan_guess,
+                           double window_m,
+                           double window_rad) const;
 
   const Options& options() const;
   const Summary& summary() const;

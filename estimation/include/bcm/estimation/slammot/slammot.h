@@ -265,6 +265,12 @@ class Slammot {
   // as the final solve left it. Throws InputError with kVoxelMap or before
   // the first scan step.
   SlamMap ExportMap(const std::string& source) const;
+  // Maps in a saved map (kPoseGraph; OnlineLaserSlam::SetPriorMap, the
+  // pose graph's world placed by Options::initial_pose): the map frame is
+  // then the saved map's and every new keyframe is tied to it where it
+  // matches. Before the first scan step; InputError with kVoxelMap, after
+  // it, or for a null map.
+  void SetPriorMap(std::shared_ptr<const Relocalizer> map);
   // The pose graph's summary as of the last step (kPoseGraph): keyframes,
   // solves, loops so far (summary().slam holds it only after Finish).
   // Throws InputError with kVoxelMap.
