@@ -9,6 +9,8 @@ bcm_add_test(estimation scan_matcher SOURCES slam/scan_matcher_test.cc DEPS bcm:
 # The scan matcher's private stages (estimation/src/slam).
 bcm_add_test(estimation correlative_search SOURCES slam/correlative_search_test.cc DEPS bcm::estimation)
 target_include_directories(estimation_correlative_search_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
+bcm_add_test(estimation scan_refinement SOURCES slam/scan_refinement_test.cc DEPS bcm::estimation Ceres::ceres)
+target_include_directories(estimation_scan_refinement_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
 bcm_add_test(estimation match_covariance SOURCES slam/match_covariance_test.cc DEPS bcm::estimation)
 target_include_directories(estimation_match_covariance_test PRIVATE ${PROJECT_SOURCE_DIR}/estimation/src)
 bcm_add_test(estimation laser_slam SOURCES slam/laser_slam_test.cc DEPS bcm::evaluation bcm::estimation)

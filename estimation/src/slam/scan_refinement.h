@@ -50,6 +50,9 @@ class ScanRefinement {
   // The cost 1/2 sum (1 - F(T p_i))^2 at pose (x, y, theta), as Ceres
   // evaluates it.
   double Cost(const std::array<double, 3>& pose);
+  // The same, with its gradient in (x, y, theta) (the residuals' Jacobian
+  // as the solver uses it).
+  double Cost(const std::array<double, 3>& pose, std::array<double, 3>* gradient);
 
   // Mean of the bicubic field over the transformed points: the score the
   // refinement and the grid optimum are compared by (the grid score itself
