@@ -13,6 +13,11 @@ void Fail(std::string field, std::string message) {
   throw Violation{std::move(field), std::move(message)};
 }
 
+std::size_t LineAt(const std::string& text, std::size_t byte) {
+  const auto end = text.begin() + static_cast<std::ptrdiff_t>(std::min(byte, text.size()));
+  return 1 + static_cast<std::size_t>(std::count(text.begin(), end, '\n'));
+}
+
 std::string Join(std::string_view prefix, std::string_view key) {
   std::string out(prefix);
   if (!out.empty()) out += '.';

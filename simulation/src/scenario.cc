@@ -780,10 +780,8 @@ Scenario ParseScenario(const std::string& json_text,
     j = parser.Parse(json_text);
   } catch (const strict_json::SyntaxError& e) {
     if (e.repeated_key) throw ParseError(source, 0, e.field, e.message);
-    // The byte offset into a line number.
-    const std::size_t end = std::min<std::size_t>(e.byte, json_text.size());
-    const std::size_t line = 1 + std::count(json_text.begin(), json_text.begin() + end, '\n');
-    throw ParseError(source, line, e.field, "JSON syntax error: " + e.message);
+    throw ParseError(
+        source, strict_json::LineAt(json_text, e.byte), e.field, "JSON syntax error: " + e.message);
   }
   Parser parser(source, base_dir);
   Scenario s = parser.ParseScenario(j);

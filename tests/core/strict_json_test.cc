@@ -53,6 +53,15 @@ TEST(StrictJson, ASyntaxErrorNamesWhereTheParserWasAndTheByte) {
   EXPECT_EQ(e.byte, 26u);
 }
 
+TEST(StrictJson, LineAtCountsTheLinesBeforeTheByte) {
+  const std::string text = "{\n\"a\": 1,\n\"b\": ?}";
+  const SyntaxError e = ParseFailure(text);
+  EXPECT_EQ(LineAt(text, e.byte), 3u);
+  EXPECT_EQ(LineAt(text, 0), 1u);
+  EXPECT_EQ(LineAt(text, 2), 2u);  // the byte after the first newline
+  EXPECT_EQ(LineAt(text, 1000), 3u);
+}
+
 TEST(StrictJson, CheckKeysNamesTheUnknownAndTheMissingKey) {
   const Json j = Json::parse(R"({"type":"odom","x":1})");
   try {

@@ -46,6 +46,10 @@ struct SyntaxError {
 
 [[noreturn]] void Fail(std::string field, std::string message);
 
+// The 1-based line of `text` that holds the byte at offset `byte` (a
+// SyntaxError's), the last line for an offset past the end.
+std::size_t LineAt(const std::string& text, std::size_t byte);
+
 // "a.b" (or "b" when the prefix is empty), "a[3]".
 std::string Join(std::string_view prefix, std::string_view key);
 std::string Index(std::string_view array_field, std::size_t i);
