@@ -3,7 +3,9 @@
 bcm_add_module(NAME pipeline
   SOURCES
     src/image_skeletons.cc
+    src/options_file.cc
     src/pipeline.cc
     src/pipeline_state.cc
     src/track_behavior.cc
-  PUBLIC_DEPS bcm::policy bcm::cognition bcm::estimation bcm::perception)
+  PUBLIC_DEPS bcm::policy bcm::cognition bcm::estimation bcm::perception
+  PRIVATE_DEPS $<BUILD_INTERFACE:bcm_core_strict_json>)

@@ -13,3 +13,7 @@ add_test(NAME pipeline.DoesNotDependOnTheSimulator
 set_tests_properties(pipeline.DoesNotDependOnTheSimulator PROPERTIES LABELS pipeline)
 # The real pose network on the shared photos through Pipeline::AddImage.
 bcm_add_test(pipeline pipeline_images SOURCES pipeline_images_test.cc DEPS bcm::pipeline bcm::simulation)
+# The options file (JSON) read and written, and the tour guide's example file.
+bcm_add_test(pipeline options_file SOURCES options_file_test.cc DEPS bcm::pipeline)
+target_compile_definitions(pipeline_options_file_test PRIVATE
+  BCM_EXAMPLE_OPTIONS="${PROJECT_SOURCE_DIR}/examples/tour_guide/options.json")
