@@ -15,7 +15,7 @@
 // Run: build/bin/tour_guide [--seed N] [--learn-minutes M] [--use-seconds S]
 //      [--body-model FILE] [--body-train-scale X] [--no-hand-features]
 //      [--response-threshold X] [--scenario FILE] [--log FILE] [--out DIR]
-//      [--json].
+//      [--options FILE] [--write-options FILE] [--json].
 // docs/tour-guide.md describes the stages, the figures and what is missing.
 #include <sys/resource.h>
 
@@ -33,6 +33,7 @@
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -43,6 +44,7 @@
 #include "bcm/core/line_reader.h"
 #include "bcm/core/progress.h"
 #include "bcm/perception/body/body_network.h"
+#include "bcm/pipeline/options_file.h"
 #include "bcm/pipeline/pipeline.h"
 #include "bcm/policy/geometry.h"
 #include "bcm/simulation/body_training.h"
@@ -74,6 +76,8 @@ struct Args {
   std::string load_state;     // started from this saved state (no learning, relocalised)
   std::vector<double> start;  // x y theta: the simulated robot's start (default the post)
   std::string judgements;     // CSV of every judgement of the use phase
+  std::string options;        // a pipeline options file applied last (docs/pipeline.md)
+  std::string write_options;  // the effective pipeline options written here
 };
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
@@ -237,6 +241,15 @@ pip::Pipeline::Options PipelineOptions(const Args& a,
   o.behavior.max_gap_s = 1.5 / camera_rate_hz;
   o.behavior.hand_features = !a.no_hand_features;
   return o;
+}
+
+// --options: the file on top of the options built here (it names what it
+// changes); --write-options: the options the pipeline runs with.
+pip::Pipeline::Options WithOptionsFile(const Args& a, const pip::Pipeline::Options& built) {
+  return a.options.empty() ? built : pip::LoadPipelineOptions(a.options, built);
+}
+void WriteEffectiveOptions(const Args& a, const pip::Pipeline& pipeline) {
+  if (!a.write_options.empty()) pip::WritePipelineOptions(a.write_options, pipeline.options());
 }
 
 // The world's walls and objects rasterised at 5 cm: the truth, for the
@@ -700,17 +713,18 @@ int Run(const Args& a) {
   sim::Simulator::Options so;
   so.record_observations = false;
   sim::Simulator simulator(so, s, a.seed);
-  const BodySetup body = MakeBody(a, *s.camera, s.robot.options);
   pip::Pipeline::Options popt = PipelineOptions(a, s, learn_s, s.camera->setup.rate_hz);
-  std::unique_ptr<pip::Pipeline> made;
-  if (a.load_state.empty()) {
-    made = std::make_unique<pip::Pipeline>(simulator.Header("tour_guide"), popt, body.model);
-  } else {
-    popt.slammot.initial_pose.reset();  // the saved map fixes the frame: relocalise
-    made = std::make_unique<pip::Pipeline>(
-        simulator.Header("tour_guide"), popt, body.model, a.load_state);
-  }
+  // Started from a saved state, the saved map fixes the frame: relocalise.
+  if (!a.load_state.empty()) popt.slammot.initial_pose.reset();
+  popt = WithOptionsFile(a, popt);
+  const BodySetup body = MakeBody(a, *s.camera, s.robot.options);
+  std::unique_ptr<pip::Pipeline> made =
+      a.load_state.empty()
+          ? std::make_unique<pip::Pipeline>(simulator.Header("tour_guide"), popt, body.model)
+          : std::make_unique<pip::Pipeline>(
+                simulator.Header("tour_guide"), popt, body.model, a.load_state);
   pip::Pipeline& pipeline = *made;
+  WriteEffectiveOptions(a, pipeline);
   BodyConfusion confusion;
   Restart restart;
   bool saved = false;
@@ -777,6 +791,17 @@ int Run(const Args& a) {
 // --log FILE: the same pipeline on a recorded log, open loop. The robot's
 // commands are reported, not executed (the log's robot went where it went);
 // the world (tour path, map area) is the scenario's.
+// The time of a log's first record and its first ground-truth pose (if any).
+std::pair<double, std::optional<est::Pose2>> LogStart(const std::string& path) {
+  std::optional<double> t_first;
+  est::LogReader reader(path);
+  while (auto r = reader.Next()) {
+    if (!t_first) t_first = est::RecordTime(*r);
+    if (const auto* g = std::get_if<est::GroundTruthRecord>(&*r)) return {*t_first, g->T_map_base};
+  }
+  return {t_first.value_or(0.0), std::nullopt};
+}
+
 int RunLog(const Args& a) {
   const auto wall_start = Clock::now();
   const double cpu_start = ProcessCpuSeconds();
@@ -785,19 +810,7 @@ int RunLog(const Args& a) {
   const double learn_s = std::round(a.learn_minutes * 60.0);
   // The map frame: the log's first ground-truth pose if it has one (as
   // `bcm smooth`), else the scenario's robot post.
-  double t_first = 0.0;
-  bool have_first = false;
-  std::optional<est::Pose2> first_pose;
-  {
-    est::LogReader first(a.log);
-    while (auto r = first.Next()) {
-      if (!have_first) t_first = est::RecordTime(*r), have_first = true;
-      if (const auto* g = std::get_if<est::GroundTruthRecord>(&*r)) {
-        first_pose = g->T_map_base;
-        break;
-      }
-    }
-  }
+  const auto [t_first, first_pose] = LogStart(a.log);
   est::LogReader reader(a.log);
   const est::LogHeader& header = reader.header();
   if (!header.camera) {
@@ -807,10 +820,12 @@ int RunLog(const Args& a) {
   sim::CameraSensor camera;
   camera.setup = *header.camera;
   if (s.camera) camera.model = s.camera->model;
-  const BodySetup body = MakeBody(a, camera, s.robot.options);
   pip::Pipeline::Options popt = PipelineOptions(a, s, t_first + learn_s, camera.setup.rate_hz);
   if (first_pose) popt.slammot.initial_pose = *first_pose;
+  popt = WithOptionsFile(a, popt);
+  const BodySetup body = MakeBody(a, camera, s.robot.options);
   pip::Pipeline pipeline(header, popt, body.model);
+  WriteEffectiveOptions(a, pipeline);
 
   std::vector<std::string> timeline;
   std::map<std::string, int> says;  // response kind -> count
@@ -923,6 +938,13 @@ int main(int argc, char** argv) {
   app.add_option("--start", a.start, "the simulated robot's start pose: x y theta (m, m, rad)")
       ->expected(3);
   app.add_option("--judgements", a.judgements, "write every use-phase judgement to this CSV");
+  app.add_option("--options",
+                 a.options,
+                 "pipeline options file (JSON, docs/pipeline.md) applied on top of the ones built "
+                 "from the world")
+      ->check(CLI::ExistingFile);
+  app.add_option(
+      "--write-options", a.write_options, "write the pipeline's effective options (JSON) here");
   app.add_flag("--json", a.json, "print the figures as one JSON object");
   CLI11_PARSE(app, argc, argv);
   try {

@@ -49,7 +49,8 @@ if(TARGET tour_guide)
   bcm_add_test(integration tour_guide SOURCES tour_guide_test.cc DEPS nlohmann_json::nlohmann_json)
   target_compile_definitions(integration_tour_guide_test PRIVATE
     BCM_TOUR_GUIDE_PATH="$<TARGET_FILE:tour_guide>"
-    TOUR_GUIDE_TEST_ARGS="--learn-minutes 10 --use-seconds 70")
+    TOUR_GUIDE_TEST_ARGS="--learn-minutes 10 --use-seconds 70"
+    BCM_TOUR_GUIDE_OPTIONS="${PROJECT_SOURCE_DIR}/examples/tour_guide/options.json")
   add_dependencies(integration_tour_guide_test tour_guide)
   if(TARGET bcm_tool)
     # --log runs on a log `bcm simulate` writes.

@@ -170,6 +170,70 @@ TEST(TourGuide, RecordedLogRunsOpenLoop) {
 }
 #endif
 
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The report from its body behavior section on: what the run did, without
+// the times.
+std::string ReportAfterTheTimes(const std::string& out) {
+  const std::string text = ReadText(out + "/report.md");
+  const std::size_t at = text.find("## Body behavior in the loop");
+  return at == std::string::npos ? std::string() : text.substr(at);
+}
+
+// --write-options writes the options a run used; --options with that file
+// runs the same (the same options written back, byte for byte, the same
+// figures and report); the example file changes what it names only.
+TEST(TourGuide, WrittenOptionsLoadedBackRunTheSame) {
+  const std::string dir = testing::TempDir();
+  const std::string common = "--learn-minutes 1 --body-train-scale 0.01 --json";
+  const std::string args = common + " --use-seconds 30";
+  const ToolRun first =
+      RunTourGuide(args + " --out '" + dir + "/a' --write-options '" + dir + "/a.json'");
+  ASSERT_EQ(first.exit_code, 0) << first.err;
+  const ToolRun again = RunTourGuide(args + " --out '" + dir + "/b' --options '" + dir +
+                                     "/a.json' --write-options '" + dir + "/b.json'");
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  const std::string written = ReadText(dir + "/a.json");
+  ASSERT_NE(written.find("\"decision_period_s\""), std::string::npos) << written;
+  EXPECT_EQ(ReadText(dir + "/b.json"), written);
+  auto figures = [](const std::string& out) {
+    auto j = nlohmann::json::parse(out);
+    for (const char* key : {"wall_time_s", "cpu_time_s", "peak_memory_mb"}) j.erase(key);
+    return j;
+  };
+  EXPECT_EQ(figures(again.out), figures(first.out));
+  const std::string report = ReportAfterTheTimes(dir + "/a");
+  ASSERT_FALSE(report.empty());
+  EXPECT_EQ(ReportAfterTheTimes(dir + "/b"), report);
+
+  // examples/tour_guide/options.json on top of the options built from the world.
+  const ToolRun example = RunTourGuide(
+      common + " --use-seconds 1 --out '" + dir +
+      "/c' --options '" BCM_TOUR_GUIDE_OPTIONS "' --write-options '" + dir + "/c.json'");
+  ASSERT_EQ(example.exit_code, 0) << example.err;
+  nlohmann::json expected = nlohmann::json::parse(written);
+  expected.merge_patch(nlohmann::json::parse(ReadText(BCM_TOUR_GUIDE_OPTIONS)));
+  const nlohmann::json applied = nlohmann::json::parse(ReadText(dir + "/c.json"));
+  EXPECT_NE(applied, nlohmann::json::parse(written));
+  EXPECT_EQ(applied, expected);
+}
+
+TEST(TourGuide, AnOptionsFileWithAnUnknownKeyIsRefused) {
+  const std::string bad =
+      testing::WriteTempFile("options.json", "{\n  \"slammot\": {\n    \"trackng\": {}\n  }\n}\n");
+  const ToolRun run = RunTourGuide("--learn-minutes 0 --use-seconds 1 --options '" + bad + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find(bad + ":3: field 'slammot.trackng': unknown key 'trackng'"),
+            std::string::npos)
+      << run.err;
+  EXPECT_NE(run.err.find("tracking"), std::string::npos) << run.err;
+}
+
 TEST(TourGuide, BadUsageExitsNonZeroWithAMessage) {
   const ToolRun missing = RunTourGuide("--scenario /nonexistent/scenario.json --json");
   EXPECT_NE(missing.exit_code, 0);
