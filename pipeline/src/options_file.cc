@@ -14,6 +14,8 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -22,6 +24,8 @@
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
 #include "bcm/core/strict_json.h"
+
+#include "options_file_internal.h"
 
 // The field list of every struct is written once, as a Fields(v, o)
 // overload that hands each field with its name to a visitor: the names
@@ -187,6 +191,13 @@ void Fields(V& v, est::LaserSlam::Options& o) {
   FIELD(online_solve_budget_s);
   FIELD(online_max_iterations);
   FIELD(online_function_tolerance);
+  FIELD(prior_map_window_m);
+  FIELD(prior_map_window_rad);
+  FIELD(prior_map_min_score);
+  FIELD(prior_map_sigma_m);
+  FIELD(prior_map_sigma_rad);
+  FIELD(prior_map_initial_sigma_m);
+  FIELD(prior_map_initial_sigma_rad);
   FIELD(graph);
 }
 
@@ -301,6 +312,7 @@ void Fields(V& v, est::SlammotSmoother::Options& o) {
 // `manager` left out: Slammot replaces it with its own `tracking`.
 template <class V>
 void Fields(V& v, est::KalmanPeopleTracker::Options& o) {
+  v.Unlisted(o.manager);
   FIELD(acceleration_sd_mps2);
   FIELD(initial_velocity_sd_mps);
   FIELD(report_coasting_max_s);
@@ -518,6 +530,7 @@ void Fields(V& v, Pipeline::Options& o) {
   FIELD(seen_recent_s);
   FIELD(lenient);
   FIELD(relocalize_every_s);
+  FIELD(track_in_saved_map);
   FIELD(image);
 }
 
@@ -533,6 +546,8 @@ struct KeyNames {
   void operator()(const char* key, T&&...) {
     keys.emplace_back(key);
   }
+  template <class T>
+  void Unlisted(T&) {}
 };
 
 template <class S>
@@ -642,6 +657,9 @@ class Reader {
     }
   }
 
+  template <class T>
+  void Unlisted(T&) {}
+
   // The object's keys checked against the struct's fields, then read.
   template <class S>
   static void ReadObject(const Json& j, const std::string& field, S& x) {
@@ -727,6 +745,9 @@ class Writer {
     out_[key] = x ? Object(*x) : OrderedJson(nullptr);
   }
 
+  template <class T>
+  void Unlisted(T&) {}
+
   template <class S>
   static OrderedJson Object(S& x) {
     OrderedJson object = OrderedJson::object();
@@ -746,6 +767,81 @@ class Writer {
 
   OrderedJson& out_;
 };
+
+// ---- The field lists against the structs. ----
+
+template <class T, class = void>
+struct HasFields : std::false_type {};
+template <class T>
+struct HasFields<T, std::void_t<decltype(Fields(std::declval<KeyNames&>(), std::declval<T&>()))>>
+    : std::true_type {};
+
+template <class S>
+void CheckLayout(const std::string& path, S& s, std::vector<std::string>* gaps);
+
+// Walks a struct's field list over its bytes: each field must start where
+// the one before ended (up to its alignment) and the last end the struct
+// (up to its alignment), so a field missing from the list leaves a gap.
+// A bool added into the padding after another small field leaves none.
+class LayoutCheck {
+ public:
+  LayoutCheck(std::string path, const void* object, std::vector<std::string>* gaps)
+      : path_(std::move(path)), object_(static_cast<const char*>(object)), gaps_(gaps) {}
+
+  template <class T, class... Extra>
+  void operator()(const char* key, T& field, Extra&&...) {
+    Next(key, field);
+  }
+  template <class T>
+  void Unlisted(T& field) {
+    Next("(left out)", field);
+  }
+  void Finish(std::size_t size, std::size_t align) {
+    if (AlignUp(end_, align) != size) Gap("after '" + last_ + "'", size);
+  }
+
+ private:
+  static std::size_t AlignUp(std::size_t n, std::size_t align) {
+    return (n + align - 1) / align * align;
+  }
+  void Gap(const std::string& where, std::size_t to) {
+    gaps_->push_back((path_.empty() ? std::string("Pipeline::Options") : path_) + ": bytes " +
+                     std::to_string(end_) + " to " + std::to_string(to) + " " + where +
+                     " are in no field list");
+  }
+  template <class T>
+  void Next(const char* key, T& field) {
+    const auto offset = static_cast<std::size_t>(reinterpret_cast<const char*>(&field) - object_);
+    if (offset != AlignUp(end_, alignof(T))) Gap(std::string("before '") + key + "'", offset);
+    end_ = offset + sizeof(T);
+    last_ = key;
+    Nested(strict_json::Join(path_, key), field);
+  }
+  template <class T>
+  void Nested(const std::string& path, T& field) {
+    if constexpr (HasFields<T>::value) CheckLayout(path, field, gaps_);
+  }
+  template <class S>
+  void Nested(const std::string& path, std::optional<S>&) {
+    if constexpr (HasFields<S>::value) {
+      S value;
+      CheckLayout(path, value, gaps_);
+    }
+  }
+
+  std::string path_;
+  const char* object_;
+  std::vector<std::string>* gaps_;
+  std::size_t end_ = 0;
+  std::string last_;
+};
+
+template <class S>
+void CheckLayout(const std::string& path, S& s, std::vector<std::string>* gaps) {
+  LayoutCheck check(path, &s, gaps);
+  Fields(check, s);
+  check.Finish(sizeof(S), alignof(S));
+}
 
 // ---- Where a field is in the text. ----
 
@@ -852,6 +948,17 @@ Json ParseText(const std::string& json_text, const std::string& source) {
 }
 
 }  // namespace
+
+namespace internal {
+
+std::vector<std::string> OptionFieldGaps() {
+  Pipeline::Options options;
+  std::vector<std::string> gaps;
+  CheckLayout("", options, &gaps);
+  return gaps;
+}
+
+}  // namespace internal
 
 Pipeline::Options ParsePipelineOptions(const std::string& json_text,
                                        const std::string& source,

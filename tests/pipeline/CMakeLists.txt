@@ -17,3 +17,4 @@ bcm_add_test(pipeline pipeline_images SOURCES pipeline_images_test.cc DEPS bcm::
 bcm_add_test(pipeline options_file SOURCES options_file_test.cc DEPS bcm::pipeline)
 target_compile_definitions(pipeline_options_file_test PRIVATE
   BCM_EXAMPLE_OPTIONS="${PROJECT_SOURCE_DIR}/examples/tour_guide/options.json")
+target_include_directories(pipeline_options_file_test PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/src)

@@ -10,6 +10,7 @@
 
 #include "bcm/core/error.h"
 
+#include "options_file_internal.h"
 #include "testing/test_data.h"
 
 namespace bcm::pipeline {
@@ -87,6 +88,14 @@ ParseError Refusal(const std::string& text) {
   }
   ADD_FAILURE() << "loaded: " << text;
   return ParseError("", 0, "", "");
+}
+
+// Every byte of the options is some listed field's (or the one left out):
+// a field added to a struct must be added to its list too.
+TEST(OptionsFile, TheFieldListsCoverTheStructs) {
+  std::string gaps;
+  for (const std::string& gap : internal::OptionFieldGaps()) gaps += gap + "\n";
+  EXPECT_EQ(gaps, "");
 }
 
 TEST(OptionsFile, DefaultsRoundTripByteIdentical) {
