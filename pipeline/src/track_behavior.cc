@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 
 namespace bcm::pipeline {
 namespace {
@@ -16,6 +17,34 @@ std::string Join(const std::vector<std::string>& names) {
   std::ostringstream os;
   for (std::size_t i = 0; i < names.size(); ++i) os << (i ? ", " : "") << names[i];
   return os.str();
+}
+
+// A window's evidence for behavior k (see the header comment).
+double Evidence(double q_k, double evidence_exponent) {
+  return std::pow(std::max(q_k, 1e-12), evidence_exponent);
+}
+
+// "(a, b, c)" with every digit.
+std::string Triple(const perception::BodyProbabilities& v) {
+  return "(" + FormatNumber(v[0], 17) + ", " + FormatNumber(v[1], 17) + ", " +
+         FormatNumber(v[2], 17) + ")";
+}
+
+// Throws InputError naming windows[i] and its bad field.
+void CheckWindow(const BodyWindow& w, std::size_t i) {
+  const std::string where = "SmoothBodyBeliefs: windows[" + std::to_string(i) + "]";
+  if (!std::isfinite(w.t_s))
+    throw InputError(where + ".t_s = " + FormatNumber(w.t_s, 17) + " must be finite");
+  if (!(std::isfinite(w.dt_s) && w.dt_s >= 0))
+    throw InputError(where + ".dt_s = " + FormatNumber(w.dt_s, 17) + " must be finite and >= 0");
+  double sum = 0.0;
+  bool ok = true;
+  for (double v : w.q) {
+    ok = ok && std::isfinite(v) && v >= 0;
+    sum += v;
+  }
+  if (!ok || !(sum > 0))
+    throw InputError(where + ".q = " + Triple(w.q) + " must be finite, >= 0 and not all 0");
 }
 
 }  // namespace
@@ -75,11 +104,69 @@ perception::BodyProbabilities FilterBodyBelief(const perception::BodyProbabiliti
   for (int k = 0; k < kK; ++k) {
     // Predicted: stay with e, else jump to any behavior uniformly.
     const double predicted = e * belief[k] + (1.0 - e) / kK;
-    b[k] = predicted * std::pow(std::max(q[k], 1e-12), evidence_exponent);
+    b[k] = predicted * Evidence(q[k], evidence_exponent);
     sum += b[k];
   }
   for (int k = 0; k < kK; ++k) b[k] /= sum;
   return b;
+}
+
+std::vector<BodyBeliefStep> SmoothBodyBeliefs(const std::vector<BodyWindow>& windows,
+                                              double switch_rate_hz,
+                                              double evidence_exponent) {
+  TrackBehaviors::Options o;
+  o.switch_rate_hz = switch_rate_hz;
+  o.evidence_exponent = evidence_exponent;
+  std::string why;
+  if (!o.IsValid(&why)) throw std::invalid_argument("SmoothBodyBeliefs: " + why);
+  for (std::size_t i = 0; i < windows.size(); ++i) CheckWindow(windows[i], i);
+  const std::size_t n = windows.size();
+  std::vector<BodyBeliefStep> out(n);
+  // Forward: the filter, restarting at each segment's first window.
+  const perception::BodyProbabilities uniform{1.0 / kK, 1.0 / kK, 1.0 / kK};
+  for (std::size_t t = 0; t < n; ++t) {
+    const BodyWindow& w = windows[t];
+    const bool restart = t == 0 || w.restart;
+    Eigen::VectorXd q(kK);
+    for (int k = 0; k < kK; ++k) q[k] = w.q[k];
+    out[t].t_s = w.t_s;
+    out[t].filtered = FilterBodyBelief(restart ? uniform : out[t - 1].filtered,
+                                       q,
+                                       restart ? 0.0 : w.dt_s,
+                                       switch_rate_hz,
+                                       evidence_exponent);
+  }
+  // Backward: beta of the window after t (normalised), within the segment.
+  perception::BodyProbabilities beta{1.0, 1.0, 1.0};
+  for (std::size_t t = n; t-- > 0;) {
+    const bool segment_end = t + 1 == n || windows[t + 1].restart;
+    if (segment_end) {
+      beta = {1.0, 1.0, 1.0};
+    } else {
+      const BodyWindow& next = windows[t + 1];
+      const double e = std::exp(-switch_rate_hz * next.dt_s);
+      // m_j = L_t+1(j) beta_t+1(j); beta_t(i) = e m_i + (1 - e) / K sum_j m_j.
+      perception::BodyProbabilities m{};
+      double m_sum = 0.0;
+      for (int j = 0; j < kK; ++j) {
+        m[j] = Evidence(next.q[j], evidence_exponent) * beta[j];
+        m_sum += m[j];
+      }
+      double beta_sum = 0.0;
+      for (int i = 0; i < kK; ++i) {
+        beta[i] = e * m[i] + (1.0 - e) / kK * m_sum;
+        beta_sum += beta[i];
+      }
+      for (double& b : beta) b /= beta_sum;
+    }
+    double sum = 0.0;
+    for (int k = 0; k < kK; ++k) {
+      out[t].smoothed[k] = out[t].filtered[k] * beta[k];
+      sum += out[t].smoothed[k];
+    }
+    for (double& s : out[t].smoothed) s /= sum;
+  }
+  return out;
 }
 
 std::optional<perception::BodyProbabilities> TrackBehaviors::Push(
@@ -122,11 +209,19 @@ std::optional<perception::BodyProbabilities> TrackBehaviors::Push(
     ++tracks_classified_;
   }
   Track& tr = s.public_part;
-  tr.belief = FilterBodyBelief(tr.belief,
-                               s.classifier.probabilities(),
-                               tr.classified_s ? t_s - *tr.classified_s : 0.0,
-                               options_.switch_rate_hz,
-                               options_.evidence_exponent);
+  const Eigen::VectorXd& q = s.classifier.probabilities();
+  const double dt_s = tr.classified_s ? t_s - *tr.classified_s : 0.0;
+  tr.belief =
+      FilterBodyBelief(tr.belief, q, dt_s, options_.switch_rate_hz, options_.evidence_exponent);
+  if (options_.keep_history) {
+    BodyWindow w;
+    w.t_s = t_s;
+    w.dt_s = dt_s;
+    w.restart = !tr.classified_s.has_value();
+    for (int k = 0; k < kK; ++k) w.q[k] = q[k];
+    w.filtered = tr.belief;
+    history_[track_id].push_back(w);
+  }
   tr.classified_s = t_s;
   ++tr.windows;
   ++windows_;
@@ -159,6 +254,28 @@ void TrackBehaviors::Forget(double t_s, double keep_s) {
     else
       ++it;
   }
+}
+
+const std::map<int, std::vector<BodyWindow>>& TrackBehaviors::history() const {
+  if (!options_.keep_history)
+    throw InputError("TrackBehaviors::history: Options::keep_history is false (no window kept)");
+  return history_;
+}
+
+std::vector<BodyBeliefStep> TrackBehaviors::Smoothed(int track_id) const {
+  const auto it = history().find(track_id);
+  if (it == history_.end())
+    throw InputError("TrackBehaviors::Smoothed: track " + std::to_string(track_id) +
+                     " has no window classified");
+  return SmoothBodyBeliefs(it->second, options_.switch_rate_hz, options_.evidence_exponent);
+}
+
+std::map<int, std::vector<BodyBeliefStep>> TrackBehaviors::Smoothed() const {
+  std::map<int, std::vector<BodyBeliefStep>> out;
+  for (const auto& [id, windows] : history())
+    out.emplace(id,
+                SmoothBodyBeliefs(windows, options_.switch_rate_hz, options_.evidence_exponent));
+  return out;
 }
 
 }  // namespace bcm::pipeline

@@ -1,8 +1,11 @@
 // Behavior as part of the track (pipeline/track_behavior.h): the Bayes
-// filter's step, the class-set check, the per-track streams.
+// filter's step, the forward-backward smoother against the enumeration of
+// every behavior path, the class-set check, the per-track streams and
+// their kept windows.
 #include "bcm/pipeline/track_behavior.h"
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <string>
 
@@ -74,6 +77,175 @@ TEST(FilterBodyBelief, BadInputIsRefused) {
   EXPECT_THROW(FilterBodyBelief(kUniform, Q(0.5, 0.5, NAN), 0.1, 0.05, 0.2), InputError);
   EXPECT_THROW(FilterBodyBelief(kUniform, Q(0.0, 0.0, 0.0), 0.1, 0.05, 0.2), InputError);
   EXPECT_THROW(FilterBodyBelief(kUniform, Eigen::VectorXd::Ones(2), 0.1, 0.05, 0.2), InputError);
+}
+
+// P(behavior at window t = k | windows 0..last) by summing the weight of
+// every path of behaviors over windows 0..last (one segment): the uniform
+// start, A(dt) between windows, the floored, powered outputs as evidence.
+BodyProbabilities Enumerated(const std::vector<BodyWindow>& w,
+                             std::size_t t,
+                             std::size_t last,
+                             double rate_hz,
+                             double exponent) {
+  const std::size_t n = last + 1;
+  std::size_t paths = 1;
+  for (std::size_t i = 0; i < n; ++i) paths *= 3;
+  BodyProbabilities m{0.0, 0.0, 0.0};
+  for (std::size_t code = 0; code < paths; ++code) {
+    std::vector<int> x(n);
+    std::size_t c = code;
+    for (std::size_t i = 0; i < n; ++i, c /= 3) x[i] = static_cast<int>(c % 3);
+    double weight = 1.0 / 3;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i > 0) {
+        const double e = std::exp(-rate_hz * w[i].dt_s);
+        weight *= (x[i] == x[i - 1] ? e : 0.0) + (1.0 - e) / 3;
+      }
+      weight *= std::pow(std::max(w[i].q[x[i]], 1e-12), exponent);
+    }
+    m[x[t]] += weight;
+  }
+  const double sum = m[0] + m[1] + m[2];
+  for (double& v : m) v /= sum;
+  return m;
+}
+
+BodyWindow Window(double t_s, double dt_s, const BodyProbabilities& q, bool restart = false) {
+  BodyWindow w;
+  w.t_s = t_s;
+  w.dt_s = dt_s;
+  w.q = q;
+  w.restart = restart;
+  return w;
+}
+
+TEST(SmoothBodyBeliefs, EqualsTheEnumerationOfEveryBehaviorPath) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double dts[] = {0.05, 0.2, 1.0, 7.0, 40.0};
+  int cases = 0;
+  for (std::size_t n = 3; n <= 5; ++n) {
+    for (double rate : {0.05, 0.5, 0.0}) {
+      for (double exponent : {0.2, 1.0}) {
+        std::vector<BodyWindow> w;
+        double t = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const double dt = i == 0 ? 0.0 : dts[(n + i + cases) % 5];
+          t += dt;
+          BodyProbabilities q{u(rng), u(rng), u(rng)};
+          if (i == 1 && n == 4) q[2] = 0.0;  // the floor, too
+          const double sum = q[0] + q[1] + q[2];
+          for (double& v : q) v /= sum;
+          w.push_back(Window(t, dt, q, i == 0));
+        }
+        const std::vector<BodyBeliefStep> s = SmoothBodyBeliefs(w, rate, exponent);
+        ASSERT_EQ(s.size(), n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const BodyProbabilities filtered = Enumerated(w, i, i, rate, exponent);
+          const BodyProbabilities smoothed = Enumerated(w, i, n - 1, rate, exponent);
+          EXPECT_EQ(s[i].t_s, w[i].t_s);
+          for (int k = 0; k < 3; ++k) {
+            EXPECT_NEAR(s[i].filtered[k], filtered[k], 1e-12) << n << " " << i << " " << k;
+            EXPECT_NEAR(s[i].smoothed[k], smoothed[k], 1e-12) << n << " " << i << " " << k;
+          }
+        }
+        ++cases;
+      }
+    }
+  }
+  EXPECT_EQ(cases, 18);
+}
+
+TEST(SmoothBodyBeliefs, TheFilteredBeliefIsTheFiltersAndTheLastIsNotChanged) {
+  std::vector<BodyWindow> w;
+  BodyProbabilities b = kUniform;
+  for (int i = 0; i < 30; ++i) {
+    const BodyProbabilities q =
+        i < 15 ? BodyProbabilities{0.7, 0.2, 0.1} : BodyProbabilities{0.1, 0.8, 0.1};
+    const double dt = i == 0 ? 0.0 : 0.2;
+    b = FilterBodyBelief(b, Q(q[0], q[1], q[2]), dt, 0.05, 0.2);
+    w.push_back(Window(0.2 * i, dt, q, i == 0));
+  }
+  const std::vector<BodyBeliefStep> s = SmoothBodyBeliefs(w, 0.05, 0.2);
+  ASSERT_EQ(s.size(), w.size());
+  EXPECT_EQ(s.back().filtered, b);  // the same arithmetic as online
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(s.back().smoothed[k], s.back().filtered[k], 1e-15);
+  for (const BodyBeliefStep& x : s)
+    EXPECT_NEAR(x.smoothed[0] + x.smoothed[1] + x.smoothed[2], 1.0, 1e-12);
+  // The windows just before the change already lean to what followed.
+  EXPECT_GT(s[13].smoothed[1], s[13].filtered[1]);
+  EXPECT_TRUE(SmoothBodyBeliefs({}, 0.05, 0.2).empty());
+}
+
+TEST(SmoothBodyBeliefs, AWeakWindowBeforeStrongSitWindowsIsSmoothedTowardSit) {
+  std::vector<BodyWindow> w{Window(0.0, 0.0, {0.4, 0.35, 0.25}, true)};
+  for (int i = 1; i <= 6; ++i) w.push_back(Window(0.2 * i, 0.2, {0.05, 0.9, 0.05}));
+  const std::vector<BodyBeliefStep> s = SmoothBodyBeliefs(w, 0.05, 0.2);
+  // Alone, the first window says stand a little; with the sitting after
+  // it, sit.
+  EXPECT_GT(s[0].filtered[0], s[0].filtered[1]);
+  EXPECT_GT(s[0].smoothed[1], s[0].smoothed[0]);
+  EXPECT_GT(s[0].smoothed[1], s[0].filtered[1] + 0.2);
+}
+
+TEST(SmoothBodyBeliefs, SegmentsSplitByARestartAreIndependent) {
+  const std::vector<BodyWindow> a{Window(0.0, 0.0, {0.6, 0.3, 0.1}, true),
+                                  Window(0.2, 0.2, {0.5, 0.3, 0.2}),
+                                  Window(0.4, 0.2, {0.4, 0.4, 0.2})};
+  const std::vector<BodyWindow> b{Window(9.0, 0.0, {0.1, 0.1, 0.8}, true),
+                                  Window(9.2, 0.2, {0.1, 0.2, 0.7})};
+  std::vector<BodyWindow> ab = a;
+  ab.insert(ab.end(), b.begin(), b.end());
+  const std::vector<BodyBeliefStep> sa = SmoothBodyBeliefs(a, 0.05, 0.2);
+  const std::vector<BodyBeliefStep> sb = SmoothBodyBeliefs(b, 0.05, 0.2);
+  const std::vector<BodyBeliefStep> sab = SmoothBodyBeliefs(ab, 0.05, 0.2);
+  ASSERT_EQ(sab.size(), 5u);
+  for (std::size_t i = 0; i < 5; ++i) {
+    const BodyBeliefStep& alone = i < 3 ? sa[i] : sb[i - 3];
+    EXPECT_EQ(sab[i].filtered, alone.filtered) << i;
+    EXPECT_EQ(sab[i].smoothed, alone.smoothed) << i;
+  }
+  // The first window starts a segment whatever its flag; without the
+  // restart, the pick-up windows would reach back across the gap.
+  ab[0].restart = false;
+  EXPECT_EQ(SmoothBodyBeliefs(ab, 0.05, 0.2)[0].smoothed, sa[0].smoothed);
+  ab[3].restart = false;
+  ab[3].dt_s = 0.2;
+  EXPECT_GT(SmoothBodyBeliefs(ab, 0.05, 0.2)[2].smoothed[2], sa[2].smoothed[2] + 0.01);
+}
+
+TEST(SmoothBodyBeliefs, BadInputIsRefusedNamingTheWindowAndField) {
+  const std::vector<BodyWindow> good{Window(0.0, 0.0, {0.6, 0.3, 0.1}, true),
+                                     Window(0.2, 0.2, {0.5, 0.3, 0.2})};
+  ASSERT_NO_THROW((void)SmoothBodyBeliefs(good, 0.05, 0.2));
+  auto expect_refused = [&](std::vector<BodyWindow> w, const std::string& needle) {
+    try {
+      (void)SmoothBodyBeliefs(w, 0.05, 0.2);
+      ADD_FAILURE() << "accepted; expected " << needle;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  std::vector<BodyWindow> w = good;
+  w[1].q[1] = NAN;
+  expect_refused(w, "windows[1].q");
+  w = good;
+  w[1].q[0] = INFINITY;
+  expect_refused(w, "windows[1].q");
+  w = good;
+  w[0].q = {-0.1, 0.6, 0.5};
+  expect_refused(w, "windows[0].q");
+  w = good;
+  w[1].q = {0.0, 0.0, 0.0};
+  expect_refused(w, "not all 0");
+  w = good;
+  w[1].dt_s = -0.2;
+  expect_refused(w, "windows[1].dt_s");
+  w = good;
+  w[0].t_s = NAN;
+  expect_refused(w, "windows[0].t_s");
+  EXPECT_THROW((void)SmoothBodyBeliefs(good, -1.0, 0.2), std::invalid_argument);
+  EXPECT_THROW((void)SmoothBodyBeliefs(good, 0.05, 0.0), std::invalid_argument);
 }
 
 perception::BodyModel RandomModel(std::vector<std::string> classes) {
@@ -158,6 +330,38 @@ TEST(TrackBehaviors, EachTrackHasItsOwnWindowAndBelief) {
   b.Forget(10.0, 5.0);
   EXPECT_EQ(b.Find(2), nullptr);
   EXPECT_NE(b.Find(1), nullptr);
+}
+
+TEST(TrackBehaviors, KeptWindowsAreTheFiltersAndOutliveForget) {
+  TrackBehaviors::Options o;
+  TrackBehaviors plain(RandomModel({"stand", "sit", "pick_up"}), o);
+  EXPECT_THROW((void)plain.history(), InputError);
+  EXPECT_THROW((void)plain.Smoothed(1), InputError);
+  o.keep_history = true;
+  TrackBehaviors b(RandomModel({"stand", "sit", "pick_up"}), o);
+  for (int i = 0; i < 8; ++i) (void)b.Push(1, Person(i), 0.2 * i);
+  // A gap: the belief restarts; 6 more windows.
+  std::optional<BodyProbabilities> last;
+  for (int i = 0; i < 10; ++i) last = b.Push(1, Person(i), 5.0 + 0.2 * i);
+  ASSERT_TRUE(last.has_value());
+  const std::vector<BodyWindow>& w = b.history().at(1);
+  ASSERT_EQ(w.size(), 4u + 6u);
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    EXPECT_EQ(w[i].restart, i == 0 || i == 4) << i;
+    EXPECT_NEAR(w[i].dt_s, w[i].restart ? 0.0 : 0.2, 1e-12) << i;
+  }
+  EXPECT_EQ(w.back().filtered, *last);
+  const std::vector<BodyBeliefStep> s = b.Smoothed(1);
+  ASSERT_EQ(s.size(), w.size());
+  for (std::size_t i = 0; i < w.size(); ++i) {
+    EXPECT_EQ(s[i].t_s, w[i].t_s);
+    EXPECT_EQ(s[i].filtered, w[i].filtered) << i;  // recomputed from q and dt: the same
+  }
+  EXPECT_THROW((void)b.Smoothed(2), InputError);
+  b.Forget(100.0, 5.0);
+  EXPECT_EQ(b.Find(1), nullptr);
+  ASSERT_EQ(b.Smoothed().count(1), 1u);
+  EXPECT_EQ(b.Smoothed().at(1).size(), w.size());
 }
 
 TEST(TrackBehaviors, OptionsAreValidated) {

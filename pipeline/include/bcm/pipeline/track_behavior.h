@@ -24,6 +24,20 @@
 // The belief starts uniform, and restarts when a track's frames are more
 // than max_gap_s apart (the person left the camera's view).
 //
+// Smoothing (batch). The filter is the forward pass of a hidden Markov
+// model: states stand / sit / pick up, transition A(dt) above, emission
+// L_t(k) = max(q_t,k, 1e-12) ^ evidence_exponent. Online that is all there
+// is; over a recorded log the belief at a window can also use the later
+// windows: SmoothBodyBeliefs runs the backward pass of the same model,
+//   beta_T = 1,  beta_t(i) = sum_j A(dt_t+1)(i, j) L_t+1(j) beta_t+1(j),
+//   smoothed_t  proportional to  filtered_t * beta_t,
+// each beta normalised (only its ratios matter), so a long track neither
+// underflows nor overflows. A restart (a gap) cuts the chain: the windows
+// before it and after it are independent segments, each smoothed on its
+// own. With Options::keep_history the windows of each track are kept
+// (BodyWindow: 72 bytes each, for the life of the object, also
+// after Forget) for Smoothed().
+//
 // Bad input: the model's class set must be the map's layers (stand, sit,
 // pick_up, in that order): InputError naming both sets otherwise (a
 // UTKinect transition model, sitDown / standUp / pickUp, is refused, not
@@ -36,6 +50,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "bcm/perception/behavior.h"
 #include "bcm/perception/body/body_classifier.h"
@@ -60,6 +75,38 @@ perception::BodyProbabilities FilterBodyBelief(const perception::BodyProbabiliti
                                                double switch_rate_hz,
                                                double evidence_exponent);
 
+// One classified window of a track, as the filter took it.
+struct BodyWindow {
+  double t_s = 0.0;   // the window's last frame
+  double dt_s = 0.0;  // since the segment's previous window (0 at a restart)
+  // The belief restarted (uniform) before this window: the first window of
+  // the track, or the first after a gap longer than max_gap_s.
+  bool restart = false;
+  perception::BodyProbabilities q{};         // the network's output (softmax)
+  perception::BodyProbabilities filtered{};  // the belief after this window
+};
+
+// One window's belief from the windows up to it (filtered) and from all
+// the windows of its segment (smoothed).
+struct BodyBeliefStep {
+  double t_s = 0.0;
+  perception::BodyProbabilities filtered{};
+  perception::BodyProbabilities smoothed{};
+};
+
+// The forward-backward smoother over `windows` (oldest first; see the
+// header comment): per window its time, the filtered belief (recomputed
+// from q and dt, the same as FilterBodyBelief gave online) and the
+// smoothed one. windows[0] starts a segment whatever its restart flag; the
+// last window of each segment has smoothed == filtered. InputError naming
+// the window, the field, the value and the rule for a t_s that is not
+// finite, a dt_s that is not finite and >= 0, a q with a value that is
+// not finite or negative, or all zero; std::invalid_argument for a
+// switch_rate_hz or evidence_exponent TrackBehaviors::Options refuses.
+std::vector<BodyBeliefStep> SmoothBodyBeliefs(const std::vector<BodyWindow>& windows,
+                                              double switch_rate_hz,
+                                              double evidence_exponent);
+
 class TrackBehaviors {
  public:
   struct Options {
@@ -73,6 +120,10 @@ class TrackBehaviors {
     double evidence_exponent = 0.2;
     // Extract the LMA hand features of each track's frames.
     bool hand_features = true;
+    // Keep every classified window of every track (history(), Smoothed()),
+    // forgotten tracks' too: memory grows with the windows, 72 bytes each
+    // (docs/pipeline.md, "Smoothing a recorded log").
+    bool keep_history = false;
     perception::IntervalRecorder::Options hand_interval;
     bool IsValid(std::string* why) const;
   };
@@ -102,8 +153,18 @@ class TrackBehaviors {
   std::optional<perception::LmaInterval> HandInterval(int track_id,
                                                       double t_s,
                                                       double max_age_s) const;
-  // Forgets the tracks last seen before t_s - keep_s (tracks that ended).
+  // Forgets the tracks last seen before t_s - keep_s (tracks that ended);
+  // their windows stay in the history (keep_history).
   void Forget(double t_s, double keep_s);
+
+  // With keep_history: every track's classified windows, oldest first (a
+  // forgotten track's too). InputError without keep_history.
+  const std::map<int, std::vector<BodyWindow>>& history() const;
+  // SmoothBodyBeliefs over one track's windows; InputError without
+  // keep_history or for a track with no window classified.
+  std::vector<BodyBeliefStep> Smoothed(int track_id) const;
+  // The same for every track with a window, by track id.
+  std::map<int, std::vector<BodyBeliefStep>> Smoothed() const;
 
   const Options& options() const { return options_; }
   long windows_classified() const { return windows_; }
@@ -123,6 +184,7 @@ class TrackBehaviors {
   Options options_;
   perception::IntervalRecorder recorder_;
   std::map<int, State> tracks_;
+  std::map<int, std::vector<BodyWindow>> history_;  // keep_history
   long windows_ = 0;
   int tracks_classified_ = 0;
 };
