@@ -136,6 +136,13 @@ const Pipeline::Options& Checked(const Pipeline::Options& o) {
   return o;
 }
 
+// The behavior stage's options: smoothing needs every window kept.
+TrackBehaviors::Options BehaviorOptions(const Pipeline::Options& o) {
+  TrackBehaviors::Options b = o.behavior;
+  b.keep_history = b.keep_history || o.smooth_body_beliefs;
+  return b;
+}
+
 }  // namespace
 
 Pipeline::Pipeline(const est::LogHeader& sensors,
@@ -143,7 +150,7 @@ Pipeline::Pipeline(const est::LogHeader& sensors,
                    const perception::BodyModel& body_model)
     : options_(Checked(options)),
       sensors_(sensors),
-      behaviors_(body_model, options.behavior),
+      behaviors_(body_model, BehaviorOptions(options)),
       map_(options.map),
       accumulators_(map_.cells_x(), map_.cells_y(), options.responses),
       obstacles_(EmptyObstacles(options.map, options.occupancy.resolution_m)) {
@@ -563,6 +570,18 @@ void Pipeline::Decide(double t) {
   snap.policy_state = policy_->state();
   behaviors_.Forget(t, kForgetTrackS);
   snapshots_.push_back(std::move(snap));
+}
+
+std::map<int, std::vector<BodyBeliefStep>> Pipeline::SmoothedBodyBeliefs() const {
+  if (!options_.smooth_body_beliefs)
+    throw InputError(
+        "Pipeline::SmoothedBodyBeliefs: Options::smooth_body_beliefs is false (the windows "
+        "were not kept)");
+  if (!finished_)
+    throw InputError(
+        "Pipeline::SmoothedBodyBeliefs: before Finish (a smoothed belief uses the later windows: "
+        "call it after the input has ended)");
+  return behaviors_.Smoothed();
 }
 
 std::vector<Snapshot> Pipeline::TakeSnapshots() {

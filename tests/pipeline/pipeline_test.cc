@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -301,6 +302,51 @@ TEST(Pipeline, ThePolicyPlansOnThePipelinesOwnMap) {
   EXPECT_FALSE(obstacles.Occupied(cx, cy));
   EXPECT_TRUE(q.obstacles().Occupied(cx, cy));
   EXPECT_GT(q.obstacles().occupied_cells(), obstacles.occupied_cells());
+}
+
+TEST(Pipeline, AfterFinishEachTracksBodyBeliefsAreSmoothedOverTheWholeTrack) {
+  const SimulatedLog& log = Visited();
+  Pipeline::Options o = OptionsFor(log);
+  o.reorder_latency_s = 0.0;  // each record processed as it comes: the state is the step's
+  o.smooth_body_beliefs = true;
+  Pipeline p(log.header, o, Model());
+  // (track, window time) -> the belief a snapshot gave
+  std::map<std::pair<int, double>, perception::BodyProbabilities> online;
+  for (const est::LogRecord& r : log.records) {
+    (void)p.Add(r);
+    for (const Snapshot& s : p.TakeSnapshots()) {
+      for (const TrackOutput& t : s.tracks)
+        if (t.body_observed_s) online[{t.id, *t.body_observed_s}] = t.body_belief;
+    }
+  }
+  EXPECT_THROW((void)p.SmoothedBodyBeliefs(), InputError);  // before Finish
+  p.Finish();
+  const std::map<int, std::vector<BodyBeliefStep>> smoothed = p.SmoothedBodyBeliefs();
+  ASSERT_GT(p.behaviors().windows_classified(), 0);
+  ASSERT_FALSE(online.empty());
+  long windows = 0;
+  for (const auto& [id, steps] : smoothed) {
+    windows += static_cast<long>(steps.size());
+    EXPECT_EQ(steps.size(), p.behaviors().history().at(id).size()) << id;
+  }
+  EXPECT_EQ(windows, p.behaviors().windows_classified());
+  EXPECT_EQ(static_cast<int>(smoothed.size()), p.behaviors().tracks_classified());
+  // The filtered beliefs are the snapshots'.
+  std::size_t matched = 0;
+  for (const auto& [key, belief] : online) {
+    const auto it = smoothed.find(key.first);
+    ASSERT_NE(it, smoothed.end()) << "track " << key.first;
+    for (const BodyBeliefStep& s : it->second) {
+      if (s.t_s != key.second) continue;
+      EXPECT_EQ(s.filtered, belief) << key.first << " " << key.second;
+      ++matched;
+    }
+  }
+  EXPECT_EQ(matched, online.size());
+  // Without the option nothing was kept.
+  Pipeline plain(log.header, OptionsFor(log), Model());
+  plain.Finish();
+  EXPECT_THROW((void)plain.SmoothedBodyBeliefs(), InputError);
 }
 
 TEST(Pipeline, EachTracksHandIntervalIsIdentifiedAgainstTheLearntLibrary) {

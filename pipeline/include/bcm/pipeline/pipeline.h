@@ -47,6 +47,16 @@
 // clock that restarted, as a simulator's), shifted to start right after it. The static obstacles
 // are then the saved map's keyframes and the new ones.
 //
+// Smoothing (batch). Online, a track's body belief at a window uses the
+// windows up to it (the Bayes filter). Over a recorded log, with
+// Options::smooth_body_beliefs, the pipeline keeps every classified window
+// (time, gap, network output, filtered belief; 72 bytes each) and,
+// after Finish, SmoothedBodyBeliefs() runs the forward-backward smoother
+// of the same model over each track (the same transition, evidence and
+// restarts at gaps). The snapshots are not changed: they were made online.
+// Forgotten tracks keep their windows; nothing is freed before the
+// pipeline is destroyed.
+//
 // Planning on the estimate only. The policy's obstacles are the cells the
 // occupancy grid of the pose graph's keyframes calls occupied, rasterised
 // over the cognitive map's area, and the tracked people (policy.h). Cells
@@ -181,6 +191,11 @@ class Pipeline {
     // Started from a saved state: a global relocalisation is tried on a
     // scan at most this often (s of scan time) until one succeeds. > 0.
     double relocalize_every_s = 0.5;
+    // Batch (a recorded log): keep every track's body windows so that
+    // SmoothedBodyBeliefs() can give, after Finish, each window's belief
+    // from the whole track (see the header comment). Memory grows with the
+    // windows (72 bytes each, for the pipeline's life).
+    bool smooth_body_beliefs = false;
     // Camera images in (AddImage): the pose network, its decoder and rate.
     // Unset: no image input (camera frames come as skeletons, AddCamera).
     std::optional<ImageSkeletons::Options> image;
@@ -263,6 +278,13 @@ class Pipeline {
   // solve (Slammot::Finish; its summary complete). Later Add* calls throw
   // InputError.
   void Finish();
+
+  // With Options::smooth_body_beliefs, after Finish: per track id (every
+  // track with a window classified, forgotten ones too), each window's
+  // time, filtered belief (as the snapshots had it) and smoothed belief
+  // (SmoothBodyBeliefs, track_behavior.h). InputError without the option
+  // or before Finish.
+  std::map<int, std::vector<BodyBeliefStep>> SmoothedBodyBeliefs() const;
 
   // The snapshots of the decision steps since the last call, oldest first.
   std::vector<Snapshot> TakeSnapshots();
