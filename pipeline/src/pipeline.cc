@@ -356,7 +356,7 @@ void Pipeline::Finish() {
   if (finished_) return;
   Flush();
   const StageTime start = Now();
-  slammot_->Finish();
+  if (slammot_) slammot_->Finish();  // unset: a loaded state never relocalised
   AddSince(start, &summary_.slammot);
   finished_ = true;
 }

@@ -200,6 +200,10 @@ TEST(PipelineState, InAnotherBuildingTheRobotRefusesToRelocalise) {
   EXPECT_EQ(p.summary().relocalizations_refused, p.summary().relocalizations_tried);
   EXPECT_TRUE(p.TakeSnapshots().empty());
   EXPECT_GT(p.summary().records_before_localisation, 100u);
+  // The end of such a log: nothing to solve (a regression: Finish used
+  // SLAMMOT, which an unlocalised pipeline has not started).
+  EXPECT_NO_THROW(p.Finish());
+  EXPECT_FALSE(p.localised());
 }
 
 TEST(PipelineState, NothingToSaveOrAFolderThatCannotBeMadeIsRefused) {
