@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -43,7 +44,9 @@ std::string Area(const cognition::CognitiveMap::Options& o) {
 }
 
 // key -> value of DIR/state.txt; ParseError naming the line for anything
-// but the magic line and one "key value" per known key.
+// but the magic line and one "key value" per known key. hand_library is
+// optional (a state saved without a library, or before libraries were
+// saved: version 1 either way).
 std::map<std::string, std::string> ReadStateFile(const std::string& path) {
   if (!fs::is_regular_file(path)) {
     throw InputError("Pipeline: no saved state at '" + path +
@@ -54,6 +57,8 @@ std::map<std::string, std::string> ReadStateFile(const std::string& path) {
   std::string line;
   std::size_t n = 0;
   std::map<std::string, std::string> kv;
+  const std::set<std::string> known = {
+      "static_map", "cognitive_map", "keyframes", "saved_at_s", "hand_library"};
   while (std::getline(in, line)) {
     ++n;
     if (n == 1) {
@@ -64,9 +69,12 @@ std::map<std::string, std::string> ReadStateFile(const std::string& path) {
     if (line.empty()) continue;
     const std::size_t sp = line.find(' ');
     const std::string key = line.substr(0, sp);
-    if (key != "static_map" && key != "cognitive_map" && key != "keyframes" && key != "saved_at_s")
-      throw ParseError(
-          path, n, key, "unknown key (static_map, cognitive_map, keyframes, saved_at_s)");
+    if (!known.count(key))
+      throw ParseError(path,
+                       n,
+                       key,
+                       "unknown key (static_map, cognitive_map, keyframes, saved_at_s, "
+                       "hand_library)");
     if (sp == std::string::npos || sp + 1 >= line.size())
       throw ParseError(path, n, key, "no value");
     if (!kv.emplace(key, line.substr(sp + 1)).second) throw ParseError(path, n, key, "given twice");
@@ -75,8 +83,8 @@ std::map<std::string, std::string> ReadStateFile(const std::string& path) {
   for (const char* key : {"static_map", "cognitive_map", "keyframes", "saved_at_s"}) {
     if (!kv.count(key)) throw ParseError(path, n, key, "missing");
   }
-  for (const char* key : {"static_map", "cognitive_map"}) {
-    if (kv[key].find('/') != std::string::npos)
+  for (const char* key : {"static_map", "cognitive_map", "hand_library"}) {
+    if (kv.count(key) && kv[key].find('/') != std::string::npos)
       throw ParseError(path, n, key, "'" + kv[key] + "' is not a file name in the state folder");
   }
   return kv;
@@ -122,6 +130,7 @@ void Pipeline::SaveState(const std::string& dir) const {
                             std::to_string(m.keyframes.size());
   const std::string static_name = "static_map." + stamp + ".bcmslam";
   const std::string cognitive_name = "cognitive_map." + stamp + ".bcmmap";
+  const std::string hand_name = hand_library_ ? "hand_library." + stamp + ".bcmlib" : "";
   std::map<std::string, std::string> previous;
   try {
     previous = ReadStateFile(dir + "/" + kStateFile);
@@ -130,16 +139,19 @@ void Pipeline::SaveState(const std::string& dir) const {
   }
   est::SaveSlamMap(m, dir + "/" + static_name);
   map_.Save(dir + "/" + cognitive_name);
+  if (hand_library_) hand_library_->Save(dir + "/" + hand_name);
   std::ostringstream state;
   state << kStateMagic << "\n"
         << "static_map " << static_name << "\n"
         << "cognitive_map " << cognitive_name << "\n"
         << "keyframes " << m.keyframes.size() << "\n"
         << "saved_at_s " << Num(released_s_ + map_time_offset_s_) << "\n";
+  if (hand_library_) state << "hand_library " << hand_name << "\n";
   WriteFileAtomically(dir + "/" + kStateFile, state.str());
-  for (const char* key : {"static_map", "cognitive_map"}) {
+  const std::set<std::string> kept = {static_name, cognitive_name, hand_name};
+  for (const char* key : {"static_map", "cognitive_map", "hand_library"}) {
     const auto it = previous.find(key);
-    if (it != previous.end() && it->second != static_name && it->second != cognitive_name)
+    if (it != previous.end() && !kept.count(it->second))
       fs::remove(dir + "/" + it->second, ec);  // best effort: the new save is complete
   }
 }
@@ -162,7 +174,17 @@ void Pipeline::LoadState(const std::string& dir) {
                      "' covers " + Area(a) + "; options.map covers " + Area(b) +
                      " (another building, or other options)");
   }
+  std::optional<perception::HandBehaviorLibrary> hand;
+  if (kv.count("hand_library")) {
+    const std::string path = dir + "/" + kv["hand_library"];
+    hand = perception::HandBehaviorLibrary::Load(path);
+    if (hand->num_recordings() == 0 || !hand->has_densities())
+      throw InputError("Pipeline: the saved hand library '" + path + "' has " +
+                       (hand->num_recordings() == 0 ? "no recording" : "no densities") +
+                       " (SetHandLibrary refuses such a library; the file is not a saved one)");
+  }
   saved_map_time_s_ = std::strtod(kv["saved_at_s"].c_str(), nullptr);  // checked on reading
+  if (hand) hand_library_ = std::move(hand);
   map_ = std::move(cognitive);
   accumulators_ =
       cognition::ResponseAccumulators(map_.cells_x(), map_.cells_y(), options_.responses);

@@ -2,12 +2,15 @@
 // by a pipeline that relocalises in the saved map from another start, the
 // cognitive map learnt applying again; a damaged, incomplete or foreign
 // state refused naming what is wrong; an interrupted save leaving the
-// previous one whole; the wrong building refused, not guessed.
+// previous one whole; the wrong building refused, not guessed; the learnt
+// hand library saved and loaded with the rest.
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <sstream>
 #include <string>
 #include <variant>
 #include <vector>
@@ -204,6 +207,134 @@ TEST(PipelineState, InAnotherBuildingTheRobotRefusesToRelocalise) {
   // SLAMMOT, which an unlocalised pipeline has not started).
   EXPECT_NO_THROW(p.Finish());
   EXPECT_FALSE(p.localised());
+}
+
+// A library of `n` made-up "wave" intervals (features 0-5 present).
+perception::HandBehaviorLibrary Library(int n) {
+  perception::HandBehaviorLibrary library;
+  library.SetDensities(cognition::CognitiveMap::Options::DefaultDensities());
+  for (int r = 0; r < n; ++r) {
+    perception::LmaInterval interval;
+    interval.t_end_s = 1.0 + r;
+    for (int f = 0; f < 6; ++f)
+      interval.values[f] = Eigen::VectorXd::LinSpaced(5, 0.1 * f, 0.1 * f + 0.05 * (r + 1));
+    library.AddRecording("wave", interval);
+  }
+  return library;
+}
+
+// The state of a short run with `library` set, in a fresh folder.
+std::string SavedWithLibrary(const std::string& name,
+                             const std::optional<perception::HandBehaviorLibrary>& library) {
+  static const SimulatedLog log = Room(8.0, std::nullopt, 4);
+  Pipeline::Options o = OptionsFor(log);
+  o.slammot.initial_pose = log.start;
+  Pipeline p(log.header, o, Model());
+  if (library) p.SetHandLibrary(*library);
+  Feed(log, &p);
+  const std::string dir = ::bcm::testing::TempDir() + "/" + name;
+  fs::remove_all(dir);
+  p.SaveState(dir);
+  return dir;
+}
+
+std::string StateLine(const std::string& dir, const std::string& key) {
+  std::ifstream in(dir + "/state.txt");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key + " ", 0) == 0) return line.substr(key.size() + 1);
+  }
+  return "";
+}
+
+TEST(PipelineState, TheHandLibraryIsSavedAndLoadedWithTheState) {
+  const perception::HandBehaviorLibrary library = Library(3);
+  const std::string dir = SavedWithLibrary("pipeline_state_hand", library);
+  const std::string file = StateLine(dir, "hand_library");
+  ASSERT_FALSE(file.empty()) << "state.txt names no hand library";
+  EXPECT_TRUE(fs::is_regular_file(dir + "/" + file)) << file;
+  const SimulatedLog log = Room(2.0, std::nullopt, 5);
+  Pipeline q(log.header, OptionsFor(log), Model(), dir);
+  ASSERT_TRUE(q.hand_library().has_value());
+  EXPECT_EQ(q.hand_library()->ToText(), library.ToText());
+  EXPECT_EQ(q.hand_library()->num_recordings(), 3u);
+  // A later SetHandLibrary replaces the loaded one.
+  q.SetHandLibrary(Library(1));
+  EXPECT_EQ(q.hand_library()->num_recordings(), 1u);
+  // A state saved without a library loads without one (as the states
+  // saved before libraries were).
+  EXPECT_EQ(StateLine(SavedState(), "hand_library"), "");
+  Pipeline none(log.header, OptionsFor(log), Model(), SavedState());
+  EXPECT_FALSE(none.hand_library().has_value());
+}
+
+TEST(PipelineState, ADamagedOrMissingHandLibraryIsRefusedNamingTheFile) {
+  static const SimulatedLog log = Room(2.0, std::nullopt, 5);
+  const Pipeline::Options o = OptionsFor(log);
+  const std::string dir = SavedWithLibrary("pipeline_state_hand_bad", Library(2));
+  const std::string file = StateLine(dir, "hand_library");
+  ASSERT_FALSE(file.empty());
+  const std::string damaged = dir + "_damaged";
+  fs::remove_all(damaged);
+  fs::copy(dir, damaged, fs::copy_options::recursive);
+  fs::resize_file(damaged + "/" + file, fs::file_size(damaged + "/" + file) / 2);
+  try {
+    Pipeline p(log.header, o, Model(), damaged);
+    ADD_FAILURE() << "accepted a damaged hand library";
+  } catch (const ParseError& e) {
+    EXPECT_NE(e.path().find(file), std::string::npos) << e.what();
+  }
+  const std::string missing = dir + "_missing";
+  fs::remove_all(missing);
+  fs::copy(dir, missing, fs::copy_options::recursive);
+  fs::remove(missing + "/" + file);
+  ExpectRefused(missing, o, file);
+  // The state names a file in its own folder only.
+  const std::string elsewhere = dir + "_elsewhere";
+  fs::remove_all(elsewhere);
+  fs::copy(dir, elsewhere, fs::copy_options::recursive);
+  std::string text;
+  {
+    std::ifstream in(elsewhere + "/state.txt");
+    std::ostringstream os;
+    os << in.rdbuf();
+    text = os.str();
+  }
+  const std::size_t at = text.find("hand_library " + file);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 13 + file.size(), "hand_library ../" + file);
+  std::ofstream(elsewhere + "/state.txt") << text;
+  ExpectRefused(elsewhere, o, "not a file name in the state folder");
+}
+
+TEST(PipelineState, ANewSaveReplacesTheOldLibraryFile) {
+  static const SimulatedLog log = Room(6.0, std::nullopt, 4);
+  Pipeline::Options o = OptionsFor(log);
+  o.slammot.initial_pose = log.start;
+  Pipeline p(log.header, o, Model());
+  p.SetHandLibrary(Library(2));
+  const std::string dir = ::bcm::testing::TempDir() + "/pipeline_state_hand_again";
+  fs::remove_all(dir);
+  for (std::size_t i = 0; i < log.records.size(); ++i) {
+    const est::LogRecord& r = log.records[i];
+    if (std::holds_alternative<est::GroundTruthRecord>(r)) continue;
+    (void)p.Add(r);
+    if (i == log.records.size() / 2) {
+      p.Flush();
+      p.SaveState(dir);
+    }
+  }
+  p.Flush();
+  const std::string first = StateLine(dir, "hand_library");
+  p.SetHandLibrary(Library(4));
+  p.SaveState(dir);
+  const std::string second = StateLine(dir, "hand_library");
+  ASSERT_NE(first, second);
+  EXPECT_FALSE(fs::exists(dir + "/" + first));
+  std::size_t libraries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) libraries += e.path().extension() == ".bcmlib";
+  EXPECT_EQ(libraries, 1u);
+  EXPECT_EQ(perception::HandBehaviorLibrary::Load(dir + "/" + second).num_recordings(), 4u);
 }
 
 TEST(PipelineState, NothingToSaveOrAFolderThatCannotBeMadeIsRefused) {

@@ -32,13 +32,18 @@
 //
 // Persistence. SaveState(DIR) writes the lasting state: DIR/static_map.bcmslam
 // (the pose graph's keyframes, with the loaded map's before them),
-// DIR/cognitive_map.bcmmap and, last, DIR/state.txt, which names them (a
-// save interrupted before it is not a saved state; each file is written
-// atomically, so an earlier save in DIR stays whole until the new one
-// replaces it). The constructor with a state folder loads it: the
-// cognitive map learnt then applies now, and the robot, with no initial
-// pose, relocalises in the saved static map (estimation/slam/relocalizer.h:
-// a global search, refused when it is not sure) before anything else runs:
+// DIR/cognitive_map.bcmmap, the learnt hand library when one is set
+// (SetHandLibrary, or loaded with the state: DIR/hand_library.bcmlib) and,
+// last, DIR/state.txt, which names them (a save interrupted before it is
+// not a saved state; each file is written atomically under a name stamped
+// with the save's counts, so an earlier save in DIR stays whole until the
+// new one replaces it). The constructor with a state folder loads it: the
+// cognitive map learnt then applies now, the hand library is the saved one
+// (none if the state has none; a later SetHandLibrary replaces it; a
+// damaged library file is a ParseError naming it, and nothing is loaded),
+// and the robot, with no initial pose, relocalises in the saved static map
+// (estimation/slam/relocalizer.h: a global search, refused when it is not
+// sure) before anything else runs:
 // until then scans are tried every relocalize_every_s, camera frames are
 // counted and not used, no snapshot is made and localised() is false.
 // The first relocalised scan starts SLAMMOT at that pose, the latest
@@ -306,6 +311,10 @@ class Pipeline {
   // against (TrackOutput::hand). InputError (nothing changed) for a library
   // without recordings or densities.
   void SetHandLibrary(perception::HandBehaviorLibrary library);
+  // The library set or loaded with a saved state; nullopt without one.
+  const std::optional<perception::HandBehaviorLibrary>& hand_library() const {
+    return hand_library_;
+  }
   // Tells the policy whether the robot follows its tour (default true).
   void SetTouring(bool touring) { touring_ = touring; }
 
