@@ -50,3 +50,7 @@ bcm_set_warnings(slam_benchmark)
 add_executable(pipeline_image_benchmark pipeline_image_benchmark.cc)
 target_link_libraries(pipeline_image_benchmark PRIVATE bcm::pipeline bcm::simulation bcm_testing benchmark::benchmark_main)
 bcm_set_warnings(pipeline_image_benchmark)
+
+add_executable(pipeline_smoothing_benchmark pipeline_smoothing_benchmark.cc)
+target_link_libraries(pipeline_smoothing_benchmark PRIVATE bcm::pipeline bcm::simulation bcm_testing benchmark::benchmark_main)
+bcm_set_warnings(pipeline_smoothing_benchmark)
