@@ -32,13 +32,18 @@
 //
 // Persistence. SaveState(DIR) writes the lasting state: DIR/static_map.bcmslam
 // (the pose graph's keyframes, with the loaded map's before them),
-// DIR/cognitive_map.bcmmap and, last, DIR/state.txt, which names them (a
-// save interrupted before it is not a saved state; each file is written
-// atomically, so an earlier save in DIR stays whole until the new one
-// replaces it). The constructor with a state folder loads it: the
-// cognitive map learnt then applies now, and the robot, with no initial
-// pose, relocalises in the saved static map (estimation/slam/relocalizer.h:
-// a global search, refused when it is not sure) before anything else runs:
+// DIR/cognitive_map.bcmmap, the learnt hand library when one is set
+// (SetHandLibrary, or loaded with the state: DIR/hand_library.bcmlib) and,
+// last, DIR/state.txt, which names them (a save interrupted before it is
+// not a saved state; each file is written atomically under a name stamped
+// with the save's counts, so an earlier save in DIR stays whole until the
+// new one replaces it). The constructor with a state folder loads it: the
+// cognitive map learnt then applies now, the hand library is the saved one
+// (none if the state has none; a later SetHandLibrary replaces it; a
+// damaged library file is a ParseError naming it, and nothing is loaded),
+// and the robot, with no initial pose, relocalises in the saved static map
+// (estimation/slam/relocalizer.h: a global search, refused when it is not
+// sure) before anything else runs:
 // until then scans are tried every relocalize_every_s, camera frames are
 // counted and not used, no snapshot is made and localised() is false.
 // The first relocalised scan starts SLAMMOT at that pose, the latest
@@ -48,6 +53,16 @@
 // sensor time, or, when the first record is older than the saved map (a
 // clock that restarted, as a simulator's), shifted to start right after it. The static obstacles
 // are then the saved map's keyframes and the new ones.
+//
+// Smoothing (batch). Online, a track's body belief at a window uses the
+// windows up to it (the Bayes filter). Over a recorded log, with
+// Options::smooth_body_beliefs, the pipeline keeps every classified window
+// (time, gap, network output, filtered belief; 72 bytes each) and,
+// after Finish, SmoothedBodyBeliefs() runs the forward-backward smoother
+// of the same model over each track (the same transition, evidence and
+// restarts at gaps). The snapshots are not changed: they were made online.
+// Forgotten tracks keep their windows; nothing is freed before the
+// pipeline is destroyed.
 //
 // Planning on the estimate only. The policy's obstacles are the cells the
 // occupancy grid of the pose graph's keyframes calls occupied, rasterised
@@ -189,6 +204,11 @@ class Pipeline {
     // frame instead of drifting as a new map would. False: the saved map
     // places the start only.
     bool track_in_saved_map = true;
+    // Batch (a recorded log): keep every track's body windows so that
+    // SmoothedBodyBeliefs() can give, after Finish, each window's belief
+    // from the whole track (see the header comment). Memory grows with the
+    // windows (72 bytes each, for the pipeline's life).
+    bool smooth_body_beliefs = false;
     // Camera images in (AddImage): the pose network, its decoder and rate.
     // Unset: no image input (camera frames come as skeletons, AddCamera).
     std::optional<ImageSkeletons::Options> image;
@@ -272,6 +292,13 @@ class Pipeline {
   // InputError.
   void Finish();
 
+  // With Options::smooth_body_beliefs, after Finish: per track id (every
+  // track with a window classified, forgotten ones too), each window's
+  // time, filtered belief (as the snapshots had it) and smoothed belief
+  // (SmoothBodyBeliefs, track_behavior.h). InputError without the option
+  // or before Finish.
+  std::map<int, std::vector<BodyBeliefStep>> SmoothedBodyBeliefs() const;
+
   // The snapshots of the decision steps since the last call, oldest first.
   std::vector<Snapshot> TakeSnapshots();
   // The robot's pose now (map frame), between decision steps too.
@@ -292,6 +319,10 @@ class Pipeline {
   // against (TrackOutput::hand). InputError (nothing changed) for a library
   // without recordings or densities.
   void SetHandLibrary(perception::HandBehaviorLibrary library);
+  // The library set or loaded with a saved state; nullopt without one.
+  const std::optional<perception::HandBehaviorLibrary>& hand_library() const {
+    return hand_library_;
+  }
   // Tells the policy whether the robot follows its tour (default true).
   void SetTouring(bool touring) { touring_ = touring; }
 
