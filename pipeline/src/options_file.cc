@@ -370,6 +370,7 @@ void Fields(V& v, TrackBehaviors::Options& o) {
   FIELD(switch_rate_hz);
   FIELD(evidence_exponent);
   FIELD(hand_features);
+  FIELD(keep_history);
   FIELD(hand_interval);
 }
 
@@ -531,6 +532,7 @@ void Fields(V& v, Pipeline::Options& o) {
   FIELD(lenient);
   FIELD(relocalize_every_s);
   FIELD(track_in_saved_map);
+  FIELD(smooth_body_beliefs);
   FIELD(image);
 }
 

@@ -50,6 +50,7 @@ Options ManyChanged() {
   o.slammot.walked_min_m = 0.0;
   o.behavior.hand_interval.num_samples = 7;
   o.behavior.hand_features = false;
+  o.behavior.keep_history = true;
   o.map.origin_x_m = -3.0;
   o.map.width_m = 11.0;
   o.map.half_life_s = 3600.0;
@@ -65,6 +66,8 @@ Options ManyChanged() {
   o.occupancy.resolution_m = 0.1;
   o.unknown_is_obstacle = true;
   o.lenient = true;
+  o.track_in_saved_map = false;
+  o.smooth_body_beliefs = true;
   ImageSkeletons::Options image;
   image.network.model_path = "models/pose.pb";
   image.network.decoder.min_parts = 5;
@@ -131,6 +134,13 @@ TEST(OptionsFile, ChangedOptionsRoundTripByteIdentical) {
   EXPECT_EQ(loaded.image->network.model_path, "models/pose.pb");
   EXPECT_EQ(loaded.image->network.decoder.min_parts, 5);
   EXPECT_EQ(loaded.tour_path_m, changed.tour_path_m);
+  // The bools (the layout check cannot see a bool in another's padding).
+  EXPECT_FALSE(loaded.behavior.hand_features);
+  EXPECT_TRUE(loaded.behavior.keep_history);
+  EXPECT_TRUE(loaded.unknown_is_obstacle);
+  EXPECT_TRUE(loaded.lenient);
+  EXPECT_FALSE(loaded.track_in_saved_map);
+  EXPECT_TRUE(loaded.smooth_body_beliefs);
   // Enums by name, infinity as "inf", optionals as values.
   EXPECT_NE(written.find("\"tracker\": \"kalman\""), std::string::npos) << written;
   EXPECT_NE(written.find("\"window_s\": \"inf\""), std::string::npos);

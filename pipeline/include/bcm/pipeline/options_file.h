@@ -36,7 +36,7 @@
 // Left out: slammot.kalman.manager (Slammot replaces it with
 // slammot.tracking, so a value there would have no effect; the key is
 // refused as unknown). Every other field of Pipeline::Options and of the
-// structs it nests is read and written (331 values, 349 with `image` set);
+// structs it nests is read and written (333 values, 351 with `image` set);
 // a field added to one of the structs must be added to its field list in
 // options_file.cc (test OptionsFile.TheFieldListsCoverTheStructs).
 #ifndef BCM_PIPELINE_OPTIONS_FILE_H_
