@@ -92,8 +92,6 @@ nlohmann::json Row(std::size_t i, const est::RelocalizationResult& r) {
                      {"score", p.score},
                      {"see_through", p.see_through},
                      {"unexpected", p.unexpected},
-                     {"unknown", p.unknown},
-                     {"score_known", p.score_known},
                      {"verified", p.verified}});
   }
   return {{"scan", i},

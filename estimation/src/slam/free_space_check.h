@@ -31,30 +31,21 @@ inline std::pair<int, int> CellIndex(const OccupancyGrid& grid, const Eigen::Vec
 // scan sees through a wall); unexpected, the points ending in a cell that
 // the grid saw free, with its 8 neighbours (an obstacle where the grid's
 // rays passed).
-// unknown, the points ending where the grid saw nothing within
-// kUnknownReachCells cells (no ray of the grid's scans passed or ended
-// there: the grid cannot judge them). With `known`, each point's flag (1:
-// not unknown).
 struct FreeSpace {
-  double see_through = 0.0, unexpected = 0.0, unknown = 0.0;
+  double see_through = 0.0, unexpected = 0.0;
 };
-
-inline constexpr int kUnknownReachCells = 2;
 
 // The scan's points (in the laser frame) at T_world_scan against the grid.
 inline FreeSpace CheckFreeSpace(const OccupancyGrid& grid,
                                 const std::vector<Eigen::Vector2d>& points,
                                 const Pose2& T_world_scan,
-                                double margin_m,
-                                std::vector<char>* known = nullptr) {
+                                double margin_m) {
   const auto state = [&grid](int x, int y) {
     return grid.Contains(x, y) ? grid.State(x, y) : CellState::kUnknown;
   };
   const auto [ox, oy] = CellIndex(grid, T_world_scan.translation());
-  std::size_t through = 0, unexpected = 0, unknown = 0;
-  if (known != nullptr) known->assign(points.size(), 1);
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector2d& p = points[i];
+  std::size_t through = 0, unexpected = 0;
+  for (const Eigen::Vector2d& p : points) {
     const double range = p.norm();
     if (range > margin_m) {
       const auto [ex, ey] = CellIndex(grid, T_world_scan * (p * ((range - margin_m) / range)));
@@ -70,19 +61,9 @@ inline FreeSpace CheckFreeSpace(const OccupancyGrid& grid,
       for (int dx = -1; dx <= 1 && free; ++dx) free = state(qx + dx, qy + dy) == CellState::kFree;
     }
     unexpected += free ? 1 : 0;
-    bool seen = false;
-    for (int dy = -kUnknownReachCells; dy <= kUnknownReachCells && !seen; ++dy) {
-      for (int dx = -kUnknownReachCells; dx <= kUnknownReachCells && !seen; ++dx) {
-        seen = state(qx + dx, qy + dy) != CellState::kUnknown;
-      }
-    }
-    if (!seen) {
-      ++unknown;
-      if (known != nullptr) (*known)[i] = 0;
-    }
   }
   const double n = static_cast<double>(std::max<std::size_t>(points.size(), 1));
-  return {through / n, unexpected / n, unknown / n};
+  return {through / n, unexpected / n};
 }
 
 }  // namespace bcm::estimation::internal

@@ -105,9 +105,8 @@ struct Relocalizer::Impl {
   SlamMap geometry;  // the map's sensor only, for CheckScanFitsMap
   internal::LikelihoodGrid search_field;
   std::vector<internal::MaxPyramidLevel> levels;
-  ScanReference fine_field;              // prepared once, for Fine
-  internal::LikelihoodGrid fine_values;  // the same field, for the known points' score
-  OccupancyGrid free_space;              // every keyframe scan at its pose, for CheckFreeSpace
+  ScanReference fine_field;  // prepared once, for Fine
+  OccupancyGrid free_space;  // every keyframe scan at its pose, for CheckFreeSpace
   Summary summary;
 
   // The scan matcher on the prepared fine field, in a window around
@@ -176,8 +175,6 @@ Relocalizer::Relocalizer(const SlamMap& map, Options options) : impl_(std::make_
     fine.sigma_m = m.options.sigma_m;
     fine.min_points = m.options.min_points;
     m.fine_field = ScanMatcher(fine).Prepare(points);
-    m.fine_values =
-        internal::BuildLikelihoodGrid(points, m.options.resolution_m, m.options.sigma_m);
   }
   {
     OccupancyGrid::Options grid;
@@ -242,25 +239,10 @@ RelocalizationResult Relocalizer::Relocalize(const LaserScan& scan) const {
     peak.T_world_scan = match.T_ref_scan;
     peak.search_score = node.bound;
     peak.score = match.score;
-    std::vector<char> known;
     const FreeSpace free =
-        CheckFreeSpace(m.free_space, points, peak.T_world_scan, o.free_space_margin_m, &known);
+        CheckFreeSpace(m.free_space, points, peak.T_world_scan, o.free_space_margin_m);
     peak.see_through = free.see_through;
     peak.unexpected = free.unexpected;
-    peak.unknown = free.unknown;
-    {
-      const internal::LikelihoodGrid& f = m.fine_values;
-      double sum = 0.0;
-      std::size_t n = 0;
-      for (std::size_t i = 0; i < points.size(); ++i) {
-        if (!known[i]) continue;
-        const Eigen::Vector2d q = peak.T_world_scan * points[i];
-        sum += f.At(static_cast<int>(std::lround((q.x() - f.origin_x) / f.resolution)),
-                    static_cast<int>(std::lround((q.y() - f.origin_y) / f.resolution)));
-        ++n;
-      }
-      peak.score_known = n > 0 ? sum / n : 0.0;
-    }
     peak.verified = std::max(0.0,
                              peak.score - o.see_through_weight * free.see_through -
                                  o.unexpected_weight * free.unexpected);

@@ -87,10 +87,6 @@ struct RelocalizationPeak {
   // its 8 neighbours (the scan sees an obstacle where the map's rays passed).
   double see_through = 0.0;
   double unexpected = 0.0;
-  // unknown, the points ending where the map's grid saw nothing within two
-  // cells; score_known, the mean field value of the other points.
-  double unknown = 0.0;
-  double score_known = 0.0;
   // score - see_through_weight * see_through - unexpected_weight *
   // unexpected, at least 0: what the peaks are ranked and compared by.
   double verified = 0.0;
