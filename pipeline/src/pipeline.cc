@@ -256,6 +256,10 @@ Pipeline::AddResult Pipeline::AddOdometry(const est::OdometryRecord& odometry) {
   if (!Finite(odometry.T_odom_base) || !std::isfinite(odometry.v_mps) ||
       !std::isfinite(odometry.omega_radps))
     return Refuse("Pipeline: " + what + ": pose or velocity is not finite");
+  if (!est::WithinCoordinateLimit(odometry.T_odom_base.x(), odometry.T_odom_base.y()))
+    return Refuse("Pipeline: " + what + ": T_odom_base (" + Num(odometry.T_odom_base.x()) + ", " +
+                  Num(odometry.T_odom_base.y()) + ") m is beyond the coordinate limit of +-" +
+                  Num(est::kMaxCoordinateM) + " m (kMaxCoordinateM)");
   const AddResult r = Enqueue(odometry, kOdometry, what);
   if (r == AddResult::kAccepted) have_odometry_ = true;
   return r;

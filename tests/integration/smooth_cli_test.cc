@@ -45,6 +45,36 @@ TEST(SmoothCli, WritesTrajectoryTracksMapAndSummary) {
   EXPECT_EQ(header.rfind("t,id,x,y,", 0), 0u) << header;
 }
 
+// An odometry pose of 1e19 m just before a scan crashed the voxel map (its
+// cell index overflowed): now the reader refuses it, naming the line.
+TEST(SmoothCli, OdometryBeyondTheCoordinateLimitIsRefusedNamingTheLine) {
+  const std::string dir = testing::TempDir() + "/smooth_cli_far";
+  const auto sim = testing::RunTool(
+      kTool, "simulate --builtin exhibition --seed 2 --duration 2 --out '" + dir + "/sim'");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  std::ifstream in(dir + "/sim/log.jsonl");
+  std::ostringstream out;
+  std::string line;
+  std::size_t number = 0, changed = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const auto at = line.find("\"x_m\":");
+    if (changed == 0 && number > 5 && line.find("\"type\":\"odom\"") != std::string::npos &&
+        at != std::string::npos) {
+      line = line.substr(0, at) + "\"x_m\":1e19" + line.substr(line.find(',', at));
+      changed = number;
+    }
+    out << line << "\n";
+  }
+  ASSERT_GT(changed, 0u);
+  const std::string far = dir + "/far.jsonl";
+  std::ofstream(far) << out.str();
+  const auto run = testing::RunTool(kTool, "smooth --log '" + far + "' --out '" + dir + "/out'");
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("far.jsonl:" + std::to_string(changed)), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("coordinate limit"), std::string::npos) << run.err;
+}
+
 TEST(SmoothCli, MapCovarianceFlagReachesTheMapper) {
   // The point-to-line covariance of the map matches (docs/slam.md, "The
   // matcher's covariance") gives a different, still accurate, trajectory

@@ -223,6 +223,10 @@ TEST(Pipeline, BadInputIsRefusedNamingItAndChangesNothing) {
   odo.t = t;
   odo.T_odom_base = est::Pose2(std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0);
   ExpectRefused(&p, odo, "not finite");
+  // A finite pose beyond the coordinate limit (1e19 m overflowed the voxel
+  // index of SLAMMOT's map: a crash).
+  odo.T_odom_base = est::Pose2(1e19, 0.0, 0.0);
+  ExpectRefused(&p, odo, "beyond the coordinate limit");
   ExpectRefused(&p, est::GroundTruthRecord{}, "sensor data only");
   // +inf / -inf are no return (ROS), counted.
   est::LaserScan inf = scan;

@@ -60,9 +60,19 @@ void CheckPositive(double v, const std::string& field) {
   if (!std::isfinite(v) || !(v > 0.0)) Fail(field, "value " + Num(v) + " must be finite and > 0");
 }
 
+// Finite and within kMaxCoordinateM.
+void CheckCoordinate(double v, const std::string& field) {
+  CheckFinite(v, field);
+  if (std::abs(v) > kMaxCoordinateM) {
+    Fail(field,
+         "value " + Num(v) + " is beyond the coordinate limit of +-" + Num(kMaxCoordinateM) +
+             " m (kMaxCoordinateM)");
+  }
+}
+
 void CheckPose(const Pose2& pose, const std::string& field) {
-  CheckFinite(pose.x(), Join(field, "x_m"));
-  CheckFinite(pose.y(), Join(field, "y_m"));
+  CheckCoordinate(pose.x(), Join(field, "x_m"));
+  CheckCoordinate(pose.y(), Join(field, "y_m"));
   CheckFinite(pose.theta(), Join(field, "theta_rad"));
 }
 
@@ -172,8 +182,8 @@ void CheckTruth(const GroundTruthRecord& truth) {
                  std::to_string(j) + "]); ids must be unique within a record");
       }
     }
-    CheckFinite(p.p_map.x(), Join(where, "p_map_m") + "[0]");
-    CheckFinite(p.p_map.y(), Join(where, "p_map_m") + "[1]");
+    CheckCoordinate(p.p_map.x(), Join(where, "p_map_m") + "[0]");
+    CheckCoordinate(p.p_map.y(), Join(where, "p_map_m") + "[1]");
     CheckFinite(p.v_map.x(), Join(where, "v_map_mps") + "[0]");
     CheckFinite(p.v_map.y(), Join(where, "v_map_mps") + "[1]");
     CheckFinite(p.heading_rad, Join(where, "heading_rad"));
@@ -675,6 +685,10 @@ class LineParser {
 
 bool LogHeader::operator==(const LogHeader& o) const {
   return version == o.version && source == o.source && laser == o.laser && camera == o.camera;
+}
+
+bool WithinCoordinateLimit(double x, double y) {
+  return std::abs(x) <= kMaxCoordinateM && std::abs(y) <= kMaxCoordinateM;
 }
 
 bool OdometryRecord::operator==(const OdometryRecord& o) const {

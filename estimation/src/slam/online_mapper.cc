@@ -5,9 +5,12 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/option_check.h"
+#include "bcm/estimation/log/log.h"
 
 namespace bcm::estimation {
 
@@ -43,6 +46,19 @@ OnlineMapper::OnlineMapper() : OnlineMapper(Options()) {}
 OnlineMapper::OnlineMapper(const Options& options) : options_(options) {
   ThrowIfInvalid<std::invalid_argument>(options_, "OnlineMapper::Options: ");
 }
+
+namespace {
+
+// A pose beyond kMaxCoordinateM would overflow the voxel indices.
+void CheckWithinLimit(const Pose2& T, const std::string& what) {
+  if (!WithinCoordinateLimit(T.x(), T.y())) {
+    throw InputError(what + " (" + FormatNumber(T.x()) + ", " + FormatNumber(T.y()) +
+                     ") m is beyond the coordinate limit of +-" + FormatNumber(kMaxCoordinateM) +
+                     " m (kMaxCoordinateM)");
+  }
+}
+
+}  // namespace
 
 std::int64_t OnlineMapper::Cell(double x) const {
   return static_cast<std::int64_t>(std::floor(x / options_.voxel_m));
@@ -151,6 +167,7 @@ OnlineMapper::Localization OnlineMapper::Localize(const LaserScan& scan,
   if (!T_base_laser.IsFinite() || !T_map_base_predicted.IsFinite()) {
     throw InputError("OnlineMapper::Localize: non-finite pose (T_base_laser or prediction)");
   }
+  CheckWithinLimit(T_map_base_predicted, "OnlineMapper::Localize: the predicted pose");
   Localization out;
   out.T_map_base = T_map_base_predicted;
   const PreprocessedScan points = PreprocessScan(scan, options_.filter);
@@ -252,6 +269,7 @@ void OnlineMapper::Insert(const LaserScan& scan,
   if (!T_base_laser.IsFinite() || !T_map_base.IsFinite()) {
     throw InputError("OnlineMapper::Insert: non-finite pose");
   }
+  CheckWithinLimit(T_map_base, "OnlineMapper::Insert: T_map_base");
   if (!exclude_beam.empty() && exclude_beam.size() != scan.ranges_m.size()) {
     throw InputError("OnlineMapper::Insert: exclude_beam has " +
                      std::to_string(exclude_beam.size()) + " entries, the scan " +

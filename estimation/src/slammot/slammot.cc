@@ -1019,6 +1019,12 @@ void Slammot::Add(const LogRecord& record) {
         !std::isfinite(o->omega_radps)) {
       throw InputError("Slammot: odometry at t = " + std::to_string(o->t) + " is not finite");
     }
+    if (!WithinCoordinateLimit(o->T_odom_base.x(), o->T_odom_base.y())) {
+      throw InputError("Slammot: odometry at t = " + std::to_string(o->t) + ": T_odom_base (" +
+                       FormatNumber(o->T_odom_base.x()) + ", " + FormatNumber(o->T_odom_base.y()) +
+                       ") m is beyond the coordinate limit of +-" + FormatNumber(kMaxCoordinateM) +
+                       " m (kMaxCoordinateM)");
+    }
     m.last_odometry = *o;
     ++m.summary.odometry;
   } else if (const auto* s = std::get_if<ScanRecord>(&record)) {

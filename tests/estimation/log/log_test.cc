@@ -481,6 +481,23 @@ TEST(LogReader, RejectsMalformedRecordsNamingLineAndField) {
        2,
        "people[0].p_map_m",
        "has 1 numbers, expected 2"},
+      {"odometry_beyond_the_coordinate_limit",
+       h + ok +
+           R"({"type":"odom","t":2.0,"T_odom_base":{"x_m":1e19,"y_m":2.0,"theta_rad":0.5},)"
+           R"("v_mps":0.2,"omega_radps":0.0})"
+           "\n",
+       3,
+       "T_odom_base.x_m",
+       "value 1e+19 is beyond the coordinate limit of +-1000000 m"},
+      {"person_beyond_the_coordinate_limit",
+       h +
+           Truth("1.0",
+                 R"({"id":1,"p_map_m":[1.0,-2e6],"v_map_mps":[0.0,0.0],)"
+                 R"("heading_rad":0.0,"body":"sit","hand":"none","walking":false})") +
+           "\n",
+       2,
+       "people[0].p_map_m[1]",
+       "beyond the coordinate limit"},
       {"walking_not_bool",
        h +
            Truth("1.0",

@@ -192,6 +192,14 @@ TEST(OnlineMapperTest, BadInputThrowsAndLeavesTheMapUnchanged) {
   EXPECT_THROW(mapper.Insert(scan, kBaseLaser, Pose2(2, 2, 0), std::vector<char>(3, 0)),
                InputError);
   EXPECT_THROW(mapper.Insert(scan, kBaseLaser, Pose2(std::nan(""), 2, 0)), InputError);
+  // Beyond the coordinate limit (a 1e19 m pose overflowed the voxel index).
+  try {
+    mapper.Insert(scan, kBaseLaser, Pose2(1e19, 2, 0));
+    ADD_FAILURE() << "accepted a pose at 1e19 m";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("coordinate limit"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(mapper.Localize(scan, kBaseLaser, Pose2(2, -1e18, 0)), InputError);
   scan.ranges_m[10] = std::nan("");
   EXPECT_THROW(mapper.Insert(scan, kBaseLaser, Pose2(2, 2, 0)), InputError);
   EXPECT_THROW(mapper.Localize(scan, kBaseLaser, Pose2(2, 2, 0)), InputError);

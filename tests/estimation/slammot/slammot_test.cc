@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "bcm/core/error.h"
+
 #include "testing/synthetic_scan.h"
 
 namespace bcm::estimation {
@@ -81,6 +83,25 @@ TEST(SlammotPersonEvidence, EvidenceConfirmHitsOfConfirmHitsTurnsItOff) {
   Slammot::Options o;
   o.tracking.evidence_confirm_hits = o.tracking.confirm_hits;
   EXPECT_NEAR(FirstReport(o), kAppearT + 0.3, 1e-6);
+}
+
+// A finite odometry pose beyond the coordinate limit (1e19 m crashed the
+// voxel map) is refused, and the estimator goes on with the next records.
+TEST(Slammot, OdometryBeyondTheCoordinateLimitIsRefusedAndChangesNothing) {
+  const SyntheticLog log = ArrivalLog();
+  Slammot slammot(log.header, Slammot::Options());
+  OdometryRecord far;
+  far.T_odom_base = Pose2(1e19, 0.0, 0.0);
+  try {
+    slammot.Add(far);
+    ADD_FAILURE() << "accepted odometry at 1e19 m";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("coordinate limit"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(slammot.summary().odometry, 0u);
+  for (std::size_t i = 0; i < 40; ++i) slammot.Add(log.records[i]);
+  EXPECT_GT(slammot.robot_poses().size(), 10u);
+  EXPECT_LT(slammot.robot_poses().back().translation().norm(), 0.1);
 }
 
 TEST(SlammotPersonEvidence, InvalidEvidenceOptionsAreRejected) {

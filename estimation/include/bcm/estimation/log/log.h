@@ -40,6 +40,16 @@ struct LogHeader {
   bool operator==(const LogHeader& o) const;
 };
 
+// Coordinates in a log and at the library's inputs (odometry, ground-truth
+// and set-up poses, positions) are at most this far from the origin along
+// x and y (m): 1000 km, beyond any building a robot maps, and far inside
+// what the grids' 64-bit cell indices and a double's resolution hold
+// (a 1e19 m pose overflowed a voxel index). Larger values are refused.
+inline constexpr double kMaxCoordinateM = 1e6;
+
+// True when |x| and |y| are finite and at most kMaxCoordinateM.
+bool WithinCoordinateLimit(double x, double y);
+
 // Wheel odometry: the robot pose in the odometry frame (drifts), and the
 // commanded or measured velocities.
 struct OdometryRecord {
