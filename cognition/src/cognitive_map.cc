@@ -196,10 +196,19 @@ std::array<double, kNumLmaFeatures> CognitiveMap::Options::DefaultDensities() {
 bool CognitiveMap::Options::IsValid(std::string* why) const {
   // Values print with 17 digits (as Str does), so a message names the exact value.
   OptionCheck check(why, {"CognitiveMap::Options::", " = ", ": ", 17});
-  check.Finite("origin_x_m", origin_x_m).Finite("origin_y_m", origin_y_m);
-  check.Rule(std::isfinite(width_m) && width_m > 0, "width_m", width_m, "must be > 0");
-  check.Rule(std::isfinite(height_m) && height_m > 0, "height_m", height_m, "must be > 0");
-  check.Positive("cell_size_m", cell_size_m);
+  // Bounded so that every cell edge and axis tick is a distinct double (an
+  // origin of 1e17 m hung the renderer's tick loop).
+  check.InRange("origin_x_m", origin_x_m, -kMaxOriginM, kMaxOriginM, "[-1e6, 1e6]");
+  check.InRange("origin_y_m", origin_y_m, -kMaxOriginM, kMaxOriginM, "[-1e6, 1e6]");
+  check.Rule(std::isfinite(width_m) && width_m > 0 && width_m <= kMaxExtentM,
+             "width_m",
+             width_m,
+             "must be in (0, 1e6]");
+  check.Rule(std::isfinite(height_m) && height_m > 0 && height_m <= kMaxExtentM,
+             "height_m",
+             height_m,
+             "must be in (0, 1e6]");
+  check.InLeftOpenRange("cell_size_m", cell_size_m, 0.0, kMaxCellSizeM, "(0, 1000]");
   check.Rule(!(std::ceil(width_m / cell_size_m) > kMaxCellsPerSide),
              "width_m",
              width_m,

@@ -107,6 +107,26 @@ TEST(CognitiveMap, OptionsDefaultsValidAndBadFieldsRejected) {
   o = {};
   o.occupancy_smoothing_m = -0.1;
   rejects(o, "occupancy_smoothing_m");
+  // Finite but extreme (a map file with an origin of 1e17 m or cells of
+  // 1e12 m hung bcm map render's tick loop).
+  o = {};
+  o.origin_x_m = 1e17;
+  rejects(o, "origin_x_m");
+  o = {};
+  o.origin_y_m = -2e6;
+  rejects(o, "origin_y_m");
+  o = {};
+  o.cell_size_m = 1e12;
+  rejects(o, "cell_size_m");
+  o = {};
+  o.width_m = 2e6;
+  o.cell_size_m = 1000.0;
+  rejects(o, "width_m");
+  o = {};
+  o.origin_x_m = -1e6;
+  o.cell_size_m = 1000.0;
+  o.width_m = 1e6;
+  EXPECT_TRUE(o.IsValid(&why)) << why;  // the limits themselves are allowed
   CognitiveMap map;
   EXPECT_EQ(map.cells_x(), 24);  // ceil(7 / 0.3)
   EXPECT_EQ(map.cells_y(), 24);

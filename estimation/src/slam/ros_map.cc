@@ -158,25 +158,19 @@ void WriteRosMap(const OccupancyGrid& grid,
                  const std::string& pgm_path,
                  const std::string& yaml_path) {
   if (grid.empty()) throw InputError("WriteRosMap: the grid is empty (Build it first)");
-  {
-    std::ofstream pgm(pgm_path, std::ios::binary);
-    if (!pgm) throw IoError("WriteRosMap: cannot open '" + pgm_path + "' for writing");
-    pgm << "P5\n# bcm occupancy grid, " << grid.resolution_m() << " m/pixel\n"
-        << grid.width() << " " << grid.height() << "\n255\n";
-    std::string row(static_cast<std::size_t>(grid.width()), '\0');
-    for (int y = grid.height() - 1; y >= 0; --y) {
-      for (int x = 0; x < grid.width(); ++x) {
-        const CellState s = grid.State(x, y);
-        row[x] = static_cast<char>(s == CellState::kOccupied ? 0
-                                   : s == CellState::kFree   ? 254
-                                                             : 205);
-      }
-      pgm.write(row.data(), static_cast<std::streamsize>(row.size()));
+  // Each file written whole to a temporary and renamed over the old one
+  // (WriteFileAtomically): a kill mid-write leaves the previous map.
+  std::ostringstream pgm;
+  pgm << "P5\n# bcm occupancy grid, " << grid.resolution_m() << " m/pixel\n"
+      << grid.width() << " " << grid.height() << "\n255\n";
+  std::string row(static_cast<std::size_t>(grid.width()), '\0');
+  for (int y = grid.height() - 1; y >= 0; --y) {
+    for (int x = 0; x < grid.width(); ++x) {
+      const CellState s = grid.State(x, y);
+      row[x] = static_cast<char>(s == CellState::kOccupied ? 0 : s == CellState::kFree ? 254 : 205);
     }
-    if (!pgm.flush()) throw IoError("WriteRosMap: cannot write '" + pgm_path + "'");
+    pgm.write(row.data(), static_cast<std::streamsize>(row.size()));
   }
-  std::ofstream yaml(yaml_path);
-  if (!yaml) throw IoError("WriteRosMap: cannot open '" + yaml_path + "' for writing");
   char buf[256];
   std::snprintf(buf,
                 sizeof(buf),
@@ -188,8 +182,8 @@ void WriteRosMap(const OccupancyGrid& grid,
                 grid.origin_m().y(),
                 grid.options().occupied_threshold,
                 grid.options().free_threshold);
-  yaml << buf;
-  if (!yaml.flush()) throw IoError("WriteRosMap: cannot write '" + yaml_path + "'");
+  WriteFileAtomically(pgm_path, pgm.str());
+  WriteFileAtomically(yaml_path, buf);
 }
 
 RosMap ReadRosMap(const std::string& yaml_path) {

@@ -3,7 +3,10 @@
 // naming the file, the line and the field.
 #include "bcm/estimation/slam/ros_map.h"
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -131,6 +134,26 @@ TEST(RosMap, BadPgmsNameTheImageAndTheField) {
     EXPECT_EQ(e.path(), pgm) << c.pgm;
     EXPECT_EQ(e.field(), c.field) << c.pgm;
   }
+}
+
+// The pair is written through temporaries renamed over the old files: an
+// older, larger map is replaced whole and no temporary stays behind.
+TEST(RosMap, WriteReplacesAnOldMapWholeAndLeavesNoTemporary) {
+  const std::string dir = bcm::testing::TempDir() + "/ros_map_replace";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/map.pgm") << std::string(100000, 'x');
+  const OccupancyGrid grid = CircleGrid();
+  WriteRosMap(grid, dir + "/map.pgm", dir + "/map.yaml");
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    names.push_back(e.path().filename().string());
+  }
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"map.pgm", "map.yaml"}));
+  EXPECT_LT(std::filesystem::file_size(dir + "/map.pgm"), 100000u);
+  EXPECT_EQ(ReadRosMap(dir + "/map.yaml").width, grid.width());
+  EXPECT_THROW(WriteRosMap(grid, dir + "/missing/map.pgm", dir + "/missing/map.yaml"), IoError);
 }
 
 TEST(RosMap, WriteRefusesAnEmptyGrid) {

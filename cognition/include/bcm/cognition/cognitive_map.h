@@ -186,11 +186,12 @@ class CognitiveMap {
  public:
   struct Options {
     // Grid: lower-left corner, extent and cell size in the map frame.
-    double origin_x_m = 0.0;   // finite
-    double origin_y_m = 0.0;   // finite
-    double width_m = 7.0;      // > 0; cells = ceil(width / cell size) (paper: 7 m room)
-    double height_m = 7.0;     // > 0
-    double cell_size_m = 0.3;  // > 0 (paper: 30 cm); at most 4096 x 4096 cells
+    static constexpr double kMaxOriginM = 1e6, kMaxExtentM = 1e6, kMaxCellSizeM = 1000.0;
+    double origin_x_m = 0.0;   // in [-1e6, 1e6]
+    double origin_y_m = 0.0;   // in [-1e6, 1e6]
+    double width_m = 7.0;      // in (0, 1e6]; cells = ceil(width / cell size) (paper: 7 m room)
+    double height_m = 7.0;     // in (0, 1e6]
+    double cell_size_m = 0.3;  // in (0, 1000] (paper: 30 cm); at most 4096 x 4096 cells
     // Recording.
     double truncation_sigma = 3.0;        // Gaussian truncation box, in sigmas; in [1, 10]
     int max_cells_per_interval = 2500;    // more candidate cells: rejected, counted; >= 1
