@@ -35,6 +35,7 @@ include(GNUInstallDirs)
 # an installed tree works wherever it is put (a module's own dependencies,
 # e.g. estimation -> core, are looked up through its RUNPATH).
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+include(cmake/BcmVersion.cmake)
 include(cmake/BcmHelpers.cmake)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -36,8 +36,12 @@ function(bcm_add_module)
   endif()
   add_library(${target} ${M_SOURCES})
   add_library(bcm::${M_NAME} ALIAS ${target})
+  # VERSION and SOVERSION (cmake/BcmVersion.cmake): libbcm_<name>.so.0.1.0,
+  # its SONAME link .so.0.1 and the .so development link.
   set_target_properties(${target} PROPERTIES EXPORT_NAME ${M_NAME}
-                                             OUTPUT_NAME bcm_${M_NAME})
+                                             OUTPUT_NAME bcm_${M_NAME}
+                                             VERSION ${PROJECT_VERSION}
+                                             SOVERSION ${BCM_SOVERSION})
   target_include_directories(${target}
     PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

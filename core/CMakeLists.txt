@@ -1,5 +1,10 @@
+# bcm/core/version.h and bcm::Version() from project(VERSION) (cmake/BcmVersion.cmake).
+configure_file(version/version.h.in ${CMAKE_CURRENT_BINARY_DIR}/include/bcm/core/version.h @ONLY)
+configure_file(version/version.cc.in ${CMAKE_CURRENT_BINARY_DIR}/version.cc @ONLY)
+
 bcm_add_module(NAME core
   SOURCES
+    ${CMAKE_CURRENT_BINARY_DIR}/version.cc
     src/binary_io.cc
     src/error.cc
     src/image.cc
@@ -9,7 +14,10 @@ bcm_add_module(NAME core
     src/strict_json.cc
   PUBLIC_DEPS Eigen3::Eigen
   PRIVATE_DEPS ZLIB::ZLIB PNG::PNG nlohmann_json::nlohmann_json)
-target_include_directories(bcm_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+target_include_directories(bcm_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/internal
+                                   PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/bcm/core/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/bcm/core)
 
 # The library's private strict JSON reader (internal/bcm/core/strict_json.h,
 # compiled into bcm_core): for the modules that read JSON formats; not

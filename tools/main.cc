@@ -3,12 +3,14 @@
 #include <iostream>
 
 #include "bcm/core/error.h"
+#include "bcm/core/version.h"
 
 #include "command.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"bcm: a behavior cognitive map for service robots"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", bcm::VersionLine("bcm"));
   bcm::tools::CommandAction action;
   bcm::tools::AddSimulateCommand(app, &action);
   bcm::tools::AddHandCommand(app, &action);
@@ -24,6 +26,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "error: " << e.what() << "\n"

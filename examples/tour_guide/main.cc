@@ -15,7 +15,7 @@
 // Run: build/bin/tour_guide [--seed N] [--learn-minutes M] [--use-seconds S]
 //      [--body-model FILE] [--body-train-scale X] [--no-hand-features]
 //      [--response-threshold X] [--scenario FILE] [--log FILE] [--out DIR]
-//      [--options FILE] [--write-options FILE] [--json].
+//      [--options FILE] [--write-options FILE] [--json] [--version].
 // docs/tour-guide.md describes the stages, the figures and what is missing.
 #include <sys/resource.h>
 
@@ -43,6 +43,7 @@
 #include "bcm/core/error.h"
 #include "bcm/core/line_reader.h"
 #include "bcm/core/progress.h"
+#include "bcm/core/version.h"
 #include "bcm/perception/body/body_network.h"
 #include "bcm/pipeline/options_file.h"
 #include "bcm/pipeline/pipeline.h"
@@ -897,6 +898,7 @@ int RunLog(const Args& a) {
 
 int main(int argc, char** argv) {
   CLI::App app{"tour_guide: the whole pipeline on the simulated exhibition"};
+  app.set_version_flag("--version", bcm::VersionLine("tour_guide"));
   Args a;
   app.add_option("--seed", a.seed, "simulation seed");
   app.add_option("--learn-minutes", a.learn_minutes, "learning phase, simulated minutes")

@@ -66,3 +66,11 @@ if(TARGET robot_loop AND TARGET bcm_tool)
     BCM_ROBOT_LOOP_PATH="$<TARGET_FILE:robot_loop>" BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>")
   add_dependencies(integration_robot_loop_test robot_loop bcm_tool)
 endif()
+if(TARGET tour_guide AND TARGET bcm_tool)
+  # `bcm --version` and `tour_guide --version`: the project(VERSION).
+  bcm_add_test(integration version_cli SOURCES version_cli_test.cc DEPS bcm::core)
+  target_compile_definitions(integration_version_cli_test PRIVATE
+    BCM_TOOL_PATH="$<TARGET_FILE:bcm_tool>" BCM_TOUR_GUIDE_PATH="$<TARGET_FILE:tour_guide>"
+    BCM_EXPECTED_VERSION="${PROJECT_VERSION}")
+  add_dependencies(integration_version_cli_test bcm_tool tour_guide)
+endif()
