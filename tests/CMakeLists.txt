@@ -17,6 +17,9 @@ add_subdirectory(pipeline)
 add_subdirectory(simulation)
 add_subdirectory(evaluation)
 add_subdirectory(integration)
+if(TARGET bcm_tool_data)
+  add_subdirectory(tools)
+endif()
 
 # Each shared library is libbcm_<module>.so.MAJOR.MINOR.PATCH with the SONAME
 # libbcm_<module>.so.MAJOR.MINOR while MAJOR is 0, .so.MAJOR after

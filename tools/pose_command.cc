@@ -8,12 +8,12 @@
 //   bcm pose --images DIR --out JSON_DIR [--draw PNG_DIR]
 //   bcm pose --video FILE --out JSON_DIR [--draw PNG_DIR]
 //
-// --model defaults to <shared>/models/pose/mobilenet_v2_small_graph_opt_
-// opencv_368x432.pb, <shared> being $BCM_SHARED_DIR or, unset, the
-// BCM_SHARED_DIR the tool was configured with.
+// Without --model the network models/pose/mobilenet_v2_small_graph_opt_
+// opencv_368x432.pb is looked for in $BCM_DATA_DIR, the install's
+// share/bcm, $BCM_SHARED_DIR and, from the build tree, the configured shared
+// folder, in that order (tools/data_path.h, docs/install.md).
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
@@ -32,10 +32,7 @@
 #include "bcm/perception/pose/video_reader.h"
 
 #include "command.h"
-
-#ifndef BCM_SHARED_DIR_DEFAULT
-#error "BCM_SHARED_DIR_DEFAULT must be defined (tools/CMakeLists.txt)"
-#endif
+#include "data_path.h"
 
 namespace bcm::tools {
 namespace {
@@ -60,9 +57,10 @@ struct PoseArgs {
 };
 
 std::string DefaultModelPath() {
-  const char* env = std::getenv("BCM_SHARED_DIR");
-  const std::string shared = env != nullptr && *env != '\0' ? env : BCM_SHARED_DIR_DEFAULT;
-  return shared + "/models/pose/mobilenet_v2_small_graph_opt_opencv_368x432.pb";
+  return FindDataFile(DataPlaces(kPoseModelFile, DataEnvFromProcess()),
+                      "pose",
+                      std::string("pose model (") + kPoseModelFile + ")",
+                      "--model");
 }
 
 // Throws InputError unless `path` is an existing regular file.
@@ -285,7 +283,8 @@ void AddPoseCommand(CLI::App& app, CommandAction* action) {
   cmd->add_option("--model",
                   args->model,
                   "pose network: TensorFlow .pb or Caffe .caffemodel (default: "
-                  "<shared>/models/pose/mobilenet_v2_small_graph_opt_opencv_368x432.pb)");
+                  "models/pose/mobilenet_v2_small_graph_opt_opencv_368x432.pb in $BCM_DATA_DIR, "
+                  "<prefix>/share/bcm, $BCM_SHARED_DIR, in that order)");
   cmd->add_option("--prototxt", args->prototxt, "the .prototxt of a Caffe --model");
   cmd->add_option("--image", args->image, "one image file");
   cmd->add_option("--images", args->images, "a folder of images (.jpg, .png, ...), in name order");

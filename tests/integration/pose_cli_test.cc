@@ -1,12 +1,15 @@
 // `bcm pose` end to end on the real network and the sample photos: the
 // OpenPose JSON of p3.jpg on stdout (three people), folders of images and
-// a video to JSON files and drawings, and exit code 2 with a message naming
-// the path for bad input.
+// a video to JSON files and drawings, exit code 2 with a message naming
+// the path for bad input, and the default model's search ($BCM_DATA_DIR
+// first, the error listing every place looked at).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -104,6 +107,77 @@ TEST(PoseCli, BadInputExitsTwoNamingThePath) {
   expect_error("pose --json", "exactly one of");
   expect_error("pose --images " + Quote(dir) + " --json --out " + Quote(dir + "/o"),
                "--json prints one image");
+}
+
+// Sets an environment variable for one scope, then restores it.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const std::string& value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    setenv(name, value.c_str(), 1);
+  }
+  ~ScopedEnv() {
+    if (old_) {
+      setenv(name_, old_->c_str(), 1);
+    } else {
+      unsetenv(name_);
+    }
+  }
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+constexpr const char* kModel = "models/pose/mobilenet_v2_small_graph_opt_opencv_368x432.pb";
+
+TEST(PoseCli, ModelInBcmDataDirComesFirst) {
+  const std::string data = testing::TempDir() + "/data";
+  fs::create_directories(data + "/models/pose");
+  std::ofstream(data + "/" + kModel) << "not a network\n";
+  const std::string image = testing::SharedData("images/p1.jpg");
+  const ScopedEnv env("BCM_DATA_DIR", data);
+  const ToolRun run = RunTool("pose --image " + Quote(image) + " --json");
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  EXPECT_NE(run.err.find("cannot load '" + data + "/" + kModel + "'"), std::string::npos)
+      << run.err;
+}
+
+TEST(PoseCli, EmptyBcmDataDirFallsThroughToTheSharedModel) {
+  const std::string image = testing::SharedData("images/p1.jpg");
+  const ScopedEnv env("BCM_DATA_DIR", testing::TempDir());
+  const ToolRun run = RunTool("pose --image " + Quote(image) + " --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(perception::ParseOpenPoseJson(run.out, "stdout").people.size(), 1u);
+}
+
+// A copy of the binary outside the build tree looks in $BCM_DATA_DIR, the
+// install beside it and $BCM_SHARED_DIR only, and names each place.
+TEST(PoseCli, MissingModelErrorListsEveryPlace) {
+  const std::string root = testing::TempDir();
+  fs::create_directories(root + "/bin");
+  fs::copy_file(BCM_TOOL_PATH, root + "/bin/bcm");
+  const std::string image = testing::SharedData("images/p1.jpg");
+  const ScopedEnv data("BCM_DATA_DIR", root + "/data");
+  const ScopedEnv shared("BCM_SHARED_DIR", root + "/shared");
+  const ToolRun run = testing::RunTool(root + "/bin/bcm", "pose --image " + Quote(image));
+  EXPECT_EQ(run.exit_code, 2) << run.err;
+  size_t at = 0;
+  for (const std::string& line : {
+           std::string("error: pose: no pose model (") + kModel + ") found",
+           "1. $BCM_DATA_DIR: " + root + "/data/" + kModel + " (missing)",
+           "2. the install: " + root + "/share/bcm/" + kModel + " (missing)",
+           "3. $BCM_SHARED_DIR: " + root + "/shared/" + kModel + " (missing)",
+           std::string("give --model FILE"),
+       }) {
+    const size_t found = run.err.find(line, at);
+    ASSERT_NE(found, std::string::npos) << line << "\nin\n" << run.err;
+    at = found + line.size();
+  }
+  EXPECT_EQ(run.err.find("source tree"), std::string::npos) << run.err;
+  EXPECT_TRUE(run.out.empty()) << run.out;
 }
 
 TEST(PoseCli, DrawsTheSkeletonOntoTheImage) {
