@@ -58,8 +58,8 @@ std::string FindDataFile(const std::vector<DataPlace>& places,
   }
   throw InputError(context + ": no " + what + " found; looked in, in order:" + looked.str() +
                    "\ngive " + flag +
-                   " FILE, or set BCM_DATA_DIR to a folder holding it "
-                   "(docs/install.md)");
+                   " FILE, or put the file at one of these paths (BCM_DATA_DIR=DIR for a folder "
+                   "of your own; docs/install.md)");
 }
 
 DataEnv DataEnvFromProcess() {

@@ -45,7 +45,7 @@ std::vector<DataPlace> DataPlaces(const std::string& relative, const DataEnv& en
 // The first place whose path is a regular file. Otherwise throws InputError
 // "<context>: no <what> found; looked in, in order:" then one line per place
 // ("not set", or the path and "missing" / "not a file"), and how to give it
-// (`flag`, $BCM_DATA_DIR).
+// (`flag`, or the file put at one of the paths).
 std::string FindDataFile(const std::vector<DataPlace>& places,
                          const std::string& context,
                          const std::string& what,
