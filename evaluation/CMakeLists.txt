@@ -6,6 +6,7 @@ bcm_add_module(NAME evaluation
     src/datasets/carmen_reader.cc
     src/datasets/kinect_projection.cc
     src/datasets/leg_tracker_reader.cc
+    src/datasets/log_formats.cc
     src/datasets/msr_action3d_reader.cc
     src/datasets/relations_reader.cc
     src/datasets/skeleton3d.cc

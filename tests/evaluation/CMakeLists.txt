@@ -2,6 +2,7 @@
 bcm_add_test(evaluation carmen_reader SOURCES datasets/carmen_reader_test.cc DEPS bcm::evaluation)
 bcm_add_test(evaluation relations_reader SOURCES datasets/relations_reader_test.cc DEPS bcm::evaluation)
 bcm_add_test(evaluation leg_tracker_reader SOURCES datasets/leg_tracker_reader_test.cc DEPS bcm::evaluation)
+bcm_add_test(evaluation log_formats SOURCES datasets/log_formats_test.cc DEPS bcm::evaluation)
 bcm_add_test(evaluation slam_evaluation SOURCES slam/slam_evaluation_test.cc DEPS bcm::evaluation)
 bcm_add_test(evaluation trajectory_io SOURCES slam/trajectory_io_test.cc DEPS bcm::evaluation)
 bcm_add_test(evaluation mot_evaluation SOURCES mot/mot_evaluation_test.cc DEPS bcm::evaluation)
