@@ -88,7 +88,7 @@ using Array4 = std::array<double, 4>;
 
 struct PersonSlot {
   std::unique_ptr<Array4> x;
-  std::int64_t motion_factor = -1;         // into this state; -1 for a new track
+  std::int64_t motion_factor = -1;         // into this state; -1 for a new track or once in a prior
   std::int64_t zero_velocity_factor = -1;  // stationary mode only
   int prev_step = -1;
 };
@@ -421,6 +421,14 @@ struct SlammotSmoother::Impl {
 
     finalized.push_back(EstimateOf(old));
     for (std::int64_t id : ids) RemoveFactor(id);
+    // A motion factor from a leaving state into a later one is in the
+    // marginal prior now: the later slot no longer owns it (a change of
+    // the track's mode cannot replace it).
+    for (Step& later : steps) {
+      for (auto& [id, slot] : later.people) {
+        if (std::binary_search(ids.begin(), ids.end(), slot.motion_factor)) slot.motion_factor = -1;
+      }
+    }
     for (const auto& [id, slot] : old.people) {
       auto track = tracks.find(id);
       if (track != tracks.end() && track->second.last_step == old.index) {

@@ -508,6 +508,29 @@ TEST(SlammotSmoother, StationaryModeSmoothsAStandingPerson) {
   EXPECT_LT(stationary, 0.7 * walking) << stationary << " vs " << walking;
 }
 
+// Steps further apart than the window (a CARMEN log's scans, seconds
+// apart): the motion factor into the current state leaves with the
+// previous step, into the marginal prior; a change of the track's mode
+// then keeps it there instead of removing a factor that is gone.
+TEST(SlammotSmoother, AModeChangeAfterTheMotionFactorWasMarginalisedKeepsThePrior) {
+  SlammotSmoother::Options o;
+  o.window_s = 0.5;
+  SlammotSmoother s(o);
+  s.Initialize(0.0, Pose2(), Eigen::Matrix3d::Identity() * 1e-8);
+  PersonMotionMode mode = PersonMotionMode::kWalking;
+  for (int i = 1; i <= 6; ++i) {
+    s.AddRobotStep(1.0 * i, Pose2(), Eigen::Matrix3d::Identity() * 1e-8);
+    s.AddPersonObservation(1, Eigen::Vector2d(3.0, 1.0), 0.01 * Eigen::Matrix2d::Identity());
+    mode = mode == PersonMotionMode::kWalking ? PersonMotionMode::kStationary
+                                              : PersonMotionMode::kWalking;
+    ASSERT_NO_THROW(s.SetPersonMode(1, mode)) << i;
+    s.Update();
+    ASSERT_TRUE(s.Person(1)) << i;
+    EXPECT_NEAR(s.Person(1)->p_map.x(), 3.0, 0.05) << i;
+  }
+  EXPECT_GT(s.summary().marginalized_steps, 3u);
+}
+
 TEST(SlammotSmoother, PredictPersonExtrapolatesMeanAndGrowsCovariance) {
   SlammotSmoother s;
   s.Initialize(0.0, Pose2(1.0, 0.0, M_PI / 2), Eigen::Matrix3d::Identity() * 1e-6);
