@@ -24,6 +24,8 @@
 #include "bcm/estimation/slam/relocalizer.h"
 #include "bcm/estimation/slam/ros_map.h"
 #include "bcm/evaluation/datasets/carmen_reader.h"
+#include "bcm/evaluation/datasets/leg_tracker_reader.h"
+#include "bcm/evaluation/datasets/log_formats.h"
 #include "bcm/evaluation/datasets/relations_reader.h"
 #include "bcm/evaluation/slam/slam_evaluation.h"
 #include "bcm/evaluation/slam/trajectory_io.h"
@@ -43,23 +45,13 @@ double Seconds(Clock::time_point a, Clock::time_point b) {
 
 // The SLAM input of a log, with what the output needs.
 struct SlamInput {
-  std::string format;  // "carmen" or "project"
+  std::string format;   // evaluation::ToString(LogFormat): "carmen", "project", ...
+  std::string sensors;  // "laser, odometry; no camera"
   std::vector<est::SlamScan> scans;
   est::Pose2 T_base_laser;  // scans are in the laser frame
   std::size_t time_regressions = 0;
   std::string read_report;
 };
-
-bool IsProjectLog(const std::string& path) {
-  LineReader reader(path);
-  std::string line;
-  while (reader.Next(&line)) {
-    const auto tokens = SplitWhitespace(line);
-    if (tokens.empty()) continue;
-    return tokens[0][0] == '{';
-  }
-  throw ParseError(path, 0, "", "the log is empty");
-}
 
 SlamInput ReadCarmen(const std::string& path) {
   evaluation::CarmenReader::Options o;
@@ -68,6 +60,7 @@ SlamInput ReadCarmen(const std::string& path) {
   if (log.scans.empty()) throw ParseError(path, 0, "", "no FLASER scan in the log");
   SlamInput in;
   in.format = "carmen";
+  in.sensors = "laser, odometry; no camera";
   for (const evaluation::CarmenScan& s : log.scans) in.scans.push_back({s.scan, s.T_odom_base});
   in.time_regressions = log.summary.scan_time_regressions;
   in.read_report = log.summary.BriefReport();
@@ -115,7 +108,9 @@ SlamInput ReadProject(const std::string& path) {
   if (log.header.laser) in.T_base_laser = log.header.laser->T_base_laser;
   std::vector<est::OdometryRecord> odom;
   std::vector<const est::LaserScan*> scans;
+  bool camera = false;
   for (const est::LogRecord& r : log.records) {
+    camera = camera || std::holds_alternative<est::CameraRecord>(r);
     if (const auto* o = std::get_if<est::OdometryRecord>(&r)) odom.push_back(*o);
     if (const auto* s = std::get_if<est::ScanRecord>(&r)) scans.push_back(&s->scan);
   }
@@ -133,7 +128,37 @@ SlamInput ReadProject(const std::string& path) {
   }
   in.read_report =
       std::to_string(scans.size()) + " scans, " + std::to_string(odom.size()) + " odometry records";
+  in.sensors = camera ? "laser, odometry; camera not used" : "laser, odometry; no camera";
   return in;
+}
+
+// A leg_tracker scans file: the laser alone, no odometry (a still sensor
+// in the shared demo; the scan matching alone moves it).
+SlamInput ReadLegTracker(const std::string& path) {
+  evaluation::LegTrackerReader::Options o;
+  o.nan_as_invalid = true;
+  const evaluation::LegTrackerScans file = evaluation::LegTrackerReader(o).ReadScans(path);
+  SlamInput in;
+  in.format = evaluation::ToString(evaluation::LogFormat::kLegTrackerScans);
+  in.sensors = "laser; no odometry, no camera";
+  for (const evaluation::LegTrackerScan& s : file.scans)
+    in.scans.push_back({s.scan, est::Pose2(), false});
+  in.read_report = file.summary.BriefReport();
+  return in;
+}
+
+// The SLAM input of a log in any format bcm reads, told by its content
+// (evaluation/datasets/log_formats.h).
+SlamInput ReadSlamInput(const std::string& path) {
+  switch (evaluation::DetectLogFormat(path)) {
+    case evaluation::LogFormat::kProject:
+      return ReadProject(path);
+    case evaluation::LogFormat::kCarmen:
+      return ReadCarmen(path);
+    case evaluation::LogFormat::kLegTrackerScans:
+      break;
+  }
+  return ReadLegTracker(path);
 }
 
 // "slam: 1200/6001 scans (20%), 310 scans/s, 31x real time, 15 s left":
@@ -277,6 +302,15 @@ void PrintGlobalSearch(const est::LaserSlamSummary& s) {
   }
 }
 
+// "log: PATH (FORMAT): what the reader read" and "sensors: ...".
+void PrintLogLines(const SlamArgs& args, const SlamInput& in) {
+  std::printf("log: %s (%s): %s\nsensors: %s\n",
+              args.log.c_str(),
+              in.format.c_str(),
+              in.read_report.c_str(),
+              in.sensors.c_str());
+}
+
 void PrintSlamSummary(const SlamArgs& args,
                       const SlamInput& in,
                       const SlamRun& run,
@@ -292,6 +326,7 @@ void PrintSlamSummary(const SlamArgs& args,
     nlohmann::json j;
     j["log"] = args.log;
     j["format"] = in.format;
+    j["sensors"] = in.sensors;
     j["odometry"] = s.scans_without_odometry == s.scans ? "none" : "log";
     j["scans"] = s.scans;
     j["keyframes"] = s.keyframes;
@@ -332,7 +367,7 @@ void PrintSlamSummary(const SlamArgs& args,
     std::cout << j.dump() << "\n";
     return;
   }
-  std::printf("log: %s (%s): %s\n", args.log.c_str(), in.format.c_str(), in.read_report.c_str());
+  PrintLogLines(args, in);
   std::printf(
       "scans: %zu, %zu keyframes (%zu revisits of other keyframes instead of new ones, %zu "
       "constraints), %zu tracked between keyframes (%zu tracking failures)%s\n",
@@ -436,7 +471,7 @@ void PrintLocalizationSummary(const SlamArgs& args,
     j["read_s"] = c.read_s;
     std::cout << j.dump() << "\n";
   } else {
-    std::printf("log: %s (%s): %s\n", args.log.c_str(), in.format.c_str(), in.read_report.c_str());
+    PrintLogLines(args, in);
     std::printf(
         "localisation in %s (%zu keyframes, not changed): %zu scans, %zu tracked, %zu "
         "relocalised, %zu refused\n",
@@ -541,9 +576,10 @@ int RunSlam(const SlamArgs& args) {
     throw InputError("--out '" + args.out + "' is not a directory and cannot be created" +
                      (ec ? ": " + ec.message() : std::string()));
   }
-  SlamInput in = IsProjectLog(args.log) ? ReadProject(args.log) : ReadCarmen(args.log);
+  SlamInput in = ReadSlamInput(args.log);
   if (args.odometry == "none") {
     for (est::SlamScan& s : in.scans) s.has_odometry = false;
+    if (in.format != "leg-tracker-scans") in.sensors += " (odometry ignored: --odometry none)";
   }
   const auto t_read = Clock::now();
   if (!args.load_map.empty()) return RunLocalization(args, in, t0);
@@ -711,9 +747,13 @@ int RunEvalSlam(const std::string& trajectory_path,
 
 void AddSlamCommand(CLI::App& app, CommandAction* action) {
   auto args = std::make_shared<SlamArgs>();
-  CLI::App* slam = app.add_subcommand(
-      "slam", "2D laser SLAM over a CARMEN (.gz) or project log: trajectory.tum and maps");
-  slam->add_option("--log", args->log, "CARMEN log (FLASER odometry and ranges) or project log")
+  CLI::App* slam =
+      app.add_subcommand("slam", "2D laser SLAM over a recorded log: trajectory.tum and maps");
+  slam->add_option("--log",
+                   args->log,
+                   "the log, plain or gzip'd, its format told by its content (not its name; "
+                   "docs/log-format.md): a CARMEN / Radish log (FLASER ranges and raw odometry), "
+                   "the project log (JSON Lines) or a leg_tracker scans file (no odometry)")
       ->required();
   slam->add_option("--out", args->out, "output folder (created if missing)")->required();
   slam->add_option("--resolution", args->resolution_m, "map cell size (m)");

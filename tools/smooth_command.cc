@@ -32,6 +32,7 @@
 #include "bcm/estimation/slam/ros_map.h"
 #include "bcm/estimation/slam/slam_map.h"
 #include "bcm/estimation/slammot/slammot.h"
+#include "bcm/evaluation/datasets/log_formats.h"
 #include "bcm/evaluation/mot/track_csv.h"
 #include "bcm/evaluation/slam/trajectory_io.h"
 
@@ -219,6 +220,79 @@ est::Slammot::Options SmoothOptions(const SmoothArgs& a) {
   return options;
 }
 
+// The log's records, whatever its format (told by its content,
+// evaluation/datasets/log_formats.h): a project log streamed from the file
+// (one reader per pass), a CARMEN log or leg_tracker scans file converted
+// into project records in memory. A recording without odometry (the
+// leg_tracker scans) gets one odometry record at its first scan, the
+// identity at rest: the sensor is held still, the scan matching alone
+// moves it.
+class SmoothSource {
+ public:
+  explicit SmoothSource(const std::string& path)
+      : path_(path), format_(evaluation::DetectLogFormat(path)) {
+    if (format_ == evaluation::LogFormat::kProject) {
+      reader_.emplace(path);
+      return;
+    }
+    converted_ = evaluation::ReadRecordedLog(path);
+    auto& records = converted_.log.records;
+    if (!converted_.has_odometry && !records.empty()) {
+      held_still_ = true;
+      est::OdometryRecord still;
+      still.t = est::RecordTime(records.front());
+      records.insert(records.begin(), still);
+    }
+  }
+  evaluation::LogFormat format() const { return format_; }
+  bool held_still() const { return held_still_; }
+  const std::string& read_report() const { return converted_.read_report; }
+  const est::LogHeader& header() const {
+    return reader_ ? reader_->header() : converted_.log.header;
+  }
+  std::optional<est::LogRecord> Next() {
+    if (reader_) return reader_->Next();
+    if (next_ >= converted_.log.records.size()) return std::nullopt;
+    return converted_.log.records[next_++];
+  }
+  // Back to the first record (a new reader for a project log).
+  void Rewind() {
+    if (reader_) reader_.emplace(path_);
+    next_ = 0;
+  }
+
+ private:
+  std::string path_;
+  evaluation::LogFormat format_;
+  std::optional<est::LogReader> reader_;
+  evaluation::ConvertedLog converted_;
+  std::size_t next_ = 0;
+  bool held_still_ = false;
+};
+
+// "laser, odometry; no camera": the sensors whose records the run used
+// (from the SLAMMOT counts).
+std::string SensorsUsed(const est::Slammot::Summary& s, bool held_still) {
+  std::string used = s.scans > 0 ? "laser" : "";
+  std::string missing;
+  auto add = [](std::string* list, const std::string& item) {
+    *list += (list->empty() ? "" : ", ") + item;
+  };
+  if (held_still) {
+    add(&missing, "no odometry (sensor held still)");
+  } else if (s.odometry > 0) {
+    add(&used, "odometry");
+  } else {
+    add(&missing, "no odometry");
+  }
+  if (s.camera_frames > 0) {
+    add(&used, "camera");
+  } else {
+    add(&missing, "no camera");
+  }
+  return missing.empty() ? used : used + "; " + missing;
+}
+
 // The map frame: the first ground-truth pose, if the log has one (a first
 // pass), so that tracks and trajectory compare with the truth. On a
 // terminal (not --json) the pass goes on to the log's end, for the
@@ -228,11 +302,10 @@ struct FirstPass {
   double t_first = 0.0, t_last = 0.0;
 };
 
-FirstPass ReadFirstPass(const SmoothArgs& a, est::Slammot::Options* options) {
+FirstPass ReadFirstPass(const SmoothArgs& a, SmoothSource* source, est::Slammot::Options* options) {
   FirstPass f;
-  est::LogReader first(a.log);
   bool have_first = false;
-  while (auto record = first.Next()) {
+  while (auto record = source->Next()) {
     f.t_last = est::RecordTime(*record);
     if (!have_first) f.t_first = f.t_last, have_first = true;
     if (const auto* g = std::get_if<est::GroundTruthRecord>(&*record)) {
@@ -243,7 +316,35 @@ FirstPass ReadFirstPass(const SmoothArgs& a, est::Slammot::Options* options) {
       if (!ProgressLine::StderrIsTerminal() || a.json) break;
     }
   }
+  source->Rewind();
   return f;
+}
+
+// The summary as text, from its JSON (j) and the SLAMMOT and map reports.
+void PrintSmoothText(const nlohmann::json& j,
+                     const std::string& slammot_report,
+                     const std::optional<est::OccupancyGridSummary>& map,
+                     const std::string& dir) {
+  std::printf("log: %s (%s); sensors: %s\n",
+              j["log"].get<std::string>().c_str(),
+              j["format"].get<std::string>().c_str(),
+              j["sensors"].get<std::string>().c_str());
+  if (j.contains("read")) std::printf("read: %s\n", j["read"].get<std::string>().c_str());
+  std::printf("%s\n", slammot_report.c_str());
+  if (map) std::printf("map: %s\n", map->BriefReport().c_str());
+  if (j.contains("robot_ate_m")) {
+    std::printf("robot ATE vs ground truth: %.3f m rmse (max %.3f m)\n",
+                j["robot_ate_m"].get<double>(),
+                j["robot_ate_max_m"].get<double>());
+  }
+  std::printf("%zu people, %zu track rows; step median %.2f ms, max %.1f ms; %.2f s wall\n",
+              j["tracks"].get<std::size_t>(),
+              j["track_rows"].get<std::size_t>(),
+              j["step_ms_median"].get<double>(),
+              j["step_ms_max"].get<double>(),
+              j["wall_s"].get<double>());
+  std::printf("wrote %strajectory.tum, tracks.csv, map.pgm, map.yaml, map.png, summary.json\n",
+              dir.c_str());
 }
 
 int RunSmooth(const SmoothArgs& a) {
@@ -268,10 +369,10 @@ int RunSmooth(const SmoothArgs& a) {
   // The map frame: the first ground-truth pose, if the log has one (a
   // first pass), so that tracks and trajectory compare with the truth.
   ProgressLine progress("smooth", ProgressLine::StderrIsTerminal() && !a.json);
-  const FirstPass first = ReadFirstPass(a, &options);
+  SmoothSource reader(a.log);
+  const FirstPass first = ReadFirstPass(a, &reader, &options);
   const std::string anchor = first.anchor;
   const double t_first = first.t_first, t_last = first.t_last;
-  est::LogReader reader(a.log);
   est::Slammot slammot(reader.header(), options);
   // Ground truth, if the log has it: the robot's true pose per time.
   std::map<double, est::Pose2> truth;
@@ -362,6 +463,9 @@ int RunSmooth(const SmoothArgs& a) {
   }
   nlohmann::json j;
   j["log"] = a.log;
+  j["format"] = evaluation::ToString(reader.format());
+  j["sensors"] = SensorsUsed(s, reader.held_still());
+  if (reader.format() != evaluation::LogFormat::kProject) j["read"] = reader.read_report();
   j["mode"] = a.mode;
   j["tracker"] = a.tracker;
   j["window_s"] = a.window_s;
@@ -427,18 +531,7 @@ int RunSmooth(const SmoothArgs& a) {
   if (a.json) {
     std::cout << j.dump() << "\n";
   } else {
-    std::printf("%s\n", s.BriefReport().c_str());
-    if (map) std::printf("map: %s\n", map->BriefReport().c_str());
-    if (ate)
-      std::printf("robot ATE vs ground truth: %.3f m rmse (max %.3f m)\n", ate->rmse_m, ate->max_m);
-    std::printf("%zu people, %zu track rows; step median %.2f ms, max %.1f ms; %.2f s wall\n",
-                people,
-                s.track_rows,
-                median_ms,
-                max_ms,
-                Seconds(t0, t_end));
-    std::printf("wrote %strajectory.tum, tracks.csv, map.pgm, map.yaml, map.png, summary.json\n",
-                dir.c_str());
+    PrintSmoothText(j, s.BriefReport(), map, dir);
   }
   return 0;
 }
@@ -448,8 +541,14 @@ int RunSmooth(const SmoothArgs& a) {
 void AddSmoothCommand(CLI::App& app, CommandAction* action) {
   auto args = std::make_shared<SmoothArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "smooth", "SLAMMOT over a project log: robot trajectory, people tracks, static map");
-  cmd->add_option("--log", args->log, "project log (JSON Lines, docs/log-format.md)")->required();
+      "smooth", "SLAMMOT over a recorded log: robot trajectory, people tracks, static map");
+  cmd->add_option("--log",
+                  args->log,
+                  "the log, plain or gzip'd, its format told by its content (not its name; "
+                  "docs/log-format.md): the project log (JSON Lines), a CARMEN / Radish log "
+                  "(FLASER scans with their raw odometry; the reference pose is not read) or a "
+                  "leg_tracker scans file (no odometry: the sensor is held still)")
+      ->required();
   cmd->add_option("--out", args->out, "output folder (created if missing)")->required();
   cmd->add_option("--mode", args->mode, "online (fixed-lag) or batch")->capture_default_str();
   cmd->add_option("--tracker", args->tracker, "graph (SLAMMOT smoother) or kalman (baseline)")

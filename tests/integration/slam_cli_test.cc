@@ -270,5 +270,32 @@ TEST(SlamCli, SavesAMapAndLocalisesInItLater) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+// The still sensor of the leg_tracker demo (its first 300 scans, a scans
+// file with no odometry): read by its content, mapped with the laser alone.
+TEST(SlamCli, ReadsALegTrackerScansFileWithoutOdometry) {
+  std::ifstream in(
+      testing::SharedData("people/leg_tracker/demo_stationary_simple_environment_scans.txt"));
+  std::string line, content;
+  for (int i = 0; i < 301 && std::getline(in, line); ++i) content += line + "\n";
+  const std::string log = testing::WriteTempFile("demo_head.dat", content);
+  const std::string out = testing::TempDir() + "/slam_legs";
+  const ToolRun r = RunTool("slam --log '" + log + "' --out '" + out + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("format"), "leg-tracker-scans");
+  EXPECT_EQ(j.at("sensors"), "laser; no odometry, no camera");
+  EXPECT_EQ(j.at("odometry"), "none");
+  EXPECT_EQ(j.at("scans"), 300);
+  EXPECT_LE(j.at("keyframes").get<int>(), 3);
+  const std::vector<std::string> poses = Lines(out + "/trajectory.tum");
+  ASSERT_EQ(poses.size(), 301u);  // a header comment, then one pose per scan
+  for (std::size_t i = 1; i < poses.size(); ++i) {
+    std::istringstream f(poses[i]);
+    double t = 0.0, x = 0.0, y = 0.0;
+    f >> t >> x >> y;
+    ASSERT_LT(std::hypot(x, y), 0.05) << poses[i];
+  }
+}
+
 }  // namespace
 }  // namespace bcm

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "bcm/core/line_reader.h"
 #include "bcm/estimation/pose2.h"
 #include "bcm/evaluation/slam/trajectory_io.h"
 
@@ -253,6 +254,123 @@ TEST(SmoothCli, BadProfileArgumentsExitWithUsageErrors) {
   run = testing::RunTool(kTool, "smooth --log '" + log + "' --out '" + dir + "' --profile-bin 0");
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.err.find("--profile-bin 0"), std::string::npos) << run.err;
+}
+
+// The first `scans` FLASER lines of a shared CARMEN log (plain or gzip'd)
+// with the ODOM and other lines before them, in a temporary file named
+// .txt (the format is told by the content).
+std::string CarmenHead(const std::string& relative, int scans, const std::string& name) {
+  LineReader in(testing::SharedData(relative));
+  std::string line, content;
+  int kept = 0;
+  while (kept < scans && in.Next(&line)) {
+    content += line + "\n";
+    if (line.rfind("FLASER ", 0) == 0) ++kept;
+  }
+  return testing::WriteTempFile(name, content);
+}
+
+// The first `lines` lines of a shared text file, in a temporary file.
+std::string Head(const std::string& relative, int lines, const std::string& name) {
+  std::ifstream in(testing::SharedData(relative));
+  std::string line, content;
+  for (int i = 0; i < lines && std::getline(in, line); ++i) content += line + "\n";
+  return testing::WriteTempFile(name, content);
+}
+
+std::size_t DataLines(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(in, line)) n += !line.empty() && line[0] != '#';
+  return n;
+}
+
+// The largest distance between two poses of a TUM trajectory (m).
+double Extent(const std::string& path) {
+  const std::vector<estimation::Pose2> p = evaluation::ReadTumTrajectory(path).T_world_base;
+  double extent = 0.0;
+  for (const auto& a : p)
+    extent = std::max(extent, (a.translation() - p.front().translation()).norm());
+  return extent;
+}
+
+// `bcm smooth --json` on `log` into `out`: its summary.
+void SmoothJson(const std::string& log, const std::string& out, nlohmann::json* j) {
+  const auto run = testing::RunTool(kTool, "smooth --log '" + log + "' --out '" + out + "' --json");
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  *j = nlohmann::json::parse(run.out);
+}
+
+TEST(SmoothCli, ACarmenLogGivesTrajectoryTracksAndMap) {
+  // The first 300 scans of the Radish ACES log (gzip'd, renamed .txt).
+  const std::string log = CarmenHead("slam/radish/aces-corrected.log.gz", 300, "aces_head.txt");
+  const std::string out = testing::TempDir() + "/smooth_carmen";
+  nlohmann::json j;
+  ASSERT_NO_FATAL_FAILURE(SmoothJson(log, out, &j));
+  EXPECT_EQ(j["format"], "carmen");
+  EXPECT_EQ(j["sensors"], "laser, odometry; no camera");
+  EXPECT_EQ(j["map_frame"], "origin");  // the reference pose is not ground truth here
+  EXPECT_FALSE(j.contains("robot_ate_m"));
+  EXPECT_EQ(j["scans"], 300);
+  EXPECT_GT(j["keyframes"].get<int>(), 5);
+  EXPECT_EQ(DataLines(out + "/trajectory.tum"), 300u);
+  EXPECT_GT(Extent(out + "/trajectory.tum"), 5.0);  // the robot drove along the corridors
+  std::ifstream tracks(out + "/tracks.csv");
+  std::string header;
+  std::getline(tracks, header);
+  EXPECT_EQ(header.rfind("t,id,x,y,", 0), 0u) << header;
+  EXPECT_GT(j["scans_matched"].get<int>(), 150);
+  // Scored against the log's reference poses (read by the evaluation
+  // only): raw odometry scores 0.67 m on these scans, bcm smooth 0.14 m
+  // (2026-12-25, docs/results/2026-12-25-pipeline.md).
+  const auto eval = testing::RunTool(
+      kTool,
+      "eval slam --trajectory '" + out + "/trajectory.tum' --reference '" + log + "' --json");
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_LT(nlohmann::json::parse(eval.out)["trans_mean_m"].get<double>(), 0.3) << eval.out;
+  for (const char* f : {"map.pgm", "map.yaml", "map.png", "summary.json"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(out + "/" + f)) << f;
+  }
+}
+
+TEST(SmoothCli, TheLegTrackerDemoStaysStillAndTracksThePeopleWalkingPast) {
+  // The first 600 scans (60 s) of the still sensor of the leg_tracker demo.
+  const std::string log =
+      Head("people/leg_tracker/demo_stationary_simple_environment_scans.txt", 601, "demo_head.log");
+  const std::string out = testing::TempDir() + "/smooth_legs";
+  nlohmann::json j;
+  ASSERT_NO_FATAL_FAILURE(SmoothJson(log, out, &j));
+  EXPECT_EQ(j["format"], "leg-tracker-scans");
+  EXPECT_EQ(j["sensors"], "laser; no odometry (sensor held still), no camera");
+  EXPECT_EQ(j["scans"], 600);
+  EXPECT_EQ(DataLines(out + "/trajectory.tum"), 600u);
+  EXPECT_LT(Extent(out + "/trajectory.tum"), 0.1);
+  EXPECT_GE(j["tracks"].get<int>(), 1);
+  EXPECT_GT(DataLines(out + "/tracks.csv"), 50u);  // header + rows
+  EXPECT_TRUE(std::filesystem::is_regular_file(out + "/map.png"));
+}
+
+TEST(SmoothCli, AFileOfAnotherKindIsRefusedNamingWhatItSaw) {
+  const std::string out = testing::TempDir() + "/smooth_other";
+  const std::string csv = testing::WriteTempFile("people.log", "t,x,y\n0.0,1.0,2.0\n");
+  for (const char* command : {"smooth", "slam"}) {
+    auto run =
+        testing::RunTool(kTool, std::string(command) + " --log '" + csv + "' --out '" + out + "'");
+    EXPECT_EQ(run.exit_code, 2) << command;
+    EXPECT_NE(run.err.find("people.log:1"), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find("begins 't,x,y'"), std::string::npos) << run.err;
+    EXPECT_NE(run.err.find("CARMEN"), std::string::npos) << run.err;
+    EXPECT_EQ(run.err.find("not valid JSON"), std::string::npos) << run.err;
+  }
+  const std::string png = testing::SharedData("people/eth_ucy/ETH/seq_eth/map.png");
+  auto run = testing::RunTool(kTool, "smooth --log '" + png + "' --out '" + out + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("begins '?PNG"), std::string::npos) << run.err;
+  const std::string empty = testing::WriteTempFile("empty.jsonl", "");
+  run = testing::RunTool(kTool, "smooth --log '" + empty + "' --out '" + out + "'");
+  EXPECT_EQ(run.exit_code, 2);
+  EXPECT_NE(run.err.find("the log is empty"), std::string::npos) << run.err;
 }
 
 }  // namespace
