@@ -521,10 +521,11 @@ TEST(SlammotSmoother, AModeChangeAfterTheMotionFactorWasMarginalisedKeepsThePrio
   for (int i = 1; i <= 6; ++i) {
     s.AddRobotStep(1.0 * i, Pose2(), Eigen::Matrix3d::Identity() * 1e-8);
     s.AddPersonObservation(1, Eigen::Vector2d(3.0, 1.0), 0.01 * Eigen::Matrix2d::Identity());
+    // Slammot's order: solve (the previous step leaves), then the mode.
+    s.Update();
     mode = mode == PersonMotionMode::kWalking ? PersonMotionMode::kStationary
                                               : PersonMotionMode::kWalking;
     ASSERT_NO_THROW(s.SetPersonMode(1, mode)) << i;
-    s.Update();
     ASSERT_TRUE(s.Person(1)) << i;
     EXPECT_NEAR(s.Person(1)->p_map.x(), 3.0, 0.05) << i;
   }
