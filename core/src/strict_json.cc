@@ -89,10 +89,9 @@ bool Parser::OnEvent(Json::parse_event_t event, Json& parsed) {
     case Json::parse_event_t::key: {
       Frame& f = frames_.back();
       f.key = parsed.get<std::string>();
-      if (std::find(f.keys.begin(), f.keys.end(), f.key) != f.keys.end()) {
+      if (!f.keys.insert(f.key).second) {
         throw SyntaxError{Path(), "duplicate key '" + f.key + "'", 0, true};
       }
-      f.keys.push_back(f.key);
       break;
     }
     case Json::parse_event_t::value:

@@ -5,8 +5,10 @@
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "bcm/core/error.h"
+#include "bcm/core/format.h"
 #include "bcm/core/option_check.h"
 
 namespace bcm::perception {
@@ -393,12 +395,24 @@ BodyTrainingSummary TrainBodyNetwork(const BodyTrainerOptions& options,
 
   TrainingState state(network->params());
   BestNetworkKeeper keeper(*network, !validation.empty());
+  const BodyNetwork before = *network;
   std::vector<int> order = train;
   for (int epoch = 1; epoch <= options.max_epochs; ++epoch) {
     BodyEpochRecord record;
     record.epoch = epoch;
     TrainOneEpoch(options, samples, &rng, &order, network, &state, &record);
     Evaluate(*network, samples, validation, &record.validation_loss, &record.validation_accuracy);
+    // A diverged training (a step too large: the weights overflow to inf
+    // and NaN) is refused, not returned as a model (a learning rate of
+    // 1e300 "validated" at accuracy 1 and saved NaN weights).
+    if (!std::isfinite(record.train_loss) || !std::isfinite(record.validation_loss)) {
+      *network = before;
+      throw InputError("TrainBodyNetwork: the training diverged at epoch " + std::to_string(epoch) +
+                       " (train loss " + FormatNumber(record.train_loss) + ", validation loss " +
+                       FormatNumber(record.validation_loss) + "): learning_rate " +
+                       FormatNumber(options.learning_rate) +
+                       " is too large for these samples; the network is left as it was");
+    }
     record.growing_units = network->config().growing_units;
     summary.epochs.push_back(record);
     if (progress) progress(record);

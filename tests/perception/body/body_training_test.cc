@@ -349,6 +349,17 @@ TEST(TrainBodyNetwork, BadInputThrowsAndLeavesNetworkUnchanged) {
   bad.learning_rate = 0.0;
   EXPECT_THROW((void)TrainBodyNetwork(bad, good, &net), std::invalid_argument);
   EXPECT_EQ(Weights(net), before);
+  // A step so large that the weights overflow: refused, not a NaN model
+  // (bcm body train --lr 1e300 saved one, "validation accuracy 1").
+  BodyTrainerOptions huge = FastOptions();
+  huge.learning_rate = 1e300;
+  try {
+    (void)TrainBodyNetwork(huge, good, &net);
+    ADD_FAILURE() << "a diverged training returned a network";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("diverged"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(Weights(net), before);
 }
 
 TEST(BodyTrainerOptions, DefaultsValidAndEachBadFieldRejected) {

@@ -18,6 +18,7 @@
 #include <initializer_list>
 #include <string>
 #include <string_view>
+#include <unordered_set>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -69,9 +70,10 @@ class Parser {
  private:
   struct Frame {
     bool array = false;
-    long index = -1;                // arrays: the element being parsed
-    std::string key;                // objects: the member being parsed
-    std::vector<std::string> keys;  // objects: the keys seen so far
+    long index = -1;                       // arrays: the element being parsed
+    std::string key;                       // objects: the member being parsed
+    std::unordered_set<std::string> keys;  // objects: the keys seen so far (a set: linear
+                                           // in the object's size, not quadratic)
   };
   std::string Path() const;
   void StartElement();

@@ -95,8 +95,9 @@ struct BodyTrainingSummary {
 // kind and the starting n). Throws std::invalid_argument for invalid
 // options; InputError, before touching `network`, for no samples, a window
 // of the wrong shape or with a non-finite value, a label outside [0, K),
-// or a class without training samples. `progress` is called after each
-// epoch.
+// or a class without training samples; InputError, with `network` as it
+// was, when the training diverges (a non-finite training or validation
+// loss: learning_rate too large). `progress` is called after each epoch.
 [[nodiscard]] BodyTrainingSummary TrainBodyNetwork(
     const BodyTrainerOptions& options,
     const std::vector<BodySample>& samples,
