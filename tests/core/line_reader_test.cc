@@ -121,6 +121,27 @@ TEST(LineReader, ReadsLinesLongerThanOneChunk) {
   EXPECT_EQ(lines[2], "b");
 }
 
+// Lines ending on, before and after the 64 KiB chunk boundaries, long and
+// short in turn: each is returned whole (the reader searches the pending
+// bytes once, remembering how far it looked).
+TEST(LineReader, LinesAcrossChunkBoundariesComeBackWhole) {
+  std::vector<std::string> expected = {std::string(65535, 'a'),
+                                       std::string(131071, 'b'),
+                                       "",
+                                       "c",
+                                       std::string(65536, 'd'),
+                                       std::string(3, 'e'),
+                                       std::string(200001, 'f'),
+                                       "last"};
+  std::string text;
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    text += expected[i];
+    if (i + 1 < expected.size()) text += "\n";
+  }
+  const std::string path = testing::WriteTempFile("boundaries.txt", text);
+  EXPECT_EQ(ReadAllLines(path), expected);
+}
+
 TEST(LineReader, ReadsGzipFileDetectedFromContent) {
   const std::string text = ManyLines(20000);
   // The name says nothing: gzip is recognised by its magic bytes.
