@@ -1025,6 +1025,12 @@ void Slammot::Add(const LogRecord& record) {
                        ") m is beyond the coordinate limit of +-" + FormatNumber(kMaxCoordinateM) +
                        " m (kMaxCoordinateM)");
     }
+    if (m.last_odometry && o->t < m.last_odometry->t) {
+      throw InputError(
+          "Slammot: odometry at t = " + FormatNumber(o->t) +
+          " is older than the previous odometry (t = " + FormatNumber(m.last_odometry->t) +
+          "): odometry must come in time order (it replaced the newer one)");
+    }
     m.last_odometry = *o;
     ++m.summary.odometry;
   } else if (const auto* s = std::get_if<ScanRecord>(&record)) {

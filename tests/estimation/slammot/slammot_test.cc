@@ -87,7 +87,7 @@ TEST(SlammotPersonEvidence, EvidenceConfirmHitsOfConfirmHitsTurnsItOff) {
 
 // A finite odometry pose beyond the coordinate limit (1e19 m crashed the
 // voxel map) is refused, and the estimator goes on with the next records.
-TEST(Slammot, OdometryBeyondTheCoordinateLimitIsRefusedAndChangesNothing) {
+TEST(Slammot, OdometryBeyondTheCoordinateLimitOrOutOfOrderIsRefused) {
   const SyntheticLog log = ArrivalLog();
   Slammot slammot(log.header, Slammot::Options());
   OdometryRecord far;
@@ -100,6 +100,15 @@ TEST(Slammot, OdometryBeyondTheCoordinateLimitIsRefusedAndChangesNothing) {
   }
   EXPECT_EQ(slammot.summary().odometry, 0u);
   for (std::size_t i = 0; i < 40; ++i) slammot.Add(log.records[i]);
+  // Odometry older than the last is refused, not taken as the newest.
+  OdometryRecord old;
+  old.t = -1.0;
+  try {
+    slammot.Add(old);
+    ADD_FAILURE() << "accepted odometry older than the last";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("time order"), std::string::npos) << e.what();
+  }
   EXPECT_GT(slammot.robot_poses().size(), 10u);
   EXPECT_LT(slammot.robot_poses().back().translation().norm(), 0.1);
 }
